@@ -1,0 +1,42 @@
+"""Shared fixtures: where the test data lives, and how to skip without it.
+
+The shared clip sits beside the checkout (``../shared/data``). Outside CI a
+missing clip skips the tests that need it, with the reason; in CI (``CI`` set)
+its absence is a failure, so a green CI run always means the real clip ran.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+SHARED_DATA = REPO_ROOT.parent / "shared" / "data"
+
+
+def _shared_file(name: str) -> Path:
+    path = SHARED_DATA / name
+    if not path.is_file():
+        if os.environ.get("CI"):
+            pytest.fail(f"{path} is missing: CI must have ../shared/data/{name}")
+        pytest.skip(f"{path} is absent (needs ../shared/data/{name} beside the checkout)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def obama_clip() -> Path:
+    """The 2 s public-domain clip: frames 0-12 title card, 13-59 a man speaking."""
+    return _shared_file("obama2s.mp4")
+
+
+@pytest.fixture(scope="session")
+def obama_reference() -> Path:
+    """68 dlib points per frame of obama2s.mp4 (NaN without a face): a reference."""
+    return _shared_file("obama2s.npy")
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO_ROOT
