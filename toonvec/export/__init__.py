@@ -1,0 +1,1 @@
+"""Exporters: one backend per output format."""

@@ -1,0 +1,137 @@
+"""The OpenCV reference raster: the same recording, rasterised by OpenCV.
+
+Every other backend is held against this image. Curves are flattened finely
+and each shape is drawn at ``SUPERSAMPLE`` times the size, then averaged down,
+which anti-aliases fills and strokes alike and makes stroke widths accurate
+to a fraction of a pixel (OpenCV itself only draws whole-pixel widths).
+OpenCV draws thick lines with round caps and joins, so every backend does.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..atomic import atomic_path
+from ..draw.curves import flatten_cubic
+from ..draw.drawing import Drawing, Shape
+from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+from ..errors import ExportError
+
+SUPERSAMPLE = 4
+#: Fixed-point bits OpenCV uses for sub-pixel vertex positions.
+SHIFT_BITS = 4
+#: Longest flattened chord, in output pixels.
+MAX_CHORD = 0.75
+
+
+def contours(recording: Recording) -> list[tuple[np.ndarray, bool]]:
+    """Flatten a recording into polylines (points, closed) in canvas coordinates."""
+    out: list[tuple[np.ndarray, bool]] = []
+    current: list[np.ndarray] = []
+    last = np.zeros(2)
+    for op in recording:
+        if op.op == MOVE_TO:
+            if current:
+                out.append((np.vstack(current), False))
+            last = np.asarray(op.points[0], dtype=float)
+            current = [last[None]]
+        elif op.op == LINE_TO:
+            last = np.asarray(op.points[0], dtype=float)
+            current.append(last[None])
+        elif op.op == CURVE_TO:
+            seg = ((last[0], last[1]), *op.points)
+            length = sum(math.dist(a, b) for a, b in zip(seg, seg[1:]))
+            steps = max(4, math.ceil(length / MAX_CHORD))
+            current.append(flatten_cubic(seg, steps))
+            last = np.asarray(op.points[2], dtype=float)
+        elif op.op == CLOSE_PATH and current:
+            out.append((np.vstack(current), True))
+            current = []
+    if current:
+        out.append((np.vstack(current), False))
+    return out
+
+
+def _hex_to_rgb(colour: str) -> np.ndarray:
+    return np.array([int(colour[i : i + 2], 16) for i in (1, 3, 5)], dtype=np.float32) / 255.0
+
+
+def _coverage(shape: Shape, polys: list[tuple[np.ndarray, bool]], kind: str, size: tuple[int, int]):
+    """Anti-aliased coverage of a shape's fill or stroke: (array in [0,1], x0, y0) or None."""
+    width, height = size
+    pad = shape.stroke_width / 2 + 2 if kind == "stroke" else 2
+    allpts = np.vstack([p for p, _ in polys])
+    x0 = max(0, math.floor(allpts[:, 0].min() - pad))
+    y0 = max(0, math.floor(allpts[:, 1].min() - pad))
+    x1 = min(width, math.ceil(allpts[:, 0].max() + pad))
+    y1 = min(height, math.ceil(allpts[:, 1].max() + pad))
+    if x1 <= x0 or y1 <= y0:
+        return None
+    ss = SUPERSAMPLE
+    mask = np.zeros(((y1 - y0) * ss, (x1 - x0) * ss), dtype=np.uint8)
+    scale = ss * (1 << SHIFT_BITS)
+    fixed = [np.round((p - (x0, y0)) * scale).astype(np.int32) for p, _ in polys]
+    if kind == "fill":
+        cv2.fillPoly(mask, fixed, 255, lineType=cv2.LINE_8, shift=SHIFT_BITS)
+    else:
+        thickness = max(1, round(shape.stroke_width * ss))
+        for pts, (_, closed) in zip(fixed, polys):
+            cv2.polylines(mask, [pts], closed, 255, thickness=thickness, lineType=cv2.LINE_8, shift=SHIFT_BITS)
+    small = cv2.resize(mask, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
+    return small.astype(np.float32) / 255.0, x0, y0
+
+
+def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarray:
+    """Rasterise to straight-alpha RGBA float32 in [0, 1], shape ``(height, width, 4)``."""
+    size = (drawing.width, drawing.height)
+    rgb = np.zeros((drawing.height, drawing.width, 3), dtype=np.float32)
+    alpha = np.zeros((drawing.height, drawing.width), dtype=np.float32)
+    if background is not None:
+        rgb[:] = _hex_to_rgb(background)
+        alpha[:] = 1.0
+    for shape in drawing.shapes:
+        polys = contours(shape.path)
+        if not polys:
+            continue
+        layers = []
+        if shape.fill:
+            layers.append(("fill", shape.fill))
+        if shape.stroke and shape.stroke_width > 0:
+            layers.append(("stroke", shape.stroke))
+        for kind, colour in layers:
+            cov = _coverage(shape, [p for p in polys if kind == "stroke" or len(p[0]) > 2], kind, size)
+            if cov is None:
+                continue
+            a, x0, y0 = cov
+            h, w = a.shape
+            region = (slice(y0, y0 + h), slice(x0, x0 + w))
+            # Premultiplied "over": keep colour premultiplied while compositing.
+            rgb[region] = _hex_to_rgb(colour) * a[..., None] + rgb[region] * (1.0 - a[..., None])
+            alpha[region] = a + alpha[region] * (1.0 - a)
+    straight = np.where(alpha[..., None] > 1e-6, rgb / np.maximum(alpha[..., None], 1e-6), 0.0)
+    return np.dstack([np.clip(straight, 0, 1), alpha]).astype(np.float32)
+
+
+def to_bgra8(rgba: np.ndarray) -> np.ndarray:
+    """Float RGBA to the 8-bit BGRA that OpenCV writes."""
+    out = np.round(np.clip(rgba, 0, 1) * 255).astype(np.uint8)
+    return out[..., [2, 1, 0, 3]]
+
+
+def render_bgr(drawing: Drawing, *, background: str = "#ffffff") -> np.ndarray:
+    """8-bit BGR on an opaque background (for video frames)."""
+    return to_bgra8(render_rgba(drawing, background=background))[..., :3].copy()
+
+
+def write_png(drawing: Drawing, path: str | Path, *, background: str | None = None) -> None:
+    """The reference raster as a PNG (transparent unless a background is given)."""
+    image = to_bgra8(render_rgba(drawing, background=background))
+    ok, buf = cv2.imencode(".png", image)
+    if not ok:
+        raise ExportError("OpenCV could not encode the PNG", path=path)
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(buf.tobytes())

@@ -1,0 +1,104 @@
+"""Static SVG: one labelled group per face part, true cubic ``C`` commands.
+
+Written with lxml rather than svgwrite: lxml escapes every attribute and text
+node itself, needs no monkey-patching of the standard library (svgwrite
+patches its XML serializer at import and is no longer maintained), and is
+what the project already uses to parse SVG safely. Output is deterministic:
+ids come from part and shape names, numbers from one formatter.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lxml import etree
+
+from ..atomic import write_bytes_atomic
+from ..draw.drawing import Drawing, Shape
+from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+
+SVG_NS = "http://www.w3.org/2000/svg"
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+NSMAP = {None: SVG_NS, "inkscape": INKSCAPE_NS}
+#: Decimal places of coordinates: 1/100 px is far below what any screen shows.
+PLACES = 2
+
+
+def fmt(value: float, places: int = PLACES) -> str:
+    """The one number formatter: fixed places, no trailing zeros, never ``-0``."""
+    text = f"{value:.{places}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def path_data(recording: Recording, places: int = PLACES) -> str:
+    """SVG path data with absolute commands only, one command per pen call (never shortened)."""
+    parts: list[str] = []
+    for op in recording:
+        coords = " ".join(f"{fmt(x, places)} {fmt(y, places)}" for x, y in op.points)
+        if op.op == MOVE_TO:
+            parts.append(f"M{coords}")
+        elif op.op == LINE_TO:
+            parts.append(f"L{coords}")
+        elif op.op == CURVE_TO:
+            parts.append(f"C{coords}")
+        elif op.op == CLOSE_PATH:
+            parts.append("Z")
+    return " ".join(parts)
+
+
+def shape_attributes(shape: Shape) -> dict[str, str]:
+    """Paint attributes of one shape (shared with the animated SVG backend)."""
+    attrs = {"fill": shape.fill or "none"}
+    if shape.stroke and shape.stroke_width > 0:
+        attrs.update(
+            {
+                "stroke": shape.stroke,
+                "stroke-width": fmt(shape.stroke_width),
+                "stroke-linecap": "round",
+                "stroke-linejoin": "round",
+            }
+        )
+    return attrs
+
+
+def svg_root(drawing: Drawing) -> etree._Element:
+    """The ``<svg>`` element with its title, sized to the drawing."""
+    root = etree.Element(
+        f"{{{SVG_NS}}}svg",
+        nsmap=NSMAP,
+        attrib={
+            "width": str(drawing.width),
+            "height": str(drawing.height),
+            "viewBox": f"0 0 {drawing.width} {drawing.height}",
+            "version": "1.1",
+        },
+    )
+    if drawing.title:
+        etree.SubElement(root, f"{{{SVG_NS}}}title").text = f"toonvec: {drawing.title}"
+    return root
+
+
+def part_group(parent: etree._Element, part: str) -> etree._Element:
+    """A group that vector editors (Inkscape, Illustrator via id) show as a named layer."""
+    return etree.SubElement(
+        parent,
+        f"{{{SVG_NS}}}g",
+        attrib={"id": part, f"{{{INKSCAPE_NS}}}groupmode": "layer", f"{{{INKSCAPE_NS}}}label": part},
+    )
+
+
+def drawing_to_svg(drawing: Drawing) -> bytes:
+    """The drawing as a standalone SVG document."""
+    root = svg_root(drawing)
+    groups: dict[str, etree._Element] = {}
+    for shape in drawing.shapes:
+        group = groups.get(shape.part)
+        if group is None:
+            group = groups[shape.part] = part_group(root, shape.part)
+        attrs = {"id": shape.name, "d": path_data(shape.path), **shape_attributes(shape)}
+        etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+
+
+def write_svg(drawing: Drawing, path: str | Path) -> None:
+    write_bytes_atomic(path, drawing_to_svg(drawing))

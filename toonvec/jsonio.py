@@ -1,0 +1,73 @@
+"""Reading untrusted JSON safely, and validating it against the project's schemas.
+
+Face models and track files come from strangers: the reader bounds the size,
+refuses NaN and Infinity (which ``json`` accepts by default), survives deep
+nesting, and reports the first schema violation as the field it is about.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+
+from .errors import ToonvecError
+
+
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def parse_json(text: str | bytes, *, source: str, error: type[ToonvecError]) -> Any:
+    """Parse JSON text, raising ``error`` (naming ``source``) for anything malformed."""
+    try:
+        return json.loads(text, parse_constant=_refuse_constant)
+    except RecursionError:
+        raise error("nested too deeply to be a valid file", path=source) from None
+    except UnicodeDecodeError as exc:
+        raise error(f"not UTF-8 text ({exc.reason})", path=source) from None
+    except ValueError as exc:  # JSONDecodeError is a ValueError
+        raise error(f"not valid JSON: {exc}", path=source) from None
+
+
+def read_json(path: str | Path, *, max_bytes: int, error: type[ToonvecError], what: str) -> Any:
+    """Read and parse a JSON file of at most ``max_bytes``."""
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise error(f"is a directory, not a {what}", path=p)
+        size = p.stat().st_size
+        if size > max_bytes:
+            raise error(f"is {size} bytes; a {what} is at most {max_bytes}", path=p)
+        with p.open("rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except FileNotFoundError:
+        raise error(f"no such {what}", path=p) from None
+    except PermissionError:
+        raise error("permission denied", path=p) from None
+    except OSError as exc:
+        raise error(f"cannot read: {exc.strerror or exc}", path=p) from None
+    return parse_json(data, source=str(p), error=error)
+
+
+@lru_cache(maxsize=None)
+def load_schema(name: str) -> dict[str, Any]:
+    """A schema shipped in ``toonvec/schemas`` (also the repo's ``schemas/``)."""
+    text = resources.files("toonvec").joinpath(f"schemas/{name}").read_text(encoding="utf-8")
+    return json.loads(text)
+
+
+def validate(data: Any, schema_name: str, *, source: str, error: type[ToonvecError]) -> None:
+    """Raise ``error`` naming the file and the field of the most relevant violation."""
+    validator = jsonschema.Draft202012Validator(load_schema(schema_name))
+    problem = jsonschema.exceptions.best_match(validator.iter_errors(data))
+    if problem is not None:
+        field = "/".join(str(p) for p in problem.absolute_path) or "(top level)"
+        message = problem.message
+        if len(message) > 200:
+            message = message[:200] + "..."
+        raise error(f"field {field}: {message}", path=source)

@@ -1,0 +1,118 @@
+"""The cartoon face model: 72 named points, FAPU-like parameters, oblique weights, style.
+
+Names follow FACE_MODEL.md (simplified MPEG-4 feature points). "Left" and
+"right" are the subject's: the subject's right eye (3.2, 3.4, 3.6, 3.8, 3.12)
+is on the image's left. Coordinates are model units on the model's canvas,
+x to the right and y down.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+Point = tuple[float, float]
+
+HAIR_POINTS: tuple[str, ...] = tuple(f"hair.{i}" for i in range(1, 24))
+CONTOUR_POINTS = ("11.1", "11.2", "11.3", "11.2a", "11.3a", "10.9", "10.10", "2.13", "2.14", "2.1")
+EAR_POINTS = ("10.1", "10.2", "10.7", "10.8")
+NOSE_POINTS = ("9.1", "9.2", "9.3", "9.4", "9.5", "9.6", "9.13", "9.14", "9.15")
+BROW_POINTS = ("4.2", "4.4", "4.4a", "4.6", "4.1", "4.3", "4.3a", "4.5")
+EYE_POINTS = ("3.1", "3.2", "3.3", "3.4", "3.5", "3.6", "3.7", "3.8", "3.11", "3.12")
+MOUTH_POINTS = ("8.1", "8.2", "8.3", "8.4", "8.9", "8.10", "2.2", "2.3")
+
+POINT_NAMES: tuple[str, ...] = (
+    HAIR_POINTS + CONTOUR_POINTS + EAR_POINTS + NOSE_POINTS + BROW_POINTS + EYE_POINTS + MOUTH_POINTS
+)
+
+STYLE_KEYS = ("hair", "skin", "nose", "brow", "eye", "iris", "pupil", "lips", "mouth")
+
+
+def default_oblique_weights() -> dict[str, float]:
+    """Algorithm 2.4's per-point x-shift weights (a point moves by ``-weight * t``).
+
+    Face-front points (forehead middle, nose, mouth middle) move the full ``t``,
+    the contour, cheeks, forehead ends, hair and ears half of it; eyes and brows
+    sit between, their inner ends nearer the front than their outer ends, so
+    the nearer half of the face widens and the farther half narrows.
+    """
+    w: dict[str, float] = {name: 0.5 for name in HAIR_POINTS + CONTOUR_POINTS + EAR_POINTS}
+    w["11.1"] = 1.0
+    w["11.2a"] = w["11.3a"] = 0.75
+    w["2.1"] = 0.8
+    w.update({name: 1.0 for name in NOSE_POINTS})
+    w.update({"4.2": 0.85, "4.1": 0.85, "4.4": 0.75, "4.3": 0.75, "4.4a": 0.7, "4.3a": 0.7, "4.6": 0.6, "4.5": 0.6})
+    w.update({"3.11": 0.85, "3.12": 0.85, "3.7": 0.65, "3.8": 0.65})
+    w.update({name: 0.75 for name in ("3.1", "3.2", "3.3", "3.4", "3.5", "3.6")})
+    w.update({"8.1": 1.0, "8.2": 1.0, "2.2": 1.0, "2.3": 1.0, "8.9": 0.95, "8.10": 0.95, "8.3": 0.85, "8.4": 0.85})
+    return w
+
+
+@dataclass(frozen=True, slots=True)
+class PartStyle:
+    """Fill and stroke of one kind of shape; ``None`` means no fill / no stroke."""
+
+    fill: str | None
+    stroke: str | None
+    width: float
+
+
+@dataclass(frozen=True, slots=True)
+class ModelParameters:
+    """The model side of the geometric ratio principle, in model units.
+
+    ``eye_height`` is H'eye, ``mouth_width`` W'mouth, ``mouth_height`` H'mouth,
+    ``upper_lip_height``/``lower_lip_height`` H'upperlip/H'lowerlip,
+    ``brow_height``/``brow_height_outer`` H'eyebrow (at 4.4/4.3) and H''eyebrow
+    (at 4.4a/4.3a), ``ear_offset`` W_ear (mid-eye to ear), ``mouth_point`` the
+    basic mouth point M_model. The rest is drawing style: iris and pupil radii,
+    Chaikin passes for the hair polygon (0 draws the seed's plain polygon), and
+    the largest head turn ``max_turn`` the model allows.
+    """
+
+    eye_height: float
+    mouth_width: float
+    mouth_height: float
+    upper_lip_height: float
+    lower_lip_height: float
+    brow_height: float
+    brow_height_outer: float
+    ear_offset: float
+    mouth_point: Point
+    iris_radius: float
+    pupil_radius: float
+    hair_smoothing: int
+    max_turn: float
+
+
+@dataclass(frozen=True, slots=True)
+class FaceModel:
+    """A validated face model; build it with :func:`toonvec.model.load_model`."""
+
+    name: str
+    description: str
+    width: int
+    height: int
+    points: Mapping[str, Point]
+    parameters: ModelParameters
+    oblique_weights: Mapping[str, float]
+    style: Mapping[str, PartStyle]
+    source: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "points", MappingProxyType(dict(self.points)))
+        object.__setattr__(self, "oblique_weights", MappingProxyType(dict(self.oblique_weights)))
+        object.__setattr__(self, "style", MappingProxyType(dict(self.style)))
+
+    @property
+    def mid_eye(self) -> Point:
+        """P_mideye: the midpoint of the two pupils."""
+        (x1, y1), (x2, y2) = self.points["3.5"], self.points["3.6"]
+        return ((x1 + x2) / 2.0, (y1 + y2) / 2.0)
+
+    @property
+    def inter_ocular(self) -> float:
+        """Distance between the pupils: the natural unit for tolerances."""
+        (x1, y1), (x2, y2) = self.points["3.5"], self.points["3.6"]
+        return float(((x1 - x2) ** 2 + (y1 - y2) ** 2) ** 0.5)
