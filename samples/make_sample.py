@@ -185,7 +185,7 @@ class Animator:
             lower_dy = -c * (0.65 * shut * (1 - w_down) + 0.3 * gmax * jaw_shape * w_down) * fall_below_chin
             upper_dy = 0.35 * c * shut * (1 - _smoothstep((split - y) / up_lip))
             dx = np.zeros_like(lower_dy)
-            seam = 0.45 * c * np.clip(shut / max(gmax, 1e-6), 0.0, 1.0)
+            seam = 0.35 * c * np.clip(shut / max(gmax, 1e-6), 0.0, 1.0)
             seam_mask = seam * np.clip(1.0 - np.abs(y - split + 0.5) / 1.2, 0.0, 1.0)
         below = y >= split
         rel = y - split
