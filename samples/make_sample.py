@@ -58,7 +58,7 @@ MOUTH_KEYS: tuple[tuple[int, float], ...] = (
 )
 # Blinks: first frame of each blink, and the lid closure on its frames.
 BLINK_STARTS: tuple[int, ...] = (18, 60)
-BLINK_SHAPE: tuple[float, ...] = (0.55, 1.0, 0.9, 0.4)
+BLINK_SHAPE: tuple[float, ...] = (0.6, 1.0, 1.0, 0.45)
 
 
 @dataclass(frozen=True)
@@ -199,7 +199,7 @@ class Animator:
         return dx, dy, mask, depth
 
     def _eye(self, eye: range, closure: float) -> tuple[npt.NDArray[np.float64], ...]:
-        """Backward displacement and lid-fill alpha for one eye's blink."""
+        """Backward displacement, lid-fill alpha and lid shading for one eye's blink."""
         p, x, y = self.pts, self.xs, self.ys
         i = eye.start
         upper = _parabola(p[[i, i + 1, i + 2, i + 3]], x)
@@ -220,10 +220,12 @@ class Animator:
         lash = 0.18 * eye_h
         alpha = (
             _smoothstep((y - (upper - 0.3 * band)) / (0.3 * band + 1e-6))
-            * np.clip((lid - lash - y) / 1.5, 0.0, 1.0)
+            * np.clip((lid - lash - y) / 2.5, 0.0, 1.0)
             * np.clip(drop / max(eye_h, 1e-6) * 1.5, 0.0, 1.0)
         )
-        return dy, 0.75 * alpha * closure
+        # A closed lid is a little darker towards the lashes.
+        shade = 1.0 - 0.12 * _smoothstep((y - upper) / np.maximum(drop, 1.0))
+        return dy, 0.6 * alpha * closure, shade
 
     # -- head motion -----------------------------------------------------------------
     def _head_inverse(self, yaw_px: float, roll: float) -> tuple[npt.NDArray[np.float64], ...]:
@@ -256,10 +258,10 @@ class Animator:
         lid_alpha = np.zeros_like(dy)
         lid_colour = np.zeros((self.size, self.size, 3))
         for eye, tone in zip((range(36, 42), range(42, 48)), self.lid_tones):
-            edy, ea = self._eye(eye, pose.blink)
+            edy, ea, shade = self._eye(eye, pose.blink)
             dy = dy + edy
             lid_alpha = np.maximum(lid_alpha, ea)
-            lid_colour += ea[:, :, None] * tone
+            lid_colour += (ea * shade)[:, :, None] * tone
         lid_colour /= np.maximum(lid_alpha, 1e-6)[:, :, None]
 
         hx, hy = self._head_inverse(pose.yaw_px, pose.roll_rad)

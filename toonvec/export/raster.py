@@ -21,7 +21,7 @@ from ..draw.drawing import Drawing, Shape
 from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
 from ..errors import ExportError
 
-SUPERSAMPLE = 4
+SUPERSAMPLE = 8
 #: Fixed-point bits OpenCV uses for sub-pixel vertex positions.
 SHIFT_BITS = 4
 #: Longest flattened chord, in output pixels.
@@ -71,18 +71,34 @@ def _coverage(shape: Shape, polys: list[tuple[np.ndarray, bool]], kind: str, siz
     y1 = min(height, math.ceil(allpts[:, 1].max() + pad))
     if x1 <= x0 or y1 <= y0:
         return None
-    ss = SUPERSAMPLE
+    ss = SUPERSAMPLE if kind == "fill" else _stroke_supersample(shape.stroke_width)
     mask = np.zeros(((y1 - y0) * ss, (x1 - x0) * ss), dtype=np.uint8)
-    scale = ss * (1 << SHIFT_BITS)
-    fixed = [np.round((p - (x0, y0)) * scale).astype(np.int32) for p, _ in polys]
+    # OpenCV puts pixel centres on integers, SVG and Lottie on half-integers:
+    # shift by half a supersampled pixel so both mean the same geometry.
+    one = 1 << SHIFT_BITS
+    fixed = [np.round(((p - (x0, y0)) * ss - 0.5) * one).astype(np.int32) for p, _ in polys]
     if kind == "fill":
         cv2.fillPoly(mask, fixed, 255, lineType=cv2.LINE_8, shift=SHIFT_BITS)
     else:
-        thickness = max(1, round(shape.stroke_width * ss))
+        thickness = max(1, _nearest_odd(shape.stroke_width * ss) - 1)
         for pts, (_, closed) in zip(fixed, polys):
             cv2.polylines(mask, [pts], closed, 255, thickness=thickness, lineType=cv2.LINE_8, shift=SHIFT_BITS)
     small = cv2.resize(mask, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
     return small.astype(np.float32) / 255.0, x0, y0
+
+
+def _nearest_odd(value: float) -> int:
+    return 2 * round((value - 1) / 2) + 1
+
+
+def _stroke_supersample(width: float) -> int:
+    """The supersampling factor at which OpenCV can draw ``width`` most exactly.
+
+    OpenCV's thick lines come out an odd number of pixels wide (thickness t
+    draws 2*ceil(t/2)+1), so pick the factor that puts the width nearest an
+    odd number of supersampled pixels.
+    """
+    return min(range(6, 13), key=lambda s: (abs(width * s - _nearest_odd(width * s)), -s))
 
 
 def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarray:

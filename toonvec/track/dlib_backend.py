@@ -1,0 +1,317 @@
+"""The dlib backend: HOG face detection plus the 68-point shape predictor, as a tracker.
+
+Per frame the cost is what matters (a clip should track at close to decoding speed), so:
+
+* **Search** (no face yet, or lost): the HOG detector runs on the whole frame downscaled to
+  ``detect_width`` pixels (HOG's 80-pixel window then finds faces wider than about
+  ``80 / detect_width`` of the frame). Landmarks are always predicted on the full frame.
+* **Track**: the box for this frame is predicted from the previous frame's landmarks, using a
+  box *calibrated at detection*: the detector box's offset and size relative to the rigid
+  landmarks (brows, eyes, nose) it produced. dlib's predictor was trained on detector boxes,
+  so feeding it the bounding box of its own landmarks instead makes the face shrink away
+  within a few dozen frames; the calibrated box keeps the detector's framing.
+* **Re-detect** every ``redetect_every`` frames in a crop around the face (cheap: the crop is
+  scaled so the face is about 100 px), and at once when the landmarks jump or the face's
+  patch changes abruptly (a shot cut). The detection there re-calibrates the box and
+  refreshes the confidence; two misses in a row, or a detection elsewhere, mean the face was
+  lost and the tracker searches the whole frame again in the same frame.
+
+Which face: the tracker follows one face. At the first detection the faces are ranked by box
+area (largest first) and ``face`` picks one (0 = largest); from then on the same face is
+followed by overlap with its predicted box. After a loss it prefers a face overlapping the
+last known box, else ranks again.
+
+The model file is dlib's 68-point predictor from ``face_recognition_models`` (offline), loaded
+lazily, once per tracker. It was trained on iBUG 300-W, whose images are licensed for
+non-commercial research only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+
+from toonvec.errors import UsageError
+from toonvec.track.landmarks import LANDMARK_COUNT, inter_ocular
+
+#: Landmarks that move with the skull, not with the jaw or lips: brows, nose, eyes.
+RIGID = tuple(range(17, 48))
+
+Box = tuple[float, float, float, float]  # x0, y0, x1, y1
+
+
+@dataclass(frozen=True, slots=True)
+class FaceFix:
+    """One frame's raw result from a backend: 68 landmarks (float pixels) and how sure it is."""
+
+    landmarks: np.ndarray
+    box: Box
+    confidence: float
+    detected: bool  # True when a detector box (not a tracked one) framed this frame
+
+
+@dataclass(frozen=True, slots=True)
+class _Calibration:
+    """Detector box relative to the rigid landmarks: centre offset and size, in landmark-spread units."""
+
+    dx: float
+    dy: float
+    width: float
+    height: float
+
+    @staticmethod
+    def frame_of(landmarks: np.ndarray) -> tuple[np.ndarray, float]:
+        rigid = landmarks[list(RIGID)]
+        centre = rigid.mean(axis=0)
+        spread = float(np.sqrt(((rigid - centre) ** 2).sum(axis=1).mean()))
+        return centre, max(spread, 1e-6)
+
+    @classmethod
+    def measure(cls, box: Box, landmarks: np.ndarray) -> _Calibration:
+        centre, spread = cls.frame_of(landmarks)
+        x0, y0, x1, y1 = box
+        return cls(((x0 + x1) / 2 - centre[0]) / spread, ((y0 + y1) / 2 - centre[1]) / spread,
+                   (x1 - x0) / spread, (y1 - y0) / spread)
+
+    def blend(self, other: _Calibration, weight: float) -> _Calibration:
+        keep = 1.0 - weight
+        return _Calibration(self.dx * keep + other.dx * weight, self.dy * keep + other.dy * weight,
+                            self.width * keep + other.width * weight, self.height * keep + other.height * weight)
+
+    def box_for(self, landmarks: np.ndarray) -> Box:
+        centre, spread = self.frame_of(landmarks)
+        cx, cy = centre[0] + self.dx * spread, centre[1] + self.dy * spread
+        hw, hh = self.width * spread / 2, self.height * spread / 2
+        return (cx - hw, cy - hh, cx + hw, cy + hh)
+
+
+def _iou(a: Box, b: Box) -> float:
+    ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
+    iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+    inter = ix * iy
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
+def _score_to_confidence(score: float) -> float:
+    """HOG SVM margin to 0..1: 0.5 at margin -0.5 (the weakest we accept), ~0.98 at 2."""
+    return 1.0 / (1.0 + math.exp(-1.5 * (score + 0.5)))
+
+
+class DlibTracker:
+    """dlib 68-point landmarks on a stream of frames; see the module docstring for the method."""
+
+    #: Expand the face box by this fraction on each side for the re-detection crop.
+    CROP_MARGIN = 0.6
+    #: Face width the re-detection crop is scaled to (HOG finds faces from 80 px).
+    CROP_FACE_WIDTH = 110.0
+    #: HOG margin accepted when re-detecting a face we already follow (the crop rules out clutter).
+    REDETECT_THRESHOLD = -0.5
+    #: Landmarks that move more than this (inter-ocular distances) in one frame trigger a re-detect.
+    JUMP = 0.35
+    #: Mean absolute change of the face patch (0..255 grey levels) that suggests a cut.
+    CUT_CHANGE = 40.0
+
+    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 5,
+                 detect_threshold: float = 0.0, model_path: str | None = None) -> None:
+        if face < 0:
+            raise UsageError(f"face index must be 0 or more, not {face}")
+        if detect_width < 80:
+            raise UsageError(f"detect width must be at least 80 pixels, not {detect_width}")
+        if redetect_every < 1:
+            raise UsageError(f"re-detection interval must be at least 1 frame, not {redetect_every}")
+        self.face = face
+        self.detect_width = detect_width
+        self.redetect_every = redetect_every
+        self.detect_threshold = detect_threshold
+        self._model_path = model_path
+        self._detector: Any = None
+        self._predictor: Any = None
+        self.reset()
+
+    # --- lifecycle --------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Forget the face followed so far (a new clip)."""
+        self._landmarks: np.ndarray | None = None
+        self._last_box: Box | None = None
+        self._calibration: _Calibration | None = None
+        self._since_detect = 0
+        self._misses = 0
+        self._confidence = 0.0
+        self._thumb: np.ndarray | None = None
+        self._acquired = False
+
+    def _load(self) -> None:
+        """Load the detector and the predictor model once, on first use."""
+        if self._predictor is not None:
+            return
+        import dlib
+
+        path = self._model_path
+        if path is None:
+            import face_recognition_models
+
+            path = face_recognition_models.pose_predictor_model_location()
+        self._detector = dlib.get_frontal_face_detector()
+        self._predictor = dlib.shape_predictor(path)
+
+    # --- the per-frame step -----------------------------------------------------------------
+
+    def observe(self, image: np.ndarray) -> FaceFix | None:
+        """Landmarks of the followed face in this BGR frame, or None when there is none."""
+        self._load()
+        if self._landmarks is not None and self._calibration is not None:
+            fix = self._track(image)
+            if fix is not None:
+                return fix
+            self._landmarks = None  # lost: search this same frame
+        return self._search(image)
+
+    def _search(self, image: np.ndarray) -> FaceFix | None:
+        height, width = image.shape[:2]
+        scale = min(1.0, self.detect_width / width)
+        small = cv2.resize(image, (max(1, round(width * scale)), max(1, round(height * scale))),
+                           interpolation=cv2.INTER_AREA) if scale < 1.0 else image
+        gray_small = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
+        boxes, scores = self._detect(gray_small, self.detect_threshold)
+        boxes = [(x0 / scale, y0 / scale, x1 / scale, y1 / scale) for x0, y0, x1, y1 in boxes]
+        choice = self._choose(boxes)
+        if choice is None:
+            self._thumb = None
+            return None
+        box = boxes[choice]
+        landmarks = self._predict(image, box)
+        self._calibration = _Calibration.measure(box, landmarks)
+        self._acquired = True
+        return self._accept(image, box, landmarks, scores[choice], detected=True)
+
+    def _choose(self, boxes: list[Box]) -> int | None:
+        """Which detection is our face: overlap with the last known one, else rank by size."""
+        if not boxes:
+            return None
+        if self._last_box is not None:
+            overlaps = [_iou(b, self._last_box) for b in boxes]
+            best = int(np.argmax(overlaps))
+            if overlaps[best] > 0.3:
+                return best
+        by_size = sorted(range(len(boxes)), key=lambda i: -(boxes[i][2] - boxes[i][0]) * (boxes[i][3] - boxes[i][1]))
+        if self._acquired and self._last_box is not None:
+            # We followed a face before: take the one nearest to where it was, not a rank
+            # that a new crowd would reshuffle.
+            cx, cy = (self._last_box[0] + self._last_box[2]) / 2, (self._last_box[1] + self._last_box[3]) / 2
+            return min(range(len(boxes)), key=lambda i: math.hypot((boxes[i][0] + boxes[i][2]) / 2 - cx,
+                                                                  (boxes[i][1] + boxes[i][3]) / 2 - cy))
+        if self.face >= len(boxes):
+            return None  # not enough faces (yet) for the one asked for
+        return by_size[self.face]
+
+    def _track(self, image: np.ndarray) -> FaceFix | None:
+        assert self._landmarks is not None and self._calibration is not None
+        box = self._calibration.box_for(self._landmarks)
+        self._since_detect += 1
+        cut = self._patch_changed(image, box)
+        if cut or self._since_detect >= self.redetect_every:
+            found = self._redetect(image, box)
+            if found is None:
+                self._misses += 1
+                if cut or self._misses >= 2:
+                    return None
+            else:
+                box, score = found
+                landmarks = self._predict(image, box)
+                self._calibration = self._calibration.blend(_Calibration.measure(box, landmarks), 0.3)
+                self._misses = 0
+                return self._accept(image, box, landmarks, score, detected=True)
+        landmarks = self._predict(image, box)
+        previous = self._landmarks
+        unit = max(inter_ocular(previous), 1.0)
+        if float(np.abs(landmarks[list(RIGID)] - previous[list(RIGID)]).max()) > self.JUMP * unit:
+            found = self._redetect(image, box)
+            if found is None:
+                return None
+            box, score = found
+            landmarks = self._predict(image, box)
+            self._calibration = _Calibration.measure(box, landmarks)
+            return self._accept(image, box, landmarks, score, detected=True)
+        return self._accept(image, box, landmarks, None, detected=False)
+
+    def _accept(self, image: np.ndarray, box: Box, landmarks: np.ndarray, score: float | None,
+                *, detected: bool) -> FaceFix:
+        if detected:
+            self._since_detect = 0
+            self._misses = 0
+        if score is not None:
+            self._confidence = _score_to_confidence(score)
+        self._landmarks = landmarks
+        self._last_box = box
+        self._thumb = self._thumbnail(image, box)
+        return FaceFix(landmarks, box, self._confidence, detected)
+
+    # --- helpers ------------------------------------------------------------------------------
+
+    def _detect(self, gray: np.ndarray, threshold: float) -> tuple[list[Box], list[float]]:
+        rects, scores, _ = self._detector.run(gray, 0, threshold)
+        return [(float(r.left()), float(r.top()), float(r.right()), float(r.bottom())) for r in rects], list(scores)
+
+    def _redetect(self, image: np.ndarray, box: Box) -> tuple[Box, float] | None:
+        """Run HOG in a crop around ``box``; the detection overlapping it most, if any."""
+        height, width = image.shape[:2]
+        bw, bh = box[2] - box[0], box[3] - box[1]
+        x0 = int(max(0, box[0] - self.CROP_MARGIN * bw))
+        y0 = int(max(0, box[1] - self.CROP_MARGIN * bh))
+        x1 = int(min(width, box[2] + self.CROP_MARGIN * bw))
+        y1 = int(min(height, box[3] + self.CROP_MARGIN * bh))
+        if x1 - x0 < 8 or y1 - y0 < 8:
+            return None
+        scale = min(1.0, self.CROP_FACE_WIDTH / max(bw, 1.0))
+        crop = image[y0:y1, x0:x1]
+        if scale < 1.0:
+            crop = cv2.resize(crop, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),
+                              interpolation=cv2.INTER_AREA)
+        boxes, scores = self._detect(cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY), self.REDETECT_THRESHOLD)
+        best, best_iou = None, 0.3
+        for (bx0, by0, bx1, by1), score in zip(boxes, scores):
+            candidate = (bx0 / scale + x0, by0 / scale + y0, bx1 / scale + x0, by1 / scale + y0)
+            overlap = _iou(candidate, box)
+            if overlap > best_iou:
+                best, best_iou = (candidate, score), overlap
+        return best
+
+    def _predict(self, image: np.ndarray, box: Box) -> np.ndarray:
+        """68 landmarks for ``box``, predicted on a grey crop of the full-resolution frame."""
+        import dlib
+
+        height, width = image.shape[:2]
+        bw, bh = box[2] - box[0], box[3] - box[1]
+        x0 = int(max(0, math.floor(box[0] - 0.25 * bw)))
+        y0 = int(max(0, math.floor(box[1] - 0.25 * bh)))
+        x1 = int(min(width, math.ceil(box[2] + 0.25 * bw)))
+        y1 = int(min(height, math.ceil(box[3] + 0.25 * bh)))
+        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+        rect = dlib.rectangle(round(box[0]) - x0, round(box[1]) - y0, round(box[2]) - x0, round(box[3]) - y0)
+        shape = self._predictor(gray, rect)
+        points = np.array([(p.x + x0, p.y + y0) for p in shape.parts()], dtype=np.float64)
+        if points.shape != (LANDMARK_COUNT, 2):  # pragma: no cover - a different model file
+            raise UsageError(f"the landmark model gives {points.shape[0]} points, not 68")
+        return points
+
+    def _thumbnail(self, image: np.ndarray, box: Box) -> np.ndarray | None:
+        """A 16x16 grey thumbnail of the face box, to notice abrupt changes (cuts) cheaply."""
+        height, width = image.shape[:2]
+        x0, y0 = int(max(0, box[0])), int(max(0, box[1]))
+        x1, y1 = int(min(width, box[2])), int(min(height, box[3]))
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return None
+        patch = cv2.resize(image[y0:y1, x0:x1], (16, 16), interpolation=cv2.INTER_AREA)
+        return cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float32)
+
+    def _patch_changed(self, image: np.ndarray, box: Box) -> bool:
+        if self._thumb is None:
+            return False
+        now = self._thumbnail(image, box)
+        return now is None or float(np.abs(now - self._thumb).mean()) > self.CUT_CHANGE

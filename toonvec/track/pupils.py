@@ -1,0 +1,96 @@
+"""Pupils from the darkest region inside each eye (dlib gives no pupil landmark).
+
+Inside the eye polygon the iris and pupil are the darkest area. The eye patch is blurred with
+a kernel about the size of the iris, the darkest blurred pixel inside the (shrunken) polygon
+is taken, and a darkness-weighted centroid around it gives a sub-pixel position. This costs
+well under a millisecond per eye because the patch is tiny.
+
+When the answer is doubtful (eye nearly closed, eye too small in the image, too little
+contrast between the dark spot and the rest of the eye) the pupil falls back to the eye
+centre; in between the two are blended by a confidence, so the pupil never jumps between
+methods from one frame to the next.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+#: Below this eye width (pixels) the patch has too few pixels to find a pupil.
+MIN_EYE_WIDTH = 12.0
+#: Opening (lid distance / eye width) at and below which the eye counts as closed.
+CLOSED_OPENING = 0.12
+FULL_OPENING = 0.22
+#: Relative contrast (eye median - darkest) / eye median that counts as a clear pupil.
+LOW_CONTRAST = 0.08
+HIGH_CONTRAST = 0.25
+
+
+def _ramp(value: float, low: float, high: float) -> float:
+    return float(np.clip((value - low) / (high - low), 0.0, 1.0))
+
+
+def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float], float]:
+    """Pupil (x, y) in ``gray``'s coordinates for a (6, 2) dlib eye, and a confidence in 0..1.
+
+    The result is a blend of the darkest-region estimate and the eye centre, weighted by the
+    confidence; confidence 0 means the eye centre was returned.
+    """
+    centre = eye.mean(axis=0)
+    width = float(np.hypot(*(eye[3] - eye[0])))
+    opening = float((np.hypot(*(eye[1] - eye[5])) + np.hypot(*(eye[2] - eye[4]))) / 2.0)
+    fallback = (float(centre[0]), float(centre[1]))
+    if width < MIN_EYE_WIDTH:
+        return fallback, 0.0
+    open_weight = _ramp(opening / width, CLOSED_OPENING, FULL_OPENING)
+    if open_weight == 0.0:
+        return fallback, 0.0
+
+    height, img_width = gray.shape[:2]
+    margin = 2
+    x0 = max(int(np.floor(eye[:, 0].min())) - margin, 0)
+    y0 = max(int(np.floor(eye[:, 1].min())) - margin, 0)
+    x1 = min(int(np.ceil(eye[:, 0].max())) + margin + 1, img_width)
+    y1 = min(int(np.ceil(eye[:, 1].max())) + margin + 1, height)
+    if x1 - x0 < 4 or y1 - y0 < 3:
+        return fallback, 0.0
+    patch = gray[y0:y1, x0:x1].astype(np.float32)
+    mask = np.zeros(patch.shape, np.uint8)
+    polygon = np.round(eye - (x0, y0)).astype(np.int32)
+    cv2.fillConvexPoly(mask, polygon, 1)
+    # Keep the search away from the lid line and lashes, which are dark too.
+    shrink = max(1, int(round(opening * 0.15)))
+    inner = cv2.erode(mask, np.ones((2 * shrink + 1, 2 * shrink + 1), np.uint8))
+    if inner.sum() < 4:
+        inner = mask
+    if mask.sum() < 6:
+        return fallback, 0.0
+
+    iris = max(1.0, width * 0.12)  # about the iris radius
+    blurred = cv2.GaussianBlur(patch, (0, 0), iris / 2.0)
+    inside = blurred[inner > 0]
+    darkest = float(inside.min())
+    median = float(np.median(patch[mask > 0]))
+    contrast = (median - darkest) / max(median, 1.0)
+    weight = open_weight * _ramp(contrast, LOW_CONTRAST, HIGH_CONTRAST)
+    if weight == 0.0:
+        return fallback, 0.0
+
+    masked = np.where(inner > 0, blurred, np.inf)
+    row, col = np.unravel_index(int(np.argmin(masked)), masked.shape)
+    # Darkness-weighted centroid in an iris-sized window around the minimum.
+    r = int(np.ceil(iris))
+    ry0, ry1 = max(row - r, 0), min(row + r + 1, patch.shape[0])
+    rx0, rx1 = max(col - r, 0), min(col + r + 1, patch.shape[1])
+    window = blurred[ry0:ry1, rx0:rx1]
+    darkness = np.clip(median - window, 0.0, None) * (mask[ry0:ry1, rx0:rx1] > 0)
+    total = float(darkness.sum())
+    if total <= 0:
+        px, py = float(col), float(row)
+    else:
+        ys, xs = np.mgrid[ry0:ry1, rx0:rx1]
+        px = float((darkness * xs).sum() / total)
+        py = float((darkness * ys).sum() / total)
+    pupil = np.array([px + x0, py + y0])
+    blended = weight * pupil + (1.0 - weight) * centre
+    return (float(blended[0]), float(blended[1])), weight
