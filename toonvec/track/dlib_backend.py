@@ -36,22 +36,11 @@ import cv2
 import numpy as np
 
 from toonvec.errors import UsageError
+from toonvec.track.backend import Box, FaceFix
 from toonvec.track.landmarks import LANDMARK_COUNT, inter_ocular
 
 #: Landmarks that move with the skull, not with the jaw or lips: brows, nose, eyes.
 RIGID = tuple(range(17, 48))
-
-Box = tuple[float, float, float, float]  # x0, y0, x1, y1
-
-
-@dataclass(frozen=True, slots=True)
-class FaceFix:
-    """One frame's raw result from a backend: 68 landmarks (float pixels) and how sure it is."""
-
-    landmarks: np.ndarray
-    box: Box
-    confidence: float
-    detected: bool  # True when a detector box (not a tracked one) framed this frame
 
 
 @dataclass(frozen=True, slots=True)

@@ -16,6 +16,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from toonvec.track.landmarks import LEFT_EYE, RIGHT_EYE
+
 #: Below this eye width (pixels) the patch has too few pixels to find a pupil.
 MIN_EYE_WIDTH = 12.0
 #: Opening (lid distance / eye width) at and below which the eye counts as closed.
@@ -94,3 +96,27 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float]
     pupil = np.array([px + x0, py + y0])
     blended = weight * pupil + (1.0 - weight) * centre
     return (float(blended[0]), float(blended[1])), weight
+
+
+def locate_pupils(image: np.ndarray, landmarks: np.ndarray) -> tuple[tuple[float, float], tuple[float, float], float]:
+    """(left pupil 3.5, right pupil 3.6, mean confidence) from a BGR frame and its 68 landmarks.
+
+    Only the two small eye patches are converted to grey.
+    """
+    results = []
+    height, width = image.shape[:2]
+    for indices in (LEFT_EYE, RIGHT_EYE):
+        eye = landmarks[list(indices)]
+        x0 = int(max(0, np.floor(eye[:, 0].min()) - 4))
+        y0 = int(max(0, np.floor(eye[:, 1].min()) - 4))
+        x1 = int(min(width, np.ceil(eye[:, 0].max()) + 5))
+        y1 = int(min(height, np.ceil(eye[:, 1].max()) + 5))
+        if x1 - x0 < 2 or y1 - y0 < 2:
+            centre = eye.mean(axis=0)
+            results.append(((float(centre[0]), float(centre[1])), 0.0))
+            continue
+        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+        (px, py), confidence = locate_pupil(gray, eye - (x0, y0))
+        results.append(((px + x0, py + y0), confidence))
+    (left, c_left), (right, c_right) = results
+    return left, right, (c_left + c_right) / 2.0

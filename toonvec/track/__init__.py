@@ -1,0 +1,20 @@
+"""The facial feature tracker: a clip in, per-frame named feature points and head pose out.
+
+``track_clip`` runs the whole stage; ``save_track``/``load_track`` keep its result on disk.
+"""
+
+from toonvec.track.backend import FaceFix, Tracker
+from toonvec.track.smoothing import OneEuroSettings, Smoothing
+from toonvec.track.tracking import track_clip
+from toonvec.track.types import Observation, Point, Track
+
+__all__ = [
+    "FaceFix",
+    "Observation",
+    "OneEuroSettings",
+    "Point",
+    "Smoothing",
+    "Track",
+    "Tracker",
+    "track_clip",
+]

@@ -1,0 +1,185 @@
+"""Track a whole clip: frames -> backend fixes -> named points, pupils, pose -> smoothed Track.
+
+The stages per frame are: the backend (:class:`~toonvec.track.backend.Tracker`) gives 68
+landmarks or nothing; :mod:`~toonvec.track.landmarks` names them; :mod:`~toonvec.track.pupils`
+adds the pupils; :mod:`~toonvec.track.pose` the head angles; :mod:`~toonvec.track.smoothing`
+filters points and angles within each run of consecutive face frames. Frames without a face
+stay marked missing; nothing is interpolated across them.
+
+Decoding runs in a helper thread one frame ahead of tracking: OpenCV's decoder and dlib's
+detector both release the GIL, so on two cores tracking costs little more wall time than
+decoding alone. At most ``_PREFETCH`` decoded frames wait in the queue.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import queue
+import threading
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import closing
+from dataclasses import replace
+
+import numpy as np
+
+from toonvec.clip import Frame, open_clip
+from toonvec.errors import NoFaceError, UsageError
+from toonvec.progress import Progress
+from toonvec.track.backend import FaceFix, Tracker
+from toonvec.track.landmarks import EYE_NAMES, POINT_NAMES, inter_ocular, named_points
+from toonvec.track.pose import head_pose
+from toonvec.track.pupils import locate_pupils
+from toonvec.track.smoothing import OneEuroFilter, Smoothing
+from toonvec.track.types import Observation, Point, Track
+
+_PREFETCH = 2
+_EYE_ROWS = [i for i, name in enumerate(POINT_NAMES) if name in EYE_NAMES]
+_OTHER_ROWS = [i for i, name in enumerate(POINT_NAMES) if name not in EYE_NAMES]
+
+
+def resolve_smoothing(smoothing: Smoothing | Mapping[str, float] | bool | None) -> Smoothing:
+    """``None``/``True`` = defaults, ``False`` = off, a mapping = defaults with overrides."""
+    if smoothing is None or smoothing is True:
+        return Smoothing()
+    if smoothing is False:
+        return Smoothing(enabled=False)
+    if isinstance(smoothing, Smoothing):
+        return smoothing
+    if isinstance(smoothing, Mapping):
+        return Smoothing.from_mapping(smoothing)
+    raise UsageError(f"smoothing must be settings, a mapping or a bool, not {type(smoothing).__name__}")
+
+
+def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> Observation:
+    """The unsmoothed observation for one frame from a backend's fix."""
+    if fix is None:
+        return Observation.missing(index, time)
+    landmarks = fix.landmarks
+    points = named_points(landmarks)
+    left, right, _ = locate_pupils(image, landmarks)
+    points["3.5"], points["3.6"] = left, right
+    yaw, pitch, roll = head_pose(landmarks)
+    lm = tuple((float(x), float(y)) for x, y in landmarks)
+    return Observation(index, time, True, points, lm, yaw, pitch, roll, float(np.clip(fix.confidence, 0.0, 1.0)))
+
+
+class TrackSmoother:
+    """Applies the One Euro filters to a stream of observations, resetting at every gap."""
+
+    def __init__(self, settings: Smoothing) -> None:
+        self.settings = settings
+        self._filters: tuple[OneEuroFilter, OneEuroFilter, OneEuroFilter] | None = None
+
+    def __call__(self, obs: Observation) -> Observation:
+        if not obs.found:
+            self._filters = None
+            return obs
+        if not self.settings.enabled:
+            return obs
+        table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
+        if self._filters is None:
+            # Point speeds in inter-ocular distances per second, fixed for the run of frames.
+            unit = max(inter_ocular(np.array(obs.landmarks)), 1.0)
+            s = self.settings
+            self._filters = (OneEuroFilter(s.points, unit), OneEuroFilter(s.eyes, unit), OneEuroFilter(s.pose, 1.0))
+        points_filter, eyes_filter, pose_filter = self._filters
+        smoothed = table.copy()
+        smoothed[_OTHER_ROWS] = points_filter(table[_OTHER_ROWS], obs.time)
+        smoothed[_EYE_ROWS] = eyes_filter(table[_EYE_ROWS], obs.time)
+        yaw, pitch, roll = pose_filter(np.array([[obs.yaw], [obs.pitch], [obs.roll]]), obs.time)[:, 0]
+        points: dict[str, Point] = {name: (float(x), float(y)) for name, (x, y) in zip(POINT_NAMES, smoothed)}
+        return replace(obs, points=points, yaw=float(yaw), pitch=float(pitch), roll=float(roll))
+
+
+def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Iterator[Frame]:
+    """Decode in a helper thread, ``depth`` frames ahead; errors surface in the caller's thread."""
+    slots: queue.Queue[tuple[str, object]] = queue.Queue(maxsize=depth)
+    stop = threading.Event()
+
+    def produce() -> None:
+        try:
+            for frame in frames:
+                while not stop.is_set():
+                    try:
+                        slots.put(("frame", frame), timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            slots.put(("end", None))
+        except BaseException as exc:  # handed to the consumer, which re-raises it
+            slots.put(("error", exc))
+
+    worker = threading.Thread(target=produce, name="toonvec-decode", daemon=True)
+    worker.start()
+    try:
+        while True:
+            kind, item = slots.get()
+            if kind == "frame":
+                assert isinstance(item, Frame)
+                yield item
+            elif kind == "error":
+                assert isinstance(item, BaseException)
+                raise item
+            else:
+                return
+    finally:
+        stop.set()
+        while worker.is_alive():
+            try:
+                slots.get_nowait()
+            except queue.Empty:
+                worker.join(timeout=0.05)
+
+
+def track_clip(path: str | os.PathLike[str], *, face: int = 0,
+               smoothing: Smoothing | Mapping[str, float] | bool | None = None,
+               progress: bool = False, partial: bool = False, start: float | None = None,
+               end: float | None = None, tracker: Tracker | None = None) -> Track:
+    """Track the face in a clip (optionally only between ``start`` and ``end`` seconds).
+
+    Observation indices are the clip's frame indices. ``Track.clip.frame_count`` is the number
+    of frames decoded when the clip was read to its end, else the container's count.
+
+    ``face`` picks which face to follow (0 = the largest at the first detection). Raises
+    :class:`ClipError` for a bad clip and :class:`NoFaceError` when no frame has a face.
+    """
+    settings = resolve_smoothing(smoothing)
+    for name, value in (("start", start), ("end", end)):
+        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise UsageError(f"{name} must be a time in seconds (0 or more), not {value!r}")
+    if start is not None and end is not None and end < start:
+        raise UsageError(f"end ({end} s) comes before start ({start} s)")
+    if tracker is None:
+        from toonvec.track.dlib_backend import DlibTracker
+
+        tracker = DlibTracker(face=face)
+    else:
+        tracker.reset()
+    smoother = TrackSmoother(settings)
+    observations: list[Observation] = []
+    decoded, reached_end = 0, True
+    with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
+        info = clip.info
+        with Progress(info.frame_count, progress, "track") as bar:
+            for frame in frames:
+                decoded += 1
+                bar.update()
+                if start is not None and frame.time < start - 1e-9:
+                    continue
+                if end is not None and frame.time > end + 1e-9:
+                    reached_end = False
+                    break
+                fix = tracker.observe(frame.image)
+                observations.append(smoother(observe(frame.index, frame.time, frame.image, fix)))
+        frames.close()  # stop the decoder thread before the clip is released
+        warnings = (str(clip.error),) if clip.error is not None else ()
+    where = "" if start is None and end is None else f" between {start or 0:g} s and {'the end' if end is None else f'{end:g} s'}"
+    if not any(o.found for o in observations):
+        which = "" if face == 0 else f" (face {face} was asked for)"
+        raise NoFaceError(f"no face found in {len(observations)} frames{where}{which}", path=path)
+    # A clip read to its end reports the frames it really had, not the container's estimate.
+    clip_info = replace(info, frame_count=decoded) if reached_end else info
+    return Track(clip_info, tuple(observations), settings.as_mapping(), warnings)
