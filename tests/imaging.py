@@ -39,3 +39,19 @@ def iou(a: np.ndarray, b: np.ndarray) -> float:
     if union == 0:
         return 1.0
     return float(np.logical_and(a, b).sum() / union)
+
+
+#: Players draw at twice the size and are averaged down to the compared size:
+#: resvg samples 4 sub-scanlines per pixel, which flips half-covered edge pixels
+#: of a 3-px stroke at the 0.5 threshold; at 2x that noise falls below the
+#: geometry that the comparison is about.
+PLAYER_ZOOM = 2
+
+
+def downsample(rgba: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Average a larger rendering down to ``width`` x ``height``."""
+    import cv2
+
+    if rgba.shape[1] == width and rgba.shape[0] == height:
+        return rgba
+    return cv2.resize(rgba, (width, height), interpolation=cv2.INTER_AREA)

@@ -1,0 +1,63 @@
+"""The static SVG, rendered by a real SVG renderer (resvg), is the OpenCV reference raster."""
+
+from __future__ import annotations
+
+import pytest
+from imaging import PLAYER_ZOOM, downsample, ink_mask, iou, png_to_rgba
+from poses import eyes_closed_mouth_open
+
+from toonvec.draw import Pose, draw_face
+from toonvec.draw.drawing import Drawing
+from toonvec.export.raster import render_rgba
+from toonvec.export.svg import drawing_to_svg
+from toonvec.model import load_model
+
+resvg_py = pytest.importorskip("resvg_py", reason="resvg-py is a test dependency (pip install -e .[test])")
+
+MIN_IOU = 0.97
+
+
+def _resvg(drawing: Drawing, zoom: int) -> object:
+    png = resvg_py.svg_to_bytes(
+        svg_string=drawing_to_svg(drawing).decode(), width=drawing.width * zoom, height=drawing.height * zoom
+    )
+    return downsample(png_to_rgba(bytes(png)), drawing.width, drawing.height)
+
+
+def _cases():
+    for name in ("male", "female"):
+        for turn in (-8, 0, 8):
+            yield name, f"turn {turn}"
+        yield name, "eyes closed, mouth open"
+
+
+def _pose(model, case: str) -> Pose:
+    if case.startswith("turn"):
+        return Pose(model.points, turn=float(case.split()[1]))
+    return eyes_closed_mouth_open(model)
+
+
+@pytest.mark.parametrize(("name", "case"), list(_cases()))
+def test_resvg_agrees_with_the_reference_raster(name: str, case: str) -> None:
+    model = load_model(name)
+    drawing = draw_face(model, _pose(model, case))
+    assert (drawing.width, drawing.height) == (512, 512)
+    whole = iou(ink_mask(render_rgba(drawing)), ink_mask(_resvg(drawing, 1)))
+    assert whole >= MIN_IOU, f"whole face IoU {whole:.4f} at 1x"
+    worst = {}
+    for part in drawing.parts:
+        only = drawing.only(part)
+        worst[part] = iou(ink_mask(render_rgba(only)), ink_mask(_resvg(only, PLAYER_ZOOM)))
+    assert min(worst.values()) >= MIN_IOU, {k: round(v, 4) for k, v in worst.items()}
+
+
+def test_the_comparison_can_fail() -> None:
+    """A drawing one pixel off, or missing a part, must not pass."""
+    model = load_model("male")
+    drawing = draw_face(model)
+    shifted = draw_face(model, Pose({k: (x + 1.5, y) for k, (x, y) in model.points.items()}))
+    nose = iou(ink_mask(render_rgba(drawing.only("nose"))), ink_mask(_resvg(shifted.only("nose"), PLAYER_ZOOM)))
+    assert nose < MIN_IOU
+    no_eyes = Drawing(512, 512, tuple(s for s in drawing.shapes if "eye" not in s.part))
+    eyes = iou(ink_mask(render_rgba(drawing.only("right-eye"))), ink_mask(_resvg(no_eyes.only("right-eye"), 1)))
+    assert eyes == 0.0
