@@ -40,3 +40,11 @@ def obama_reference() -> Path:
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def obama_track(obama_clip: Path):
+    """The shared clip tracked once per test session by the real dlib tracker."""
+    from toonvec.track import track_clip
+
+    return track_clip(obama_clip)
