@@ -5,13 +5,15 @@ Per frame the cost is what matters (a clip should track at close to decoding spe
 * **Search** (no face yet, or lost): the HOG detector runs on the whole frame downscaled to
   ``detect_width`` pixels (HOG's 80-pixel window then finds faces wider than about
   ``80 / detect_width`` of the frame). Landmarks are always predicted on the full frame.
+  The first frames after a face is found are re-detected sooner (after 1, 2, 3 ... frames):
+  a first detection is often on a poor frame (a fade-in, motion blur).
 * **Track**: the box for this frame is predicted from the previous frame's landmarks, using a
   box *calibrated at detection*: the detector box's offset and size relative to the rigid
   landmarks (brows, eyes, nose) it produced. dlib's predictor was trained on detector boxes,
   so feeding it the bounding box of its own landmarks instead makes the face shrink away
   within a few dozen frames; the calibrated box keeps the detector's framing.
 * **Re-detect** every ``redetect_every`` frames in a crop around the face (cheap: the crop is
-  scaled so the face is about 100 px), and at once when the landmarks jump or the face's
+  downscaled like the search image, the face at most 160 px), and at once when the landmarks jump or the face's
   patch changes abruptly (a shot cut). The detection there re-calibrates the box and
   refreshes the confidence; two misses in a row, or a detection elsewhere, mean the face was
   lost and the tracker searches the whole frame again in the same frame.
@@ -37,10 +39,8 @@ import numpy as np
 
 from toonvec.errors import UsageError
 from toonvec.track.backend import Box, FaceFix
-from toonvec.track.landmarks import LANDMARK_COUNT, inter_ocular
+from toonvec.track.landmarks import LANDMARK_COUNT, RIGID, inter_ocular
 
-#: Landmarks that move with the skull, not with the jaw or lips: brows, nose, eyes.
-RIGID = tuple(range(17, 48))
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,8 +96,9 @@ class DlibTracker:
 
     #: Expand the face box by this fraction on each side for the re-detection crop.
     CROP_MARGIN = 0.6
-    #: Face width the re-detection crop is scaled to (HOG finds faces from 80 px).
-    CROP_FACE_WIDTH = 110.0
+    #: Largest face width (px) in the re-detection crop; below it the crop keeps the search's
+    #: scale, so both detections see the face at the same HOG pyramid level and agree on the box.
+    CROP_FACE_WIDTH = 160.0
     #: HOG margin accepted when re-detecting a face we already follow (the crop rules out clutter).
     REDETECT_THRESHOLD = -0.5
     #: Landmarks that move more than this (inter-ocular distances) in one frame trigger a re-detect.
@@ -131,6 +132,7 @@ class DlibTracker:
         self._calibration: _Calibration | None = None
         self._since_detect = 0
         self._misses = 0
+        self._run_detections = 0
         self._confidence = 0.0
         self._thumb: np.ndarray | None = None
         self._acquired = False
@@ -177,6 +179,7 @@ class DlibTracker:
         landmarks = self._predict(image, box)
         self._calibration = _Calibration.measure(box, landmarks)
         self._acquired = True
+        self._run_detections = 0
         return self._accept(image, box, landmarks, scores[choice], detected=True)
 
     def _choose(self, boxes: list[Box]) -> int | None:
@@ -204,7 +207,9 @@ class DlibTracker:
         box = self._calibration.box_for(self._landmarks)
         self._since_detect += 1
         cut = self._patch_changed(image, box)
-        if cut or self._since_detect >= self.redetect_every:
+        # Right after acquiring a face, confirm it sooner (1, 2, 3 ... frames): the first
+        # detection is often on a poor frame (a fade-in, motion blur).
+        if cut or self._since_detect >= min(self.redetect_every, self._run_detections):
             found = self._redetect(image, box)
             if found is None:
                 self._misses += 1
@@ -234,6 +239,7 @@ class DlibTracker:
         if detected:
             self._since_detect = 0
             self._misses = 0
+            self._run_detections += 1
         if score is not None:
             self._confidence = _score_to_confidence(score)
         self._landmarks = landmarks
@@ -257,7 +263,7 @@ class DlibTracker:
         y1 = int(min(height, box[3] + self.CROP_MARGIN * bh))
         if x1 - x0 < 8 or y1 - y0 < 8:
             return None
-        scale = min(1.0, self.CROP_FACE_WIDTH / max(bw, 1.0))
+        scale = min(1.0, self.detect_width / width, self.CROP_FACE_WIDTH / max(bw, 1.0))
         crop = image[y0:y1, x0:x1]
         if scale < 1.0:
             crop = cv2.resize(crop, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),

@@ -64,6 +64,9 @@ DLIB_TO_NAMES: Mapping[str, tuple[int, ...]] = {
 RIGHT_EYE = (36, 37, 38, 39, 40, 41)
 LEFT_EYE = (42, 43, 44, 45, 46, 47)
 
+#: Landmarks that move with the skull, not with the jaw or lips: brows, nose, eyes.
+RIGID = tuple(range(17, 48))
+
 PUPIL_NAMES = ("3.5", "3.6")  # left, right
 
 #: Every point name the tracker reports, in a fixed order (the track file keeps it).
@@ -71,6 +74,8 @@ POINT_NAMES: tuple[str, ...] = tuple(DLIB_TO_NAMES) + PUPIL_NAMES
 
 #: Points whose quick motion is real (blinks, glances): smoothed with the eyelid settings.
 EYE_NAMES = frozenset({"3.1", "3.2", "3.3", "3.4", "3.5", "3.6"})
+#: The mouth's points, which move fast in speech: smoothed with the mouth settings.
+MOUTH_NAMES = frozenset({"8.1", "8.2", "8.3", "8.4", "8.9", "8.10", "2.2", "2.3"})
 
 
 def named_points(landmarks: np.ndarray) -> dict[str, Point]:

@@ -6,11 +6,18 @@ while a fast, real motion opens the filter so it passes with little lag. Speeds 
 in face units per second (inter-ocular distances for points, degrees for angles), so one set
 of parameters works at any resolution.
 
-Eyelids and pupils get settings of their own: a blink lasts three or four frames, and the
-general point settings would flatten it. Each point is one signal (x and y share a cutoff,
-driven by the point's speed); each angle is one signal. A gap (a frame without a face) resets
-the filters, so nothing is carried across a cut. Time steps come from the frames' own times,
-so variable-frame-rate clips are filtered correctly.
+Points are smoothed in the head's own frame. Each frame's landmarks are split into the head's
+rigid motion (a similarity transform fitted to brows, eyes and nose against the first frame
+of the run) and the points' shape in that frame. The motion is estimated from many points, so
+it is already steady and is filtered lightly (``head``); the shape, where dlib's jitter lives,
+is filtered hard (``points``). A moving head therefore does not drag its features behind it.
+
+Eyelids and pupils get settings of their own (``eyes``): a blink lasts three or four frames,
+and the general point settings would flatten it. The mouth (``mouth``) moves fast in speech
+and gets its own too. Each point is one signal (x and y share a
+cutoff, driven by the point's speed); each angle is one signal (``pose``). A gap (a frame
+without a face) resets the filters, so nothing is carried across a cut. Time steps come from
+the frames' own times, so variable-frame-rate clips are filtered correctly.
 """
 
 from __future__ import annotations
@@ -22,6 +29,15 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from toonvec.errors import UsageError
+from toonvec.track.landmarks import EYE_NAMES, MOUTH_NAMES, POINT_NAMES, RIGID, inter_ocular
+from toonvec.track.types import Observation, Point
+
+GROUPS = ("points", "eyes", "mouth", "head", "pose")
+_ROWS = {
+    "eyes": [i for i, name in enumerate(POINT_NAMES) if name in EYE_NAMES],
+    "mouth": [i for i, name in enumerate(POINT_NAMES) if name in MOUTH_NAMES],
+    "points": [i for i, name in enumerate(POINT_NAMES) if name not in EYE_NAMES | MOUTH_NAMES],
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,15 +53,17 @@ class OneEuroSettings:
 class Smoothing:
     """Settings per signal group; ``enabled=False`` leaves the raw tracker output."""
 
-    points: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(1.0, 2.0, 1.0))
-    eyes: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(2.5, 8.0, 4.0))
+    points: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(0.5, 10.0, 1.0))
+    eyes: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(0.5, 10.0, 4.0))
+    mouth: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(0.5, 10.0, 4.0))
+    head: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(1.0, 40.0, 4.0))
     pose: OneEuroSettings = field(default_factory=lambda: OneEuroSettings(0.6, 0.02, 1.0))
     enabled: bool = True
 
     def as_mapping(self) -> dict[str, float]:
         """Flat ``group.parameter -> value`` form, as stored in ``Track.smoothing`` and track files."""
         out: dict[str, float] = {"enabled": 1.0 if self.enabled else 0.0}
-        for group in ("points", "eyes", "pose"):
+        for group in GROUPS:
             settings = getattr(self, group)
             for f in fields(OneEuroSettings):
                 out[f"{group}.{f.name}"] = float(getattr(settings, f.name))
@@ -62,7 +80,7 @@ class Smoothing:
                 result = replace(result, enabled=bool(value))
                 continue
             group, _, name = key.partition(".")
-            if group not in ("points", "eyes", "pose") or name not in {f.name for f in fields(OneEuroSettings)}:
+            if group not in GROUPS or name not in {f.name for f in fields(OneEuroSettings)}:
                 raise UsageError(f"unknown smoothing setting {key!r}; known: {', '.join(sorted(cls().as_mapping()))}")
             if not math.isfinite(value) or value < 0 or (name != "beta" and value == 0):
                 raise UsageError(f"smoothing {key} must be a finite number above 0 (beta may be 0), not {value}")
@@ -115,3 +133,45 @@ class OneEuroFilter:
         smoothed = self._value + a * (value - self._value)
         self._value, self._speed, self._time = smoothed, speed, time
         return smoothed.copy()
+
+
+class TrackSmoother:
+    """Smooths a stream of observations (see the module docstring); resets at every gap."""
+
+    def __init__(self, settings: Smoothing) -> None:
+        self.settings = settings
+        self._template: np.ndarray | None = None  # rigid points (centred) of the run's first frame
+        self._filters: dict[str, OneEuroFilter] = {}
+
+    def __call__(self, obs: Observation) -> Observation:
+        if not obs.found:
+            self._template = None
+            return obs
+        if not self.settings.enabled:
+            return obs
+        landmarks = np.asarray(obs.landmarks, dtype=np.float64)
+        rigid = landmarks[list(RIGID)]
+        centre = rigid.mean(axis=0)
+        if self._template is None:
+            self._template = rigid - centre
+            unit = max(inter_ocular(landmarks), 1.0)  # speeds in inter-ocular distances per second
+            s = self.settings
+            self._filters = {group: OneEuroFilter(getattr(s, group), unit) for group in _ROWS}
+            self._filters.update(centre=OneEuroFilter(s.head, unit), turn=OneEuroFilter(s.head, 1.0),
+                                 pose=OneEuroFilter(s.pose, 1.0))
+        f = self._filters
+        # Similarity (complex gain a, translation centre) taking the template onto this frame.
+        ref = self._template[:, 0] + 1j * self._template[:, 1]
+        cur = (rigid[:, 0] - centre[0]) + 1j * (rigid[:, 1] - centre[1])
+        gain = complex(np.vdot(ref, cur) / np.vdot(ref, ref).real)
+        table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
+        z = ((table[:, 0] - centre[0]) + 1j * (table[:, 1] - centre[1])) / gain  # head frame
+        local = np.column_stack((z.real, z.imag))
+        for group, rows in _ROWS.items():
+            local[rows] = f[group](local[rows], obs.time)
+        (cx, cy), = f["centre"](centre[None, :], obs.time)
+        (gr, gi), = f["turn"](np.array([[gain.real, gain.imag]]), obs.time)
+        z = (local[:, 0] + 1j * local[:, 1]) * complex(gr, gi) + complex(cx, cy)
+        yaw, pitch, roll = f["pose"](np.array([[obs.yaw], [obs.pitch], [obs.roll]]), obs.time)[:, 0]
+        points: dict[str, Point] = {name: (float(v.real), float(v.imag)) for name, v in zip(POINT_NAMES, z)}
+        return replace(obs, points=points, yaw=float(yaw), pitch=float(pitch), roll=float(roll))

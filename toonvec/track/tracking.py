@@ -27,15 +27,13 @@ from toonvec.clip import Frame, open_clip
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
 from toonvec.track.backend import FaceFix, Tracker
-from toonvec.track.landmarks import EYE_NAMES, POINT_NAMES, inter_ocular, named_points
+from toonvec.track.landmarks import named_points
 from toonvec.track.pose import head_pose
 from toonvec.track.pupils import locate_pupils
-from toonvec.track.smoothing import OneEuroFilter, Smoothing
-from toonvec.track.types import Observation, Point, Track
+from toonvec.track.smoothing import Smoothing, TrackSmoother
+from toonvec.track.types import Observation, Track
 
 _PREFETCH = 2
-_EYE_ROWS = [i for i, name in enumerate(POINT_NAMES) if name in EYE_NAMES]
-_OTHER_ROWS = [i for i, name in enumerate(POINT_NAMES) if name not in EYE_NAMES]
 
 
 def resolve_smoothing(smoothing: Smoothing | Mapping[str, float] | bool | None) -> Smoothing:
@@ -62,34 +60,6 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     yaw, pitch, roll = head_pose(landmarks)
     lm = tuple((float(x), float(y)) for x, y in landmarks)
     return Observation(index, time, True, points, lm, yaw, pitch, roll, float(np.clip(fix.confidence, 0.0, 1.0)))
-
-
-class TrackSmoother:
-    """Applies the One Euro filters to a stream of observations, resetting at every gap."""
-
-    def __init__(self, settings: Smoothing) -> None:
-        self.settings = settings
-        self._filters: tuple[OneEuroFilter, OneEuroFilter, OneEuroFilter] | None = None
-
-    def __call__(self, obs: Observation) -> Observation:
-        if not obs.found:
-            self._filters = None
-            return obs
-        if not self.settings.enabled:
-            return obs
-        table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
-        if self._filters is None:
-            # Point speeds in inter-ocular distances per second, fixed for the run of frames.
-            unit = max(inter_ocular(np.array(obs.landmarks)), 1.0)
-            s = self.settings
-            self._filters = (OneEuroFilter(s.points, unit), OneEuroFilter(s.eyes, unit), OneEuroFilter(s.pose, 1.0))
-        points_filter, eyes_filter, pose_filter = self._filters
-        smoothed = table.copy()
-        smoothed[_OTHER_ROWS] = points_filter(table[_OTHER_ROWS], obs.time)
-        smoothed[_EYE_ROWS] = eyes_filter(table[_EYE_ROWS], obs.time)
-        yaw, pitch, roll = pose_filter(np.array([[obs.yaw], [obs.pitch], [obs.roll]]), obs.time)[:, 0]
-        points: dict[str, Point] = {name: (float(x), float(y)) for name, (x, y) in zip(POINT_NAMES, smoothed)}
-        return replace(obs, points=points, yaw=float(yaw), pitch=float(pitch), roll=float(roll))
 
 
 def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Iterator[Frame]:
