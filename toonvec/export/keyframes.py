@@ -1,0 +1,295 @@
+"""Control-point tracks of an animation, and the one keyframe reduction.
+
+Lottie and the animated SVG both morph a path vertex by vertex and
+interpolate linearly between keyframes, so both are written from the same
+plan: every shape becomes a track of absolute control points per frame
+(vertices, and the incoming and outgoing tangent handles), and a keyframe is
+dropped when interpolating its kept neighbours reproduces every one of those
+points within the tolerance. A cubic Bezier is a convex combination of its
+control points, so the same bound holds for every point of the drawn curve.
+
+Numbers are rounded to the fewest decimal places whose rounding error is at
+most half the tolerance; the reduction gets the rest. The error reported is
+measured afterwards, from the rounded numbers, against the exact drawings.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..draw.drawing import Drawing, Shape, check_topology
+from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+from ..errors import ExportError, TopologyError
+from .base import Animation
+from .report import ProgressCallback
+
+#: Most decimal places written, whatever the tolerance.
+MAX_PLACES = 4
+#: Smallest tolerance accepted, in pixels (below it rounding alone would use it up).
+MIN_TOLERANCE = 0.001
+
+
+@dataclass(frozen=True, slots=True)
+class ContourLayout:
+    """One contour of a path: how many vertices, and whether it closes."""
+
+    size: int
+    closed: bool
+
+
+@dataclass(frozen=True, slots=True)
+class ShapeTrack:
+    """One shape over the whole animation.
+
+    ``points[f]`` holds frame f's control points in absolute canvas
+    coordinates, contour after contour, each contour as its ``size``
+    vertices, then their incoming handles, then their outgoing handles. A
+    straight segment's handles sit on its vertices (zero tangents).
+    """
+
+    shape: Shape
+    layout: tuple[ContourLayout, ...]
+    points: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class Tracks:
+    """Every shape's track, in painting order (first is the bottom)."""
+
+    width: int
+    height: int
+    fps: float
+    frame_count: int
+    title: str
+    shapes: tuple[ShapeTrack, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ShapeKeys:
+    """The keyframes kept for one shape: frame numbers and rounded control points."""
+
+    track: ShapeTrack
+    frames: tuple[int, ...]
+    values: np.ndarray
+
+    @property
+    def static(self) -> bool:
+        return len(self.frames) == 1
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframePlan:
+    """What an animated exporter writes, and how close it stays to the drawings."""
+
+    tracks: Tracks
+    tolerance: float
+    places: int
+    shapes: tuple[ShapeKeys, ...]
+    max_error: float
+
+    @property
+    def kept(self) -> int:
+        return sum(len(s.frames) for s in self.shapes)
+
+    @property
+    def total(self) -> int:
+        return len(self.shapes) * self.tracks.frame_count
+
+
+def contour_points(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.ndarray]:
+    """A recording as contours of absolute control points (see :class:`ShapeTrack`).
+
+    A closed contour's last segment ends on its first point (the pen
+    convention), so its final vertex is dropped structurally, whatever the
+    coordinates, and that segment's handles become the closing segment's: the
+    outgoing handle of the last kept vertex and the incoming one of the first.
+    """
+    layouts: list[ContourLayout] = []
+    blocks: list[np.ndarray] = []
+    verts: list[tuple[float, float]] = []
+    ins: list[tuple[float, float]] = []
+    outs: list[tuple[float, float]] = []
+
+    def finish(closed: bool) -> None:
+        if not verts:
+            return
+        if closed and len(verts) > 1:
+            verts.pop()
+            outs.pop()
+            ins[0] = ins.pop()
+        layouts.append(ContourLayout(len(verts), closed))
+        blocks.append(np.array(verts + ins + outs, dtype=float))
+        verts.clear(), ins.clear(), outs.clear()
+
+    for op in recording:
+        if op.op == MOVE_TO:
+            finish(False)
+            p = op.points[0]
+            verts.append(p), ins.append(p), outs.append(p)
+        elif op.op == LINE_TO:
+            p = op.points[0]
+            verts.append(p), ins.append(p), outs.append(p)
+        elif op.op == CURVE_TO:
+            c1, c2, p = op.points
+            outs[-1] = c1
+            verts.append(p), ins.append(c2), outs.append(p)
+        elif op.op == CLOSE_PATH:
+            finish(True)
+        else:
+            raise ExportError(f"unknown pen operation {op.op!r}")
+    finish(False)
+    points = np.vstack(blocks) if blocks else np.zeros((0, 2))
+    return tuple(layouts), points
+
+
+def split_contours(layout: Sequence[ContourLayout], points: np.ndarray) -> Iterator[tuple[ContourLayout, np.ndarray, np.ndarray, np.ndarray]]:
+    """Per contour: (layout, vertices, incoming handles, outgoing handles), all absolute."""
+    start = 0
+    for c in layout:
+        n = c.size
+        yield c, points[start : start + n], points[start + n : start + 2 * n], points[start + 2 * n : start + 3 * n]
+        start += 3 * n
+
+
+def read_tracks(animation: Animation, progress: ProgressCallback | None = None) -> Tracks:
+    """Walk the animation once, checking every frame against the first, and keep only numbers."""
+    reference: Drawing | None = None
+    layouts: list[tuple[ContourLayout, ...]] = []
+    per_frame: list[list[np.ndarray]] = []
+    for index, drawing in enumerate(animation.frames()):
+        if reference is None:
+            reference = drawing
+        else:
+            check_topology(reference, drawing, frame=index)
+            _check_style(reference, drawing, index)
+        if (drawing.width, drawing.height) != (animation.width, animation.height):
+            raise ExportError(
+                f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
+                frame=index,
+            )
+        row = []
+        for k, shape in enumerate(drawing.shapes):
+            layout, pts = contour_points(shape.path)
+            if index == 0:
+                layouts.append(layout)
+            elif layout != layouts[k]:
+                raise TopologyError(f"shape {shape.name!r} opens or closes contours differently from the first frame", frame=index)
+            row.append(pts)
+        per_frame.append(row)
+        if progress is not None:
+            progress(1)
+    if reference is None:
+        raise ExportError("the animation has no frames")
+    if len(per_frame) != animation.frame_count:
+        raise ExportError(f"the animation promised {animation.frame_count} frames but gave {len(per_frame)}")
+    shapes = tuple(
+        ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]))
+        for k, shape in enumerate(reference.shapes)
+    )
+    return Tracks(animation.width, animation.height, animation.fps, len(per_frame), animation.title, shapes)
+
+
+def _check_style(reference: Drawing, drawing: Drawing, index: int) -> None:
+    """Colours and widths are written once per shape, so they must not change (beyond float noise)."""
+    for a, b in zip(reference.shapes, drawing.shapes):
+        if (a.fill, a.stroke) != (b.fill, b.stroke) or not math.isclose(a.stroke_width, b.stroke_width, abs_tol=1e-6):
+            raise ExportError(f"shape {b.name!r} changes its colour or stroke width; only paths may animate", frame=index)
+
+
+def rounding_error(places: int) -> float:
+    """Largest distance a point moves when both coordinates are rounded to ``places``."""
+    return math.sqrt(2.0) * 0.5 * 10.0**-places
+
+
+def places_for(tolerance: float) -> int:
+    """Fewest decimal places whose rounding uses at most half the tolerance."""
+    for places in range(MAX_PLACES + 1):
+        if rounding_error(places) <= tolerance / 2:
+            return places
+    return MAX_PLACES
+
+
+def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
+    """Frames to keep so that linear interpolation stays within ``budget`` of ``points``.
+
+    ``points`` is (frames, n, 2). One keyframe (frame 0) when every frame is
+    within the budget of the first: the path is static. Otherwise the first
+    and last frames are kept, and from each kept frame the next is pushed as
+    far as it will go (galloping, then bisecting). Every accepted span is
+    checked on every frame inside it, so the bound holds even where the
+    search misses a longer span.
+    """
+    count = len(points)
+    if count == 1 or _deviation(points - points[0]) <= budget:
+        return (0,)
+    kept = [0]
+    a = 0
+    while a < count - 1:
+        good, step = a + 1, 1
+        bad = None
+        while True:
+            b = min(a + 2 * step, count - 1)
+            if _span_fits(points, a, b, budget):
+                good = b
+                if b == count - 1:
+                    break
+                step *= 2
+            else:
+                bad = b
+                break
+        if bad is not None:
+            while bad - good > 1:
+                mid = (good + bad) // 2
+                if _span_fits(points, a, mid, budget):
+                    good = mid
+                else:
+                    bad = mid
+        kept.append(good)
+        a = good
+    return tuple(kept)
+
+
+def _span_fits(points: np.ndarray, a: int, b: int, budget: float) -> bool:
+    if b - a < 2:
+        return True
+    t = (np.arange(a + 1, b) - a) / (b - a)
+    lerp = points[a] + t[:, None, None] * (points[b] - points[a])
+    return _deviation(lerp - points[a + 1 : b]) <= budget
+
+
+def _deviation(diff: np.ndarray) -> float:
+    if diff.size == 0:
+        return 0.0
+    return float(np.sqrt((diff**2).sum(axis=-1)).max())
+
+
+def interpolate(frames: Sequence[int], values: np.ndarray, count: int) -> np.ndarray:
+    """What a linear player shows at every frame 0..count-1, from keyframes ``frames``."""
+    if len(frames) == 1:
+        return np.broadcast_to(values[0], (count, *values.shape[1:]))
+    keys = np.asarray(frames)
+    f = np.arange(count)
+    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
+    t = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)[:, None, None]
+    return values[j] * (1.0 - t) + values[j + 1] * t
+
+
+def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
+    """Choose keyframes and rounding for every shape; measure the error actually left."""
+    if not tolerance >= MIN_TOLERANCE:
+        raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
+    places = places_for(tolerance)
+    budget = tolerance - rounding_error(places)
+    keys: list[ShapeKeys] = []
+    worst = 0.0
+    for track in tracks.shapes:
+        frames = reduce_keyframes(track.points, budget)
+        values = np.round(track.points[list(frames)], places) + 0.0
+        shown = interpolate(frames, values, tracks.frame_count)
+        worst = max(worst, _deviation(shown - track.points))
+        keys.append(ShapeKeys(track, frames, values))
+    return KeyframePlan(tracks, tolerance, places, tuple(keys), worst)

@@ -1,0 +1,310 @@
+"""Lottie JSON: one shape layer, one group per face part, animated shape paths.
+
+The few Lottie objects toonvec emits are frozen dataclasses; each field
+declares its JSON key next to its Python name (``key("c")``), and one
+function, :func:`to_json`, turns them into plain JSON. What must be written
+and why is in FORMATS.md (measured on rlottie, lottie-web and python-lottie):
+``v`` for rlottie, ``ip``/``op``/``st``/``ks`` on the layer, ``a p s r o`` on
+every group transform, ``lc``/``lj``/``ml`` on strokes, easing on every
+keyframe but the last. Earlier items are drawn on top in Lottie, so groups and
+the shapes inside them are written in reverse painting order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import gzip
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..atomic import write_bytes_atomic
+from .base import Animation
+from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, read_tracks, split_contours
+from .report import ExportReport, ProgressCallback
+
+#: The bodymovin version written as ``v``: rlottie refuses a file without one.
+BODYMOVIN_VERSION = "5.7.0"
+#: Decimal places of colour channels: enough to give back the exact 8-bit value.
+COLOUR_PLACES = 3
+#: Decimal places of stroke widths.
+WIDTH_PLACES = 2
+
+
+def key(name: str, default: Any = dataclasses.MISSING) -> Any:
+    """A dataclass field written under the Lottie key ``name``."""
+    if default is dataclasses.MISSING:
+        return field(metadata={"key": name})
+    return field(default=default, metadata={"key": name})
+
+
+def to_json(value: Any) -> Any:
+    """Lottie objects to plain JSON values; ``None`` fields are left out, ``ty`` comes first."""
+    if dataclasses.is_dataclass(value):
+        out: dict[str, Any] = {}
+        kind = getattr(value, "TYPE", None)
+        if kind is not None:
+            out["ty"] = kind
+        for f in dataclasses.fields(value):
+            item = getattr(value, f.name)
+            if item is not None:
+                out[f.metadata["key"]] = to_json(item)
+        return out
+    if isinstance(value, (list, tuple)):
+        return [to_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [to_json(v) for v in value.tolist()]
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (float, np.floating)):
+        number = float(value) + 0.0  # no -0
+        return int(number) if number.is_integer() else number
+    return value
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Static:
+    """A property that never changes."""
+
+    animated: int = key("a", 0)
+    value: Any = key("k")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Easing:
+    """One easing handle of a keyframe (scalars: shape keyframes animate a single value)."""
+
+    x: float = key("x")
+    y: float = key("y")
+
+
+LINEAR_OUT = Easing(x=0, y=0)
+LINEAR_IN = Easing(x=1, y=1)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Keyframe:
+    """Value ``value`` from frame ``time``; the last keyframe has no easing."""
+
+    time: float = key("t")
+    value: Sequence[Any] = key("s")
+    ease_out: Easing | None = key("o", None)
+    ease_in: Easing | None = key("i", None)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Animated:
+    animated: int = key("a", 1)
+    keyframes: Sequence[Keyframe] = key("k")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Bezier:
+    """Vertices in absolute coordinates; tangents relative to their vertex."""
+
+    closed: bool = key("c")
+    vertices: Any = key("v")
+    in_tangents: Any = key("i")
+    out_tangents: Any = key("o")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Path:
+    TYPE: ClassVar[str] = "sh"
+    name: str | None = key("nm", None)
+    shape: Static | Animated = key("ks")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Fill:
+    TYPE: ClassVar[str] = "fl"
+    colour: Static = key("c")
+    opacity: Static = key("o", Static(value=100))
+    rule: int = key("r", 1)  # nonzero, as SVG and OpenCV fill
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Stroke:
+    TYPE: ClassVar[str] = "st"
+    colour: Static = key("c")
+    opacity: Static = key("o", Static(value=100))
+    width: Static = key("w")
+    cap: int = key("lc", 2)  # round
+    join: int = key("lj", 2)  # round
+    miter_limit: float = key("ml", 4)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GroupTransform:
+    TYPE: ClassVar[str] = "tr"
+    anchor: Static = key("a", Static(value=(0, 0)))
+    position: Static = key("p", Static(value=(0, 0)))
+    scale: Static = key("s", Static(value=(100, 100)))
+    rotation: Static = key("r", Static(value=0))
+    opacity: Static = key("o", Static(value=100))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Group:
+    TYPE: ClassVar[str] = "gr"
+    name: str = key("nm")
+    items: Sequence[Any] = key("it")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LayerTransform:
+    opacity: Static = key("o", Static(value=100))
+    rotation: Static = key("r", Static(value=0))
+    position: Static = key("p", Static(value=(0, 0, 0)))
+    anchor: Static = key("a", Static(value=(0, 0, 0)))
+    scale: Static = key("s", Static(value=(100, 100, 100)))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ShapeLayer:
+    TYPE: ClassVar[int] = 4
+    index: int = key("ind", 1)
+    name: str = key("nm")
+    in_point: float = key("ip", 0)
+    out_point: float = key("op")
+    start_time: float = key("st", 0)
+    stretch: float = key("sr", 1)
+    auto_orient: int = key("ao", 0)
+    blend_mode: int = key("bm", 0)
+    three_d: int = key("ddd", 0)
+    transform: LayerTransform = key("ks", LayerTransform())
+    shapes: Sequence[Group] = key("shapes")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Composition:
+    tgs: int | None = key("tgs", None)
+    version: str = key("v", BODYMOVIN_VERSION)
+    name: str = key("nm")
+    fps: float = key("fr")
+    in_point: float = key("ip", 0)
+    out_point: float = key("op")
+    width: int = key("w")
+    height: int = key("h")
+    three_d: int = key("ddd", 0)
+    assets: Sequence[Any] = key("assets", ())
+    layers: Sequence[ShapeLayer] = key("layers")
+
+
+def colour(hex_colour: str) -> Static:
+    """``#rrggbb`` as Lottie's [r, g, b, 1] in 0..1."""
+    rgb = [round(int(hex_colour[i : i + 2], 16) / 255.0, COLOUR_PLACES) for i in (1, 3, 5)]
+    return Static(value=(*rgb, 1))
+
+
+def _beziers(keys: ShapeKeys, index: int, places: int) -> list[Bezier]:
+    """One Bezier per contour of kept keyframe ``index`` (tangents from rounded points, so exact)."""
+    out = []
+    for layout, v, i, o in split_contours(keys.track.layout, keys.values[index]):
+        out.append(
+            Bezier(
+                closed=layout.closed,
+                vertices=v,
+                in_tangents=np.round(i - v, places) + 0.0,
+                out_tangents=np.round(o - v, places) + 0.0,
+            )
+        )
+    return out
+
+
+def _shape_group(keys: ShapeKeys, places: int) -> Group:
+    """``sh`` per contour, then stroke (on top) and fill, then the transform."""
+    shape = keys.track.shape
+    per_key = [_beziers(keys, k, places) for k in range(len(keys.frames))]
+    items: list[Any] = []
+    for c in range(len(keys.track.layout)):
+        if keys.static:
+            prop: Static | Animated = Static(value=per_key[0][c])
+        else:
+            last = len(keys.frames) - 1
+            prop = Animated(
+                keyframes=[
+                    Keyframe(time=t, value=[per_key[k][c]])
+                    if k == last
+                    else Keyframe(time=t, value=[per_key[k][c]], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
+                    for k, t in enumerate(keys.frames)
+                ]
+            )
+        items.append(Path(shape=prop))
+    if shape.stroke and shape.stroke_width > 0:
+        items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
+    if shape.fill:
+        items.append(Fill(colour=colour(shape.fill)))
+    items.append(GroupTransform())
+    return Group(name=shape.name, items=items)
+
+
+def part_runs(shapes: Sequence[ShapeKeys]) -> list[tuple[str, list[ShapeKeys]]]:
+    """Consecutive shapes of one part, in painting order (a part split by another stays split)."""
+    runs: list[tuple[str, list[ShapeKeys]]] = []
+    for s in shapes:
+        part = s.track.shape.part
+        if runs and runs[-1][0] == part:
+            runs[-1][1].append(s)
+        else:
+            runs.append((part, [s]))
+    return runs
+
+
+def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
+    """The plan as a Lottie composition (bottom shapes last, as Lottie paints)."""
+    tracks = plan.tracks
+    groups = [
+        Group(name=part, items=[*(_shape_group(s, plan.places) for s in reversed(members)), GroupTransform()])
+        for part, members in reversed(part_runs(plan.shapes))
+    ]
+    layer = ShapeLayer(name=tracks.title or "face", out_point=tracks.frame_count, shapes=groups)
+    return Composition(
+        tgs=1 if tgs else None,
+        name=tracks.title or "toonvec",
+        fps=tracks.fps,
+        out_point=tracks.frame_count,
+        width=tracks.width,
+        height=tracks.height,
+        layers=[layer],
+    )
+
+
+def lottie_bytes(plan: KeyframePlan, *, tgs: bool = False) -> bytes:
+    """Compact, deterministic JSON (same plan, same bytes)."""
+    data = to_json(lottie_composition(plan, tgs=tgs))
+    return json.dumps(data, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+
+
+def gzip_bytes(data: bytes) -> bytes:
+    """gzip with no timestamp or name, so output is reproducible."""
+    return gzip.compress(data, compresslevel=9, mtime=0)
+
+
+def export_lottie(
+    animation: Animation,
+    path: str | Path,
+    *,
+    tolerance: float = 0.25,
+    progress: ProgressCallback | None = None,
+) -> ExportReport:
+    """Write ``animation`` as Lottie JSON; keyframes within ``tolerance`` px are dropped."""
+    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
+    data = lottie_bytes(plan)
+    write_bytes_atomic(path, data)
+    return ExportReport(
+        format="lottie",
+        path=str(path),
+        frames=plan.tracks.frame_count,
+        duration=plan.tracks.frame_count / plan.tracks.fps,
+        bytes=len(data),
+        gzipped_bytes=len(gzip_bytes(data)),
+        keyframes_kept=plan.kept,
+        keyframes_total=plan.total,
+        max_error=plan.max_error,
+        tolerance=tolerance,
+    )
