@@ -69,6 +69,16 @@ def build_parser() -> argparse.ArgumentParser:
     draw.add_argument("-o", "--output", required=True, help="OUT.svg or OUT.png")
     draw.add_argument("-f", "--force", action="store_true", help="overwrite OUT if it exists")
     draw.set_defaults(run=_run_draw)
+
+    from .track.command import add_track_arguments, run_track
+
+    track = commands.add_parser(
+        "track",
+        help="track the face in a clip and write a track file (points, head pose, confidence per frame)",
+        description="Track a talking face: dlib 68-point landmarks mapped to the face model's point names.",
+    )
+    add_track_arguments(track)
+    track.set_defaults(run=run_track)
     return parser
 
 

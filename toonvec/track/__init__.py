@@ -5,6 +5,7 @@
 
 from toonvec.track.backend import FaceFix, Tracker
 from toonvec.track.smoothing import OneEuroSettings, Smoothing
+from toonvec.track.trackfile import load_track, save_track
 from toonvec.track.tracking import track_clip
 from toonvec.track.types import Observation, Point, Track
 
@@ -16,5 +17,7 @@ __all__ = [
     "Smoothing",
     "Track",
     "Tracker",
+    "load_track",
+    "save_track",
     "track_clip",
 ]

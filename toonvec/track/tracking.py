@@ -149,7 +149,8 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     where = "" if start is None and end is None else f" between {start or 0:g} s and {'the end' if end is None else f'{end:g} s'}"
     if not any(o.found for o in observations):
         which = "" if face == 0 else f" (face {face} was asked for)"
-        raise NoFaceError(f"no face found in {len(observations)} frames{where}{which}", path=path)
+        broke = f"; decoding stopped early: {warnings[0]}" if warnings else ""
+        raise NoFaceError(f"no face found in {len(observations)} frames{where}{which}{broke}", path=path)
     # A clip read to its end reports the frames it really had, not the container's estimate.
     clip_info = replace(info, frame_count=decoded) if reached_end else info
     return Track(clip_info, tuple(observations), settings.as_mapping(), warnings)

@@ -1,0 +1,78 @@
+"""``toonvec track CLIP -o CLIP.track.json``: the tracker on the command line.
+
+Only argument handling lives here; ``toonvec.cli`` turns any ToonvecError into one line on
+stderr and its exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from pathlib import Path
+
+from toonvec.errors import UsageError
+
+
+def _smoothing_pair(text: str) -> tuple[str, float]:
+    key, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE such as eyes.min_cutoff=1.5, not {text!r}")
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{key}: {value!r} is not a number") from None
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"{key}: {value!r} is not a finite number")
+    return key.strip(), number
+
+
+def add_track_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``track`` subcommand's options."""
+    parser.add_argument("clip", metavar="CLIP", help="a video (mp4, mov, avi, mkv, webm ...), an image sequence "
+                        "pattern such as frames/%%04d.png, or a still image")
+    parser.add_argument("-o", "--output", default=None, help="track file to write (default: CLIP.track.json)")
+    parser.add_argument("-f", "--force", action="store_true", help="overwrite the output if it exists")
+    parser.add_argument("--face", type=int, default=0, metavar="N",
+                        help="which face to follow: 0 = the largest at the first detection (default), 1 = the next ...")
+    parser.add_argument("--start", type=float, default=None, metavar="SECONDS", help="track from this time on")
+    parser.add_argument("--end", type=float, default=None, metavar="SECONDS", help="track up to this time")
+    parser.add_argument("--partial", action="store_true",
+                        help="keep the frames decoded before a broken clip's break (with a warning) instead of failing")
+    parser.add_argument("--no-smoothing", action="store_true", help="write the raw tracker output")
+    parser.add_argument("--smoothing", action="append", type=_smoothing_pair, default=[], metavar="KEY=VALUE",
+                        help="One Euro setting, e.g. eyes.min_cutoff=1.0 or mouth.beta=20 (groups: points, eyes, "
+                        "mouth, head, pose; parameters: min_cutoff, beta, d_cutoff); repeatable")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no summary on stderr")
+
+
+def default_output(clip: str) -> Path:
+    """``talk.mp4`` -> ``talk.mp4.track.json``; an image-sequence pattern -> ``track.json`` beside its files."""
+    if "%" in clip:
+        return Path(clip).parent / "track.json"
+    return Path(clip + ".track.json")
+
+
+def run_track(args: argparse.Namespace) -> int:
+    """Track ``args.clip`` and write the track file; returns the exit code."""
+    from toonvec.cli import check_output_path
+    from toonvec.track import save_track, track_clip
+
+    if args.no_smoothing and args.smoothing:
+        raise UsageError("--no-smoothing and --smoothing contradict each other")
+    smoothing: dict[str, float] | bool | None = False if args.no_smoothing else (dict(args.smoothing) or None)
+    output = Path(args.output) if args.output else default_output(args.clip)
+    clip_path = Path(args.clip)
+    check_output_path(output, force=args.force, inputs=[clip_path])
+    with warnings.catch_warnings():
+        # A partial clip's warning is reported below as one line, not as a Python warning.
+        warnings.simplefilter("ignore")
+        track = track_clip(args.clip, face=args.face, smoothing=smoothing, progress=not args.quiet, partial=args.partial, start=args.start, end=args.end)
+    save_track(track, output)
+    for message in track.warnings:
+        print(f"toonvec: warning: {message}", file=sys.stderr)
+    if not args.quiet:
+        found = sum(1 for obs in track.frames if obs.found)
+        print(f"toonvec: a face in {found} of {len(track.frames)} frames -> {output}", file=sys.stderr)
+    return 0

@@ -1,0 +1,114 @@
+"""Track files: a whole track as JSON, validated by ``schemas/track.schema.json`` both ways.
+
+Writing validates what is emitted and goes through a temporary file in the target folder,
+renamed into place when complete (:func:`toonvec.atomic.atomic_path`), so no half-written
+track is ever left. Reading treats the file as untrusted: its size is bounded before parsing,
+NaN/Infinity are refused, deep nesting is caught, the schema bounds every array and number,
+and frames must come in order. Every problem is a :class:`TrackError` naming the file and the
+field.
+
+Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree): far below the
+tracker's own precision, and it keeps files small (about 3 kB per face frame).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any
+
+from toonvec.atomic import atomic_path
+from toonvec.clip import ClipInfo
+from toonvec.errors import TrackError
+from toonvec.jsonio import read_json, validate
+from toonvec.track.landmarks import POINT_NAMES
+from toonvec.track.types import Observation, Track
+
+SCHEMA = "track.schema.json"
+FORMAT = "toonvec-track"
+VERSION = 1
+#: Largest track file read (a 30 fps clip of several hours stays below it).
+MAX_TRACK_BYTES = 1 << 30
+
+
+def _frame_to_json(obs: Observation) -> dict[str, Any]:
+    if not obs.found:
+        return {"index": obs.index, "time": round(obs.time, 6), "found": False}
+    return {
+        "index": obs.index,
+        "time": round(obs.time, 6),
+        "found": True,
+        "points": {name: [round(obs.points[name][0], 3), round(obs.points[name][1], 3)] for name in POINT_NAMES},
+        "landmarks": [[round(x, 3), round(y, 3)] for x, y in obs.landmarks],
+        "yaw": round(obs.yaw, 3),
+        "pitch": round(obs.pitch, 3),
+        "roll": round(obs.roll, 3),
+        "confidence": round(obs.confidence, 4),
+    }
+
+
+def track_to_json(track: Track) -> dict[str, Any]:
+    """The JSON document of a track (what :func:`save_track` writes)."""
+    clip = track.clip
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "clip": {"path": clip.path, "width": clip.width, "height": clip.height, "fps": clip.fps,
+                 "frame_count": clip.frame_count},
+        "smoothing": {key: float(value) for key, value in track.smoothing.items()},
+        "warnings": list(track.warnings),
+        "frames": [_frame_to_json(obs) for obs in track.frames],
+    }
+
+
+def save_track(track: Track, path: str | os.PathLike[str]) -> None:
+    """Write ``track`` as a validated JSON track file, atomically."""
+    document = track_to_json(track)
+    validate(document, SCHEMA, source=os.fspath(path), error=TrackError)
+    try:
+        text = json.dumps(document, allow_nan=False, separators=(",", ":"))
+    except ValueError as exc:  # a NaN or infinity slipped into the track
+        raise TrackError(f"cannot be written: {exc}", path=path) from None
+    with atomic_path(path) as tmp:
+        tmp.write_text(text + "\n", encoding="utf-8")
+
+
+def _point(value: list[float]) -> tuple[float, float]:
+    return (float(value[0]), float(value[1]))
+
+
+def track_from_json(document: Any, *, source: str) -> Track:
+    """A Track from a parsed track document; validates it first."""
+    validate(document, SCHEMA, source=source, error=TrackError)
+    frames: list[Observation] = []
+    previous_index, previous_time = -1, -math.inf
+    for i, item in enumerate(document["frames"]):
+        index, time = int(item["index"]), float(item["time"])
+        if index <= previous_index:
+            raise TrackError(f"field frames/{i}/index: {index} does not follow {previous_index}", path=source)
+        if time < previous_time:
+            raise TrackError(f"field frames/{i}/time: {time} comes before the previous frame's {previous_time}",
+                             path=source)
+        previous_index, previous_time = index, time
+        if not item["found"]:
+            frames.append(Observation.missing(index, time))
+            continue
+        frames.append(Observation(
+            index, time, True,
+            {name: _point(item["points"][name]) for name in POINT_NAMES},
+            tuple(_point(p) for p in item["landmarks"]),
+            float(item["yaw"]), float(item["pitch"]), float(item["roll"]), float(item["confidence"]),
+        ))
+    clip = document["clip"]
+    info = ClipInfo(str(clip["path"]), int(clip["width"]), int(clip["height"]), float(clip["fps"]),
+                    int(clip["frame_count"]))
+    smoothing = {str(k): float(v) for k, v in document["smoothing"].items()}
+    return Track(info, tuple(frames), smoothing, tuple(document.get("warnings", ())))
+
+
+def load_track(path: str | os.PathLike[str]) -> Track:
+    """Read and check a track file; any problem is a TrackError naming the file and field."""
+    source = os.fspath(path)
+    document = read_json(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
+    return track_from_json(document, source=source)
