@@ -103,8 +103,9 @@ class DlibTracker:
     REDETECT_THRESHOLD = -0.5
     #: Landmarks that move more than this (inter-ocular distances) in one frame trigger a re-detect.
     JUMP = 0.35
-    #: Mean absolute change of the face patch (0..255 grey levels) that suggests a cut.
-    CUT_CHANGE = 40.0
+    #: Correlation between the face patch now and one frame ago below which a cut is suspected
+    #: (a fade or a lighting change keeps the correlation high; a different picture does not).
+    CUT_CORRELATION = 0.6
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 5,
                  detect_threshold: float = 0.0, model_path: str | None = None) -> None:
@@ -296,17 +297,24 @@ class DlibTracker:
         return points
 
     def _thumbnail(self, image: np.ndarray, box: Box) -> np.ndarray | None:
-        """A 16x16 grey thumbnail of the face box, to notice abrupt changes (cuts) cheaply."""
+        """A 16x16 grey thumbnail of the face box, normalised to zero mean and unit norm.
+
+        None when the box is off the picture or the patch is flat (no face can be there).
+        """
         height, width = image.shape[:2]
         x0, y0 = int(max(0, box[0])), int(max(0, box[1]))
         x1, y1 = int(min(width, box[2])), int(min(height, box[3]))
         if x1 - x0 < 4 or y1 - y0 < 4:
             return None
         patch = cv2.resize(image[y0:y1, x0:x1], (16, 16), interpolation=cv2.INTER_AREA)
-        return cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float32)
+        grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float32).ravel()
+        grey -= grey.mean()
+        norm = float(np.linalg.norm(grey))
+        return None if norm < 16.0 else grey / norm
 
     def _patch_changed(self, image: np.ndarray, box: Box) -> bool:
+        """Whether the face's patch stopped looking like last frame's (a cut, or the face left)."""
         if self._thumb is None:
             return False
         now = self._thumbnail(image, box)
-        return now is None or float(np.abs(now - self._thumb).mean()) > self.CUT_CHANGE
+        return now is None or float(now @ self._thumb) < self.CUT_CORRELATION

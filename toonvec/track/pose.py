@@ -26,8 +26,9 @@ from toonvec.track.landmarks import LEFT_EYE, RIGHT_EYE
 
 #: Nose bridge distance from the head's vertical axis, in silhouette half-widths.
 NOSE_DEPTH = 1.25
-#: Nose-tip position between eye line (0) and mouth-corner line (1) for a level head.
-LEVEL_NOSE_RATIO = 0.62
+#: Nose-tip position between eye line (0) and mouth-corner line (1) for a level head, as
+#: dlib places these points on frontal faces (0.36-0.38 on the test clip's speaker).
+LEVEL_NOSE_RATIO = 0.37
 #: Nose tip depth in front of the eye-mouth plane, in eye-to-mouth distances.
 NOSE_TIP_DEPTH = 0.55
 
