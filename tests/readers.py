@@ -1,0 +1,146 @@
+"""Independent readers of what the exporters write, for the tests.
+
+They decode a Lottie document or an animated SVG the way the formats define
+it (linear keyframes, tangents relative to vertices, earlier Lottie items on
+top, SMIL keyTimes) back into a :class:`Drawing`, without using the
+exporters' code, so the tests can check that the numbers in a file mean the
+geometry we claim, and render that geometry with the OpenCV reference.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+from lxml import etree
+
+from toonvec.draw.drawing import Drawing, Shape
+from toonvec.draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, PathOp
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def _lerp_keyframes(prop: dict, frame: float):
+    """A property's value at ``frame``: static, or linear between keyframes (last value held)."""
+    if not prop["a"]:
+        return prop["k"]
+    keys = prop["k"]
+    if frame <= keys[0]["t"]:
+        return keys[0]["s"][0]
+    for a, b in zip(keys, keys[1:]):
+        if a["t"] <= frame < b["t"]:
+            t = (frame - a["t"]) / (b["t"] - a["t"])
+            return {
+                "c": a["s"][0]["c"],
+                **{k: (1 - t) * np.asarray(a["s"][0][k], float) + t * np.asarray(b["s"][0][k], float) for k in "vio"},
+            }
+    return keys[-1]["s"][0]
+
+
+def bezier_ops(bez: dict) -> list[PathOp]:
+    """A Lottie Bezier as pen calls: M, one C per segment, the closing C, then Z."""
+    v = np.asarray(bez["v"], float)
+    i = np.asarray(bez["i"], float) + v
+    o = np.asarray(bez["o"], float) + v
+    ops = [PathOp(MOVE_TO, (tuple(v[0]),))]
+    for k in range(1, len(v)):
+        ops.append(PathOp(CURVE_TO, (tuple(o[k - 1]), tuple(i[k]), tuple(v[k]))))
+    if bez["c"]:
+        ops.append(PathOp(CURVE_TO, (tuple(o[-1]), tuple(i[0]), tuple(v[0]))))
+        ops.append(PathOp(CLOSE_PATH))
+    return ops
+
+
+def _hex(colour: list[float]) -> str:
+    return "#" + "".join(f"{round(c * 255):02x}" for c in colour[:3])
+
+
+def lottie_drawing(doc: dict, frame: float) -> Drawing:
+    """What a Lottie document of toonvec's shape shows at ``frame``, bottom shape first."""
+    shapes = []
+    for layer in reversed(doc["layers"]):
+        for part in reversed(layer["shapes"]):
+            assert part["ty"] == "gr" and part["it"][-1]["ty"] == "tr"
+            for sub in reversed(part["it"][:-1]):
+                assert sub["ty"] == "gr" and sub["it"][-1]["ty"] == "tr"
+                ops: list[PathOp] = []
+                fill = stroke = None
+                width = 0.0
+                for item in sub["it"]:
+                    if item["ty"] == "sh":
+                        ops += bezier_ops(_lerp_keyframes(item["ks"], frame))
+                    elif item["ty"] == "fl":
+                        fill = _hex(item["c"]["k"])
+                    elif item["ty"] == "st":
+                        stroke, width = _hex(item["c"]["k"]), float(item["w"]["k"])
+                shapes.append(Shape(part["nm"], sub["nm"], tuple(ops), fill, stroke, width))
+    return Drawing(doc["w"], doc["h"], tuple(shapes))
+
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def parse_path(d: str) -> list[tuple[str, list[float]]]:
+    """SVG path data as (command, numbers) pairs (absolute M, L, C, Z only)."""
+    out = []
+    for m in re.finditer(r"([MLCZ])([^MLCZ]*)", d):
+        out.append((m.group(1), [float(x) for x in _NUMBER.findall(m.group(2))]))
+    return out
+
+
+def path_ops(d: str) -> list[PathOp]:
+    ops = []
+    for cmd, nums in parse_path(d):
+        pts = [tuple(nums[k : k + 2]) for k in range(0, len(nums), 2)]
+        if cmd == "M":
+            ops.append(PathOp(MOVE_TO, (pts[0],)))
+        elif cmd == "L":
+            ops.append(PathOp(LINE_TO, (pts[0],)))
+        elif cmd == "C":
+            ops.append(PathOp(CURVE_TO, tuple(pts)))
+        else:
+            ops.append(PathOp(CLOSE_PATH))
+    return ops
+
+
+def _smil_value(path: etree._Element, time: float) -> str:
+    """The ``d`` a linear SMIL player shows at ``time`` (seconds), or the base ``d``."""
+    anim = path.find(f"{SVG}animate")
+    if anim is None:
+        return path.get("d")
+    dur = float(anim.get("dur").rstrip("s"))
+    local = (time % dur) / dur
+    times = [float(t) for t in anim.get("keyTimes").split(";")]
+    values = anim.get("values").split(";")
+    for k in range(len(times) - 1):
+        if times[k] <= local < times[k + 1]:
+            a, b = parse_path(values[k]), parse_path(values[k + 1])
+            t = (local - times[k]) / (times[k + 1] - times[k])
+            parts = []
+            for (ca, na), (cb, nb) in zip(a, b):
+                assert ca == cb
+                nums = (1 - t) * np.asarray(na) + t * np.asarray(nb)
+                parts.append(ca + " ".join(repr(float(x)) for x in nums))
+            return " ".join(parts)
+    return values[-1]
+
+
+def svg_drawing(data: bytes, time: float) -> Drawing:
+    """What an animated SVG of toonvec's shape shows at ``time`` seconds."""
+    root = etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True))
+    shapes = []
+    for group in root.findall(f"{SVG}g"):
+        for path in group.findall(f"{SVG}path"):
+            fill = path.get("fill")
+            stroke = path.get("stroke")
+            shapes.append(
+                Shape(
+                    group.get("id"),
+                    path.get("id"),
+                    tuple(path_ops(_smil_value(path, time))),
+                    None if fill == "none" else fill,
+                    stroke,
+                    float(path.get("stroke-width", 0)),
+                )
+            )
+    return Drawing(int(root.get("width")), int(root.get("height")), tuple(shapes))

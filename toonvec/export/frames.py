@@ -1,0 +1,79 @@
+"""Frame sequences: one SVG or PNG per output frame, in a folder that appears whole.
+
+Frames are written as they are drawn, so memory does not grow with the
+length of the clip, and into a temporary folder renamed into place at the end
+(an interrupted export leaves no half-filled folder).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from ..atomic import atomic_dir, write_bytes_atomic
+from ..draw.drawing import Drawing
+from ..errors import ExportError
+from .base import Animation
+from .raster import write_png
+from .report import ExportReport, ProgressCallback
+from .svg import drawing_to_svg
+
+#: Frame file names: numbered from 0 in output order.
+NAME = "frame_{index:05d}{suffix}"
+
+
+def frame_name(index: int, suffix: str) -> str:
+    return NAME.format(index=index, suffix=suffix)
+
+
+def _write_svg(drawing: Drawing, path: Path) -> None:
+    write_bytes_atomic(path, drawing_to_svg(drawing))
+
+
+def _write_png(drawing: Drawing, path: Path) -> None:
+    write_png(drawing, path)
+
+
+def _export_frames(
+    animation: Animation,
+    path: str | Path,
+    fmt: str,
+    suffix: str,
+    write: Callable[[Drawing, Path], None],
+    progress: ProgressCallback | None,
+) -> ExportReport:
+    total = 0
+    count = 0
+    with atomic_dir(path) as folder:
+        for index, drawing in enumerate(animation.frames()):
+            target = folder / frame_name(index, suffix)
+            write(drawing, target)
+            total += target.stat().st_size
+            count += 1
+            if progress is not None:
+                progress(1)
+        if count == 0:
+            raise ExportError("the animation has no frames", path=path)
+    return ExportReport(format=fmt, path=str(path), frames=count, duration=count / animation.fps, bytes=total)
+
+
+def export_svg_frames(
+    animation: Animation,
+    path: str | Path,
+    *,
+    tolerance: float = 0.25,
+    progress: ProgressCallback | None = None,
+) -> ExportReport:
+    """One static SVG per frame (exact: ``tolerance`` does not apply)."""
+    return _export_frames(animation, path, "svg-frames", ".svg", _write_svg, progress)
+
+
+def export_png_frames(
+    animation: Animation,
+    path: str | Path,
+    *,
+    tolerance: float = 0.25,
+    progress: ProgressCallback | None = None,
+) -> ExportReport:
+    """One transparent PNG per frame, from the OpenCV reference raster."""
+    return _export_frames(animation, path, "png-frames", ".png", _write_png, progress)

@@ -1,0 +1,93 @@
+"""Animations made from animations: fitted to another canvas, or played at another rate.
+
+Both stream: a fitted animation maps one drawing at a time through a
+transform pen; a resampled one keeps two neighbouring drawings and
+interpolates between them, which is possible because every frame has the
+same topology.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+from ..draw.drawing import Drawing, Shape, check_topology
+from ..draw.pens import Affine, PathOp, RecordingPen, TransformPen, replay
+from ..errors import ExportError
+from .base import Animation
+
+
+def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:
+    """The drawing mapped through ``transform`` onto a ``width`` x ``height`` canvas."""
+    shapes = []
+    for s in drawing.shapes:
+        rec = RecordingPen()
+        replay(s.path, TransformPen(rec, transform))
+        shapes.append(Shape(s.part, s.name, rec.recording(), s.fill, s.stroke, s.stroke_width * transform.mean_scale))
+    return Drawing(width, height, tuple(shapes), drawing.title)
+
+
+def fit_canvas(animation: Animation, width: int, height: int) -> Animation:
+    """Scale uniformly and centre, so the whole canvas fits ``width`` x ``height``."""
+    if (animation.width, animation.height) == (width, height):
+        return animation
+    scale = min(width / animation.width, height / animation.height)
+    offset_x = (width - animation.width * scale) / 2
+    offset_y = (height - animation.height * scale) / 2
+    transform = Affine(scale, 0.0, 0.0, scale, offset_x, offset_y)
+
+    def frames() -> Iterator[Drawing]:
+        for drawing in animation.frames():
+            yield transform_drawing(drawing, transform, width, height)
+
+    return Animation(width, height, animation.fps, animation.frame_count, frames, animation.title, animation.source_frames)
+
+
+def lerp_drawing(a: Drawing, b: Drawing, t: float) -> Drawing:
+    """The drawing a fraction ``t`` of the way from ``a`` to ``b`` (same topology)."""
+    if t == 0.0:
+        return a
+    shapes = []
+    for sa, sb in zip(a.shapes, b.shapes):
+        ops = tuple(
+            PathOp(
+                pa.op,
+                tuple((xa + (xb - xa) * t, ya + (yb - ya) * t) for (xa, ya), (xb, yb) in zip(pa.points, pb.points)),
+            )
+            for pa, pb in zip(sa.path, sb.path)
+        )
+        shapes.append(Shape(sa.part, sa.name, ops, sa.fill, sa.stroke, sa.stroke_width))
+    return Drawing(a.width, a.height, tuple(shapes), a.title)
+
+
+def resampled_count(animation: Animation, fps: float) -> int:
+    """Frames at ``fps`` covering the same duration."""
+    return max(1, round(animation.frame_count * fps / animation.fps))
+
+
+def resample(animation: Animation, fps: float) -> Animation:
+    """The same motion at ``fps``: output frame j shows time j / fps, interpolated linearly."""
+    if math.isclose(fps, animation.fps):
+        return animation
+    count = resampled_count(animation, fps)
+    ratio = animation.fps / fps
+
+    def frames() -> Iterator[Drawing]:
+        source = iter(animation.frames())
+        current = next(source, None)
+        if current is None:
+            raise ExportError("the animation has no frames")
+        following = next(source, None)
+        index = 0
+        for j in range(count):
+            position = min(j * ratio, animation.frame_count - 1)
+            while following is not None and position >= index + 1 - 1e-9:
+                current, following, index = following, next(source, None), index + 1
+            t = position - index
+            if t <= 1e-9 or following is None:
+                yield current
+            else:
+                check_topology(current, following, frame=index + 1)
+                yield lerp_drawing(current, following, t)
+
+    return Animation(animation.width, animation.height, fps, count, frames, animation.title)

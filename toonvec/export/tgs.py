@@ -1,0 +1,87 @@
+"""Telegram animated stickers: the Lottie JSON, gzipped, within Telegram's limits.
+
+Telegram's rules (core.telegram.org/animated_stickers, see FORMATS.md
+section 2): 512x512, 30 or 60 fps, at most 3 s, at most 64 KB compressed, and
+none of a list of After Effects features (toonvec's Lottie uses none of them:
+one shape layer of groups, paths, fills, strokes and transforms). The
+animation is fitted to the canvas, resampled to 30 fps (60 when it runs
+faster than 45 fps), and its tolerance raised step by step until the file
+fits; if it never does, the export fails and nothing is written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..atomic import write_bytes_atomic
+from ..errors import ExportError
+from .base import Animation
+from .keyframes import plan_keyframes, read_tracks
+from .lottie import gzip_bytes, lottie_bytes
+from .reframe import fit_canvas, resample
+from .report import ExportReport, ProgressCallback
+
+SIZE = 512
+MAX_SECONDS = 3.0
+MAX_BYTES = 64 * 1024
+RATES = (30, 60)
+#: Each retry multiplies the tolerance by this...
+TOLERANCE_STEP = 1.5
+#: ...up to this many pixels (on the 512 px canvas), past which the face would visibly wobble.
+MAX_TOLERANCE = 4.0
+
+
+def sticker_rate(fps: float) -> int:
+    """Telegram's rate nearest in spirit: 30 fps, or 60 fps for anything faster than 45."""
+    return 60 if fps > 45 else 30
+
+
+def export_tgs(
+    animation: Animation,
+    path: str | Path,
+    *,
+    tolerance: float = 0.25,
+    progress: ProgressCallback | None = None,
+    limit: int = MAX_BYTES,
+) -> ExportReport:
+    """Write ``animation`` as a ``.tgs`` sticker, or raise ExportError saying which limit it breaks.
+
+    ``limit`` is the largest file in bytes (Telegram's 64 KB unless a smaller one is wanted).
+    """
+    if animation.duration > MAX_SECONDS + 1e-6:
+        raise ExportError(
+            f"a Telegram sticker lasts at most {MAX_SECONDS:g} s and this animation lasts "
+            f"{animation.duration:.2f} s; pick at most 3 s of the clip with --start/--end",
+            path=path,
+        )
+    fps = sticker_rate(animation.fps)
+    sticker = resample(fit_canvas(animation, SIZE, SIZE), fps)
+    if sticker.frame_count / fps > MAX_SECONDS + 1e-6:
+        raise ExportError(f"resampled to {fps} fps the sticker would exceed {MAX_SECONDS:g} s; use --start/--end", path=path)
+    tracks = read_tracks(sticker, progress)
+    tried = tolerance
+    while True:
+        plan = plan_keyframes(tracks, tried)
+        data = gzip_bytes(lottie_bytes(plan, tgs=True))
+        if len(data) <= limit:
+            break
+        if tried >= MAX_TOLERANCE:
+            raise ExportError(
+                f"the sticker is {len(data) / 1024:.1f} KB even at a tolerance of {tried:.2g} px, over "
+                f"the {limit / 1024:g} KB limit; export a shorter part with --start/--end",
+                path=path,
+            )
+        tried = min(MAX_TOLERANCE, tried * TOLERANCE_STEP)
+    write_bytes_atomic(path, data)
+    return ExportReport(
+        format="tgs",
+        path=str(path),
+        frames=tracks.frame_count,
+        duration=tracks.frame_count / fps,
+        bytes=len(data),
+        gzipped_bytes=len(data),
+        keyframes_kept=plan.kept,
+        keyframes_total=plan.total,
+        max_error=plan.max_error,
+        tolerance=tried,
+    )
