@@ -7,7 +7,8 @@ NaN/Infinity are refused, deep nesting is caught, the schema bounds every array 
 and frames must come in order. Every problem is a :class:`TrackError` naming the file and the
 field.
 
-Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree): far below the
+Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree; times are kept
+exactly, they are the container's): far below the
 tracker's own precision, and it keeps files small (about 3 kB per face frame).
 """
 
@@ -34,10 +35,10 @@ MAX_TRACK_BYTES = 1 << 30
 
 def _frame_to_json(obs: Observation) -> dict[str, Any]:
     if not obs.found:
-        return {"index": obs.index, "time": round(obs.time, 6), "found": False}
+        return {"index": obs.index, "time": obs.time, "found": False}
     return {
         "index": obs.index,
-        "time": round(obs.time, 6),
+        "time": obs.time,
         "found": True,
         "points": {name: [round(obs.points[name][0], 3), round(obs.points[name][1], 3)] for name in POINT_NAMES},
         "landmarks": [[round(x, 3), round(y, 3)] for x, y in obs.landmarks],
