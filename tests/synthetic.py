@@ -79,3 +79,40 @@ def drawing_at(index: int, frame_count: int = 60, size: int = 512, model_name: s
     """Output frame ``index`` of :func:`talking_animation`, drawn alone."""
     model = load_model(model_name)
     return draw_face(model, pose_at(model, frame_position(index, frame_count)), size=size)
+
+
+def custom_animation(poses, *, fps: float = 30.0, size: int = 512, model_name: str = "male", title: str = "custom") -> Animation:
+    """An Animation of ``poses(model)`` (a function returning the list of poses), drawn on demand."""
+    model = load_model(model_name)
+    script = poses(model)
+
+    def frames() -> Iterator[Drawing]:
+        for pose in script:
+            yield draw_face(model, pose, size=size)
+
+    first = draw_face(model, script[0], size=size)
+    return Animation(first.width, first.height, fps, len(script), frames, title=title)
+
+
+def mouth_only(frame_count: int = 30) -> Animation:
+    """Only the mouth moves: every other path is static."""
+
+    def poses(model):
+        out = []
+        for k in range(frame_count):
+            pts = dict(model.points)
+            x, y = pts["2.3"]
+            pts["2.3"] = (x, y + 20.0 * abs(np.sin(np.pi * k / 10)))
+            out.append(Pose(pts))
+        return out
+
+    return custom_animation(poses, title="mouth-only")
+
+
+def linear_turn(frame_count: int = 30) -> Animation:
+    """The head turns at a constant rate: every point moves linearly, so two keyframes suffice."""
+
+    def poses(model):
+        return [Pose(model.points, turn=-10.0 + 20.0 * k / (frame_count - 1)) for k in range(frame_count)]
+
+    return custom_animation(poses, title="linear-turn")
