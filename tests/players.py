@@ -34,6 +34,10 @@ LOTTIE_SCHEMA = NODE_MODULES / "@lottie-animation-community" / "lottie-specs" / 
 SCALE = 2
 #: The agreement every player must reach with the reference raster.
 MIN_IOU = 0.97
+#: Colour agreement inside one part: anti-aliased edges of 2-3 px strokes snap to the
+#: wrong palette entry more often than they cross the alpha threshold, so this sits
+#: below MIN_IOU (a paint-order mistake inside an eye drops it to ~0.2, measured).
+MIN_PART_COLOURS = 0.85
 #: Longest a browser session may take (it usually takes seconds).
 BROWSER_TIMEOUT = 300
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from players import MIN_IOU, agreement, colour_agreement, rlottie_frame, schema_errors
+from players import MIN_IOU, MIN_PART_COLOURS, agreement, colour_agreement, rlottie_frame, schema_errors
 from readers import lottie_drawing
 from synthetic import CHECK_FRAMES, EYES_SHUT, drawing_at, linear_turn, mouth_only, talking_animation
 from toonvec.draw.drawing import Drawing, Shape
@@ -271,16 +271,21 @@ def _parts() -> list[str | None]:
 def test_rlottie_matches_the_reference(exported, exact, frame):
     from players import only_part
 
-    worst: dict[str, float] = {}
+    failing: dict[str, tuple[float, float]] = {}
+
+    def check(label: str, value: float, limit: float) -> None:
+        if value < limit:
+            failing[label] = (round(value, 4), limit)
+
     for name in ("tight", "default"):
         _, doc, _ = exported[name]
         truth = exact[frame] if name == "tight" else lottie_drawing(doc, frame)
         for part in _parts():
             scale = RLOTTIE_SCALE.get((part, frame), 2)
             player = rlottie_frame(only_part(doc, part), frame, 512, 512, scale=scale)
-            reference = render_rgba(truth if part is None else truth.only(part))
-            worst[f"{name}/{part or 'face'}"] = agreement(player, reference)
-        whole = rlottie_frame(doc, frame, 512, 512)
-        worst[f"{name}/colours"] = colour_agreement(whole, render_rgba(truth), truth)
-    failing = {k: round(v, 4) for k, v in worst.items() if v < MIN_IOU}
+            shown = truth if part is None else truth.only(part)
+            reference = render_rgba(shown)
+            check(f"{name}/{part or 'face'}", agreement(player, reference), MIN_IOU)
+            colours = colour_agreement(player, reference, shown)
+            check(f"{name}/{part or 'face'}/colours", colours, MIN_IOU if part is None else MIN_PART_COLOURS)
     assert not failing, f"frame {frame}: {failing}"
