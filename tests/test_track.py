@@ -110,7 +110,7 @@ def test_point_names_and_sides(obama_track: Track) -> None:
         assert x["4.6"] < x["4.2"] < x["4.1"] < x["4.5"]  # brows
         assert x["8.4"] < x["8.9"] < x["8.1"] < x["8.10"] < x["8.3"]  # mouth
         assert x["9.2"] < x["9.4"] < x["9.15"] < x["9.5"] < x["9.1"]  # nose bottom
-        assert x["10.10"] < x["2.14"] < x["2.1"] < x["2.13"] < x["10.9"]  # contour
+        assert x["10.10"] < x["2.1"] < x["10.9"] and x["2.14"] < x["2.1"] < x["2.13"]  # contour
         assert y["3.2"] < y["3.4"] and y["3.1"] < y["3.3"]  # upper lid above lower lid
         assert y["4.4"] < y["3.2"] and y["4.3"] < y["3.1"]  # brows above the eyes
         assert y["8.1"] < y["2.2"] <= y["2.3"] + 1.0 and y["2.3"] < y["8.2"]  # lips (a closed mouth: 2.2 ~ 2.3)

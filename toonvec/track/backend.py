@@ -27,10 +27,26 @@ class FaceFix:
 
 
 class Tracker(Protocol):
-    """Follows one face through consecutive frames of one clip."""
+    """Follows one face through consecutive frames of one clip.
+
+    A backend may skip its costly search on some frames while no face is in view; it then
+    says how many such frames it may have skipped (``history``), and when it finds a face the
+    caller hands it those frames, newest first, to follow the face backwards (``track_back``).
+    A backend that searches every frame has ``history == 0``.
+    """
+
+    @property
+    def history(self) -> int:
+        """How many face-less frames before a newly found face ``track_back`` may be given."""
+        ...
 
     def observe(self, image: np.ndarray) -> FaceFix | None:
         """The followed face in this BGR uint8 frame, or None when it is not visible."""
+        ...
+
+    def track_back(self, images: list[np.ndarray]) -> list[FaceFix]:
+        """Fixes for the leading ``images`` (newest first, before the last observed frame) that
+        still show the face just found; stops at the first that does not."""
         ...
 
     def reset(self) -> None:

@@ -5,6 +5,10 @@ Per frame the cost is what matters (a clip should track at close to decoding spe
 * **Search** (no face yet, or lost): the HOG detector runs on the whole frame downscaled to
   ``detect_width`` pixels (HOG's 80-pixel window then finds faces wider than about
   ``80 / detect_width`` of the frame). Landmarks are always predicted on the full frame.
+  Searching is the costliest step (about 10 ms on 1080p), so while no face is in view it runs
+  on every ``search_every``-th frame only; when it finds a face, :meth:`DlibTracker.track_back`
+  follows that face backwards through the frames skipped since the last search (the caller
+  keeps them, see :attr:`DlibTracker.history`), so no frame with a face is missed.
   The first frames after a face is found are re-detected sooner (after 1, 2, 3 ... frames):
   a first detection is often on a poor frame (a fade-in, motion blur).
 * **Track**: the box for this frame is predicted from the previous frame's landmarks, using a
@@ -13,8 +17,8 @@ Per frame the cost is what matters (a clip should track at close to decoding spe
   so feeding it the bounding box of its own landmarks instead makes the face shrink away
   within a few dozen frames; the calibrated box keeps the detector's framing.
 * **Re-detect** every ``redetect_every`` frames in a crop around the face (cheap: the crop is
-  downscaled like the search image, the face at most 160 px), and at once when the landmarks jump or the face's
-  patch changes abruptly (a shot cut). The detection there re-calibrates the box and
+  downscaled like the search image, the face at most 160 px), and at once when the landmarks
+  jump or the face's patch stops correlating with the last frame's (a shot cut). The detection there re-calibrates the box and
   refreshes the confidence; two misses in a row, or a detection elsewhere, mean the face was
   lost and the tracker searches the whole frame again in the same frame.
 
@@ -106,23 +110,31 @@ class DlibTracker:
     #: Correlation between the face patch now and one frame ago below which a cut is suspected
     #: (a fade or a lighting change keeps the correlation high; a different picture does not).
     CUT_CORRELATION = 0.6
+    #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
+    PREDICT_MARGIN = 0.25
 
-    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 5,
-                 detect_threshold: float = 0.0, model_path: str | None = None) -> None:
+    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 8,
+                 search_every: int = 3, detect_threshold: float = 0.0, model_path: str | None = None) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
         if detect_width < 80:
             raise UsageError(f"detect width must be at least 80 pixels, not {detect_width}")
-        if redetect_every < 1:
-            raise UsageError(f"re-detection interval must be at least 1 frame, not {redetect_every}")
+        if redetect_every < 1 or search_every < 1:
+            raise UsageError("re-detection and search intervals must be at least 1 frame")
         self.face = face
         self.detect_width = detect_width
         self.redetect_every = redetect_every
+        self.search_every = search_every
         self.detect_threshold = detect_threshold
         self._model_path = model_path
         self._detector: Any = None
         self._predictor: Any = None
         self.reset()
+
+    @property
+    def history(self) -> int:
+        """How many face-less frames before a new face :meth:`track_back` may be given."""
+        return self.search_every - 1
 
     # --- lifecycle --------------------------------------------------------------------------
 
@@ -137,6 +149,7 @@ class DlibTracker:
         self._confidence = 0.0
         self._thumb: np.ndarray | None = None
         self._acquired = False
+        self._since_search = self.search_every  # search on the very first frame
 
     def _load(self) -> None:
         """Load the detector and the predictor model once, on first use."""
@@ -162,26 +175,64 @@ class DlibTracker:
             if fix is not None:
                 return fix
             self._landmarks = None  # lost: search this same frame
+            self._since_search = self.search_every
+        self._since_search += 1
+        if self._since_search < self.search_every:
+            return None
+        self._since_search = 0
         return self._search(image)
+
+    def track_back(self, images: list[np.ndarray]) -> list[FaceFix]:
+        """Follow the face just found backwards through ``images`` (newest first).
+
+        Returns the fixes for the leading images that show the face, and stops at the first
+        that does not. The forward state (what :meth:`observe` continues from) is unchanged.
+        """
+        if self._landmarks is None or not images:
+            return []
+        saved = self._state()
+        fixes: list[FaceFix] = []
+        try:
+            self._since_detect, self._run_detections = 0, 1  # re-detect on every step back
+            for image in images:
+                fix = self._track(image)
+                if fix is None:
+                    break
+                fixes.append(fix)
+        finally:
+            self._restore(saved)
+        return fixes
+
+    _STATE = ("_landmarks", "_last_box", "_calibration", "_since_detect", "_misses", "_run_detections",
+              "_confidence", "_thumb", "_acquired", "_since_search")
+
+    def _state(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in self._STATE}
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        for name, value in state.items():
+            setattr(self, name, value)
 
     def _search(self, image: np.ndarray) -> FaceFix | None:
         height, width = image.shape[:2]
         scale = min(1.0, self.detect_width / width)
-        small = cv2.resize(image, (max(1, round(width * scale)), max(1, round(height * scale))),
-                           interpolation=cv2.INTER_AREA) if scale < 1.0 else image
-        gray_small = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
-        boxes, scores = self._detect(gray_small, self.detect_threshold)
+        gray = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        if scale < 1.0:
+            gray = cv2.resize(gray, (max(1, round(width * scale)), max(1, round(height * scale))),
+                              interpolation=cv2.INTER_AREA)
+        boxes, scores = self._detect(gray, self.detect_threshold)
         boxes = [(x0 / scale, y0 / scale, x1 / scale, y1 / scale) for x0, y0, x1, y1 in boxes]
         choice = self._choose(boxes)
         if choice is None:
             self._thumb = None
             return None
         box = boxes[choice]
-        landmarks = self._predict(image, box)
+        crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
+        landmarks = self._predict(crop, box)
         self._calibration = _Calibration.measure(box, landmarks)
         self._acquired = True
         self._run_detections = 0
-        return self._accept(image, box, landmarks, scores[choice], detected=True)
+        return self._accept(crop, box, landmarks, scores[choice], detected=True)
 
     def _choose(self, boxes: list[Box]) -> int | None:
         """Which detection is our face: overlap with the last known one, else rank by size."""
@@ -192,7 +243,6 @@ class DlibTracker:
             best = int(np.argmax(overlaps))
             if overlaps[best] > 0.3:
                 return best
-        by_size = sorted(range(len(boxes)), key=lambda i: -(boxes[i][2] - boxes[i][0]) * (boxes[i][3] - boxes[i][1]))
         if self._acquired and self._last_box is not None:
             # We followed a face before: take the one nearest to where it was, not a rank
             # that a new crowd would reshuffle.
@@ -201,13 +251,16 @@ class DlibTracker:
                                                                   (boxes[i][1] + boxes[i][3]) / 2 - cy))
         if self.face >= len(boxes):
             return None  # not enough faces (yet) for the one asked for
+        by_size = sorted(range(len(boxes)), key=lambda i: -(boxes[i][2] - boxes[i][0]) * (boxes[i][3] - boxes[i][1]))
         return by_size[self.face]
 
     def _track(self, image: np.ndarray) -> FaceFix | None:
+        """One step from the previous landmarks; None when the face is gone."""
         assert self._landmarks is not None and self._calibration is not None
         box = self._calibration.box_for(self._landmarks)
+        crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
         self._since_detect += 1
-        cut = self._patch_changed(image, box)
+        cut = self._patch_changed(crop, box)
         # Right after acquiring a face, confirm it sooner (1, 2, 3 ... frames): the first
         # detection is often on a poor frame (a fade-in, motion blur).
         if cut or self._since_detect >= min(self.redetect_every, self._run_detections):
@@ -218,11 +271,11 @@ class DlibTracker:
                     return None
             else:
                 box, score = found
-                landmarks = self._predict(image, box)
+                crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
+                landmarks = self._predict(crop, box)
                 self._calibration = self._calibration.blend(_Calibration.measure(box, landmarks), 0.3)
-                self._misses = 0
-                return self._accept(image, box, landmarks, score, detected=True)
-        landmarks = self._predict(image, box)
+                return self._accept(crop, box, landmarks, score, detected=True)
+        landmarks = self._predict(crop, box)
         previous = self._landmarks
         unit = max(inter_ocular(previous), 1.0)
         if float(np.abs(landmarks[list(RIGID)] - previous[list(RIGID)]).max()) > self.JUMP * unit:
@@ -230,12 +283,13 @@ class DlibTracker:
             if found is None:
                 return None
             box, score = found
-            landmarks = self._predict(image, box)
+            crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
+            landmarks = self._predict(crop, box)
             self._calibration = _Calibration.measure(box, landmarks)
-            return self._accept(image, box, landmarks, score, detected=True)
-        return self._accept(image, box, landmarks, None, detected=False)
+            return self._accept(crop, box, landmarks, score, detected=True)
+        return self._accept(crop, box, landmarks, None, detected=False)
 
-    def _accept(self, image: np.ndarray, box: Box, landmarks: np.ndarray, score: float | None,
+    def _accept(self, crop: _GreyCrop, box: Box, landmarks: np.ndarray, score: float | None,
                 *, detected: bool) -> FaceFix:
         if detected:
             self._since_detect = 0
@@ -245,7 +299,7 @@ class DlibTracker:
             self._confidence = _score_to_confidence(score)
         self._landmarks = landmarks
         self._last_box = box
-        self._thumb = self._thumbnail(image, box)
+        self._thumb = crop.thumbnail(box)
         return FaceFix(landmarks, box, self._confidence, detected)
 
     # --- helpers ------------------------------------------------------------------------------
@@ -265,11 +319,11 @@ class DlibTracker:
         if x1 - x0 < 8 or y1 - y0 < 8:
             return None
         scale = min(1.0, self.detect_width / width, self.CROP_FACE_WIDTH / max(bw, 1.0))
-        crop = image[y0:y1, x0:x1]
+        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
         if scale < 1.0:
-            crop = cv2.resize(crop, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),
+            gray = cv2.resize(gray, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),
                               interpolation=cv2.INTER_AREA)
-        boxes, scores = self._detect(cv2.cvtColor(crop, cv2.COLOR_BGR2GRAY), self.REDETECT_THRESHOLD)
+        boxes, scores = self._detect(gray, self.REDETECT_THRESHOLD)
         best, best_iou = None, 0.3
         for (bx0, by0, bx1, by1), score in zip(boxes, scores):
             candidate = (bx0 / scale + x0, by0 / scale + y0, bx1 / scale + x0, by1 / scale + y0)
@@ -278,43 +332,50 @@ class DlibTracker:
                 best, best_iou = (candidate, score), overlap
         return best
 
-    def _predict(self, image: np.ndarray, box: Box) -> np.ndarray:
-        """68 landmarks for ``box``, predicted on a grey crop of the full-resolution frame."""
+    def _predict(self, crop: _GreyCrop, box: Box) -> np.ndarray:
+        """68 landmarks for ``box``, predicted on the grey full-resolution crop around it."""
         import dlib
 
-        height, width = image.shape[:2]
-        bw, bh = box[2] - box[0], box[3] - box[1]
-        x0 = int(max(0, math.floor(box[0] - 0.25 * bw)))
-        y0 = int(max(0, math.floor(box[1] - 0.25 * bh)))
-        x1 = int(min(width, math.ceil(box[2] + 0.25 * bw)))
-        y1 = int(min(height, math.ceil(box[3] + 0.25 * bh)))
-        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+        x0, y0 = crop.x0, crop.y0
         rect = dlib.rectangle(round(box[0]) - x0, round(box[1]) - y0, round(box[2]) - x0, round(box[3]) - y0)
-        shape = self._predictor(gray, rect)
-        points = np.array([(p.x + x0, p.y + y0) for p in shape.parts()], dtype=np.float64)
+        shape = self._predictor(crop.gray, rect)
+        points = np.array([(p.x, p.y) for p in shape.parts()], dtype=np.float64)
         if points.shape != (LANDMARK_COUNT, 2):  # pragma: no cover - a different model file
             raise UsageError(f"the landmark model gives {points.shape[0]} points, not 68")
+        points += (x0, y0)
         return points
 
-    def _thumbnail(self, image: np.ndarray, box: Box) -> np.ndarray | None:
-        """A 16x16 grey thumbnail of the face box, normalised to zero mean and unit norm.
-
-        None when the box is off the picture or the patch is flat (no face can be there).
-        """
-        height, width = image.shape[:2]
-        x0, y0 = int(max(0, box[0])), int(max(0, box[1]))
-        x1, y1 = int(min(width, box[2])), int(min(height, box[3]))
-        if x1 - x0 < 4 or y1 - y0 < 4:
-            return None
-        patch = cv2.resize(image[y0:y1, x0:x1], (16, 16), interpolation=cv2.INTER_AREA)
-        grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY).astype(np.float32).ravel()
-        grey -= grey.mean()
-        norm = float(np.linalg.norm(grey))
-        return None if norm < 16.0 else grey / norm
-
-    def _patch_changed(self, image: np.ndarray, box: Box) -> bool:
+    def _patch_changed(self, crop: _GreyCrop, box: Box) -> bool:
         """Whether the face's patch stopped looking like last frame's (a cut, or the face left)."""
         if self._thumb is None:
             return False
-        now = self._thumbnail(image, box)
+        now = crop.thumbnail(box)
         return now is None or float(now @ self._thumb) < self.CUT_CORRELATION
+
+
+class _GreyCrop:
+    """The grey full-resolution pixels around a box: converted once, used for the cut check and
+    the landmark prediction of the same frame."""
+
+    __slots__ = ("gray", "x0", "y0")
+
+    def __init__(self, image: np.ndarray, box: Box, margin: float) -> None:
+        height, width = image.shape[:2]
+        bw, bh = box[2] - box[0], box[3] - box[1]
+        self.x0 = int(min(max(0, math.floor(box[0] - margin * bw)), max(width - 1, 0)))
+        self.y0 = int(min(max(0, math.floor(box[1] - margin * bh)), max(height - 1, 0)))
+        x1 = int(max(min(width, math.ceil(box[2] + margin * bw)), self.x0 + 1))
+        y1 = int(max(min(height, math.ceil(box[3] + margin * bh)), self.y0 + 1))
+        self.gray = cv2.cvtColor(image[self.y0:y1, self.x0:x1], cv2.COLOR_BGR2GRAY)
+
+    def thumbnail(self, box: Box) -> np.ndarray | None:
+        """The box as a 16x16 patch, zero mean and unit norm; None when off the picture or flat."""
+        height, width = self.gray.shape
+        x0, y0 = int(max(0, box[0] - self.x0)), int(max(0, box[1] - self.y0))
+        x1, y1 = int(min(width, box[2] - self.x0)), int(min(height, box[3] - self.y0))
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return None
+        patch = cv2.resize(self.gray[y0:y1, x0:x1], (16, 16), interpolation=cv2.INTER_AREA).astype(np.float32).ravel()
+        patch -= patch.mean()
+        norm = float(np.linalg.norm(patch))
+        return None if norm < 16.0 else patch / norm

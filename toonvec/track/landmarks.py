@@ -60,6 +60,10 @@ DLIB_TO_NAMES: Mapping[str, tuple[int, ...]] = {
     "2.1": (8,), "2.14": (3,), "2.13": (13,), "10.10": (0,), "10.9": (16,),
 }
 
+assert all(1 <= len(v) <= 2 for v in DLIB_TO_NAMES.values())
+_FIRST = tuple(v[0] for v in DLIB_TO_NAMES.values())
+_LAST = tuple(v[-1] for v in DLIB_TO_NAMES.values())
+
 #: The six dlib points around each eye, in dlib's order (corner, two upper, corner, two lower).
 RIGHT_EYE = (36, 37, 38, 39, 40, 41)
 LEFT_EYE = (42, 43, 44, 45, 46, 47)
@@ -82,11 +86,9 @@ def named_points(landmarks: np.ndarray) -> dict[str, Point]:
     """FACE_MODEL points from a (68, 2) landmark array (pupils are added elsewhere)."""
     if landmarks.shape != (LANDMARK_COUNT, 2):
         raise ValueError(f"expected (68, 2) landmarks, got {landmarks.shape}")
-    out: dict[str, Point] = {}
-    for name, indices in DLIB_TO_NAMES.items():
-        x, y = landmarks[list(indices)].mean(axis=0)
-        out[name] = (float(x), float(y))
-    return out
+    # Every name is the mean of one or two dlib points: average a first and a last index.
+    table = ((landmarks[list(_FIRST)] + landmarks[list(_LAST)]) * 0.5).tolist()
+    return {name: (xy[0], xy[1]) for name, xy in zip(DLIB_TO_NAMES, table)}
 
 
 def eye_centres(landmarks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

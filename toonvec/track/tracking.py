@@ -17,6 +17,7 @@ import math
 import os
 import queue
 import threading
+from collections import deque
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import closing
 from dataclasses import replace
@@ -128,8 +129,9 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
         tracker = DlibTracker(face=face)
     else:
         tracker.reset()
-    smoother = TrackSmoother(settings)
-    observations: list[Observation] = []
+    raw: list[Observation] = []
+    # Face-less frames the backend may have skipped searching; re-examined when a face appears.
+    pending: deque[tuple[int, Frame]] = deque(maxlen=max(tracker.history, 0) or 1)
     decoded, reached_end = 0, True
     with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
         info = clip.info
@@ -143,14 +145,25 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
                     reached_end = False
                     break
                 fix = tracker.observe(frame.image)
-                observations.append(smoother(observe(frame.index, frame.time, frame.image, fix)))
+                if fix is None:
+                    raw.append(Observation.missing(frame.index, frame.time))
+                    if tracker.history > 0:
+                        pending.append((len(raw) - 1, frame))
+                    continue
+                if pending:
+                    earlier = list(reversed(pending))
+                    for (position, old), back in zip(earlier, tracker.track_back([f.image for _, f in earlier])):
+                        raw[position] = observe(old.index, old.time, old.image, back)
+                    pending.clear()
+                raw.append(observe(frame.index, frame.time, frame.image, fix))
         frames.close()  # stop the decoder thread before the clip is released
         warnings = (str(clip.error),) if clip.error is not None else ()
     where = "" if start is None and end is None else f" between {start or 0:g} s and {'the end' if end is None else f'{end:g} s'}"
-    if not any(o.found for o in observations):
+    if not any(o.found for o in raw):
         which = "" if face == 0 else f" (face {face} was asked for)"
         broke = f"; decoding stopped early: {warnings[0]}" if warnings else ""
-        raise NoFaceError(f"no face found in {len(observations)} frames{where}{which}{broke}", path=path)
+        raise NoFaceError(f"no face found in {len(raw)} frames{where}{which}{broke}", path=path)
     # A clip read to its end reports the frames it really had, not the container's estimate.
     clip_info = replace(info, frame_count=decoded) if reached_end else info
-    return Track(clip_info, tuple(observations), settings.as_mapping(), warnings)
+    smoother = TrackSmoother(settings)  # causal, so smoothing after the loop equals streaming it
+    return Track(clip_info, tuple(smoother(o) for o in raw), settings.as_mapping(), warnings)
