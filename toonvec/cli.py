@@ -79,6 +79,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_track_arguments(track)
     track.set_defaults(run=run_track)
+
+    from .export.command import add_export_arguments, run_export
+
+    export = commands.add_parser(
+        "export",
+        help="turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4",
+        description="Track the face in a clip, drive a face model with it, and write the animation. "
+        "The format comes from --format, else from OUT's extension (.json lottie, .svg animated SVG, "
+        ".tgs Telegram sticker, .mp4 preview, a folder for frame sequences), else lottie.",
+    )
+    add_export_arguments(export)
+    export.set_defaults(run=run_export)
     return parser
 
 
