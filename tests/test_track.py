@@ -14,7 +14,7 @@ from toonvec.clip import open_clip
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.track import Observation, Track, track_clip
 from toonvec.track.dlib_backend import DlibTracker
-from toonvec.track.landmarks import DLIB_TO_NAMES, LEFT_EYE, POINT_NAMES, RIGHT_EYE
+from toonvec.track.landmarks import DLIB_TO_NAMES, POINT_NAMES, RIGHT_EYE
 from toonvec.track.pose import head_pose
 from toonvec.track.pupils import locate_pupil, locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
@@ -52,13 +52,18 @@ def _face_crop(frame: np.ndarray) -> np.ndarray:
 
 
 def _key_errors(track: Track, reference: np.ndarray) -> np.ndarray:
-    """Per face frame and key point: distance to the reference in inter-ocular distances."""
+    """Per face frame and key point: distance to the reference in inter-ocular distances.
+
+    The inter-ocular distance is the one 300-W (the landmark model's training set) normalises
+    by: between the outer eye corners, dlib points 36 and 45 (Sagonas et al., 300 Faces
+    In-the-Wild Challenge, 2013/2016).
+    """
     rows = []
     for obs in track.frames:
         if not obs.found:
             continue
         ref = reference[obs.index]
-        iod = float(np.hypot(*(ref[list(LEFT_EYE)].mean(axis=0) - ref[list(RIGHT_EYE)].mean(axis=0))))
+        iod = float(np.hypot(*(ref[36] - ref[45])))
         rows.append([np.hypot(*(np.array(obs.points[k]) - ref[list(DLIB_TO_NAMES[k])].mean(axis=0))) / iod
                      for k in KEY_POINTS])
     return np.array(rows)

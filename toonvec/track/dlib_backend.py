@@ -98,8 +98,10 @@ def _score_to_confidence(score: float) -> float:
 class DlibTracker:
     """dlib 68-point landmarks on a stream of frames; see the module docstring for the method."""
 
-    #: Expand the face box by this fraction on each side for the re-detection crop.
-    CROP_MARGIN = 0.6
+    #: Expand the face box by this fraction on each side for the re-detection crop (the box is
+    #: already where this frame's face is expected, so a small margin suffices; HOG's cost
+    #: grows with the crop's area).
+    CROP_MARGIN = 0.35
     #: Largest face width (px) in the re-detection crop; below it the crop keeps the search's
     #: scale, so both detections see the face at the same HOG pyramid level and agree on the box.
     CROP_FACE_WIDTH = 160.0
@@ -114,7 +116,7 @@ class DlibTracker:
     PREDICT_MARGIN = 0.25
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 8,
-                 search_every: int = 3, detect_threshold: float = 0.0, model_path: str | None = None) -> None:
+                 search_every: int = 4, detect_threshold: float = 0.0, model_path: str | None = None) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
         if detect_width < 80:
@@ -375,7 +377,9 @@ class _GreyCrop:
         x1, y1 = int(min(width, box[2] - self.x0)), int(min(height, box[3] - self.y0))
         if x1 - x0 < 4 or y1 - y0 < 4:
             return None
-        patch = cv2.resize(self.gray[y0:y1, x0:x1], (16, 16), interpolation=cv2.INTER_AREA).astype(np.float32).ravel()
+        step = max(1, min(x1 - x0, y1 - y0) // 32)  # subsample first: 16x16 needs few pixels
+        patch = self.gray[y0:y1:step, x0:x1:step]
+        patch = cv2.resize(patch, (16, 16), interpolation=cv2.INTER_AREA).astype(np.float32).ravel()
         patch -= patch.mean()
         norm = float(np.linalg.norm(patch))
         return None if norm < 16.0 else patch / norm

@@ -59,7 +59,7 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     left, right, _ = locate_pupils(image, landmarks)
     points["3.5"], points["3.6"] = left, right
     yaw, pitch, roll = head_pose(landmarks)
-    lm = tuple((float(x), float(y)) for x, y in landmarks)
+    lm = tuple(map(tuple, landmarks.tolist()))
     return Observation(index, time, True, points, lm, yaw, pitch, roll, float(np.clip(fix.confidence, 0.0, 1.0)))
 
 
