@@ -171,20 +171,26 @@ def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, 
     return BrowserRun(captures, report["errors"])
 
 
+def palette_classes(rgba: np.ndarray, drawing) -> np.ndarray:
+    """Each pixel (composited on white) snapped to the nearest of white and the drawing's colours."""
+    colours = sorted({c for s in drawing.shapes for c in (s.fill, s.stroke) if c})
+    palette = np.array([[1.0, 1.0, 1.0]] + [[int(c[i : i + 2], 16) / 255 for i in (1, 3, 5)] for c in colours], np.float32)
+    alpha = rgba[..., 3:4]
+    rgb = (rgba[..., :3] * alpha + (1.0 - alpha)).reshape(-1, 3)
+    dist = (rgb**2).sum(1)[:, None] - 2.0 * rgb @ palette.T + (palette**2).sum(1)[None]
+    return dist.argmin(1).reshape(rgba.shape[:2])
+
+
+def class_agreement(a: np.ndarray, b: np.ndarray) -> float:
+    """Share of pixels inked in either class map that got the same colour in both."""
+    inked = (a > 0) | (b > 0)
+    return float((a == b)[inked].mean()) if inked.any() else 1.0
+
+
 def colour_agreement(player: np.ndarray, reference: np.ndarray, drawing) -> float:
     """Share of inked pixels given the same colour, each pixel snapped to the drawing's palette.
 
     Alpha masks cannot see paint order inside a part (an iris under the eye
     white covers the same area); colours can.
     """
-    colours = sorted({c for s in drawing.shapes for c in (s.fill, s.stroke) if c})
-    palette = np.array([[1.0, 1.0, 1.0]] + [[int(c[i : i + 2], 16) / 255 for i in (1, 3, 5)] for c in colours], np.float32)
-
-    def classes(rgba: np.ndarray) -> np.ndarray:
-        alpha = rgba[..., 3:4]
-        rgb = rgba[..., :3] * alpha + (1.0 - alpha)
-        return ((rgb[..., None, :] - palette) ** 2).sum(-1).argmin(-1)
-
-    a, b = classes(player), classes(reference)
-    inked = (a > 0) | (b > 0)
-    return float((a == b)[inked].mean()) if inked.any() else 1.0
+    return class_agreement(palette_classes(player, drawing), palette_classes(reference, drawing))

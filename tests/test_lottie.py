@@ -285,7 +285,7 @@ def test_rlottie_matches_the_reference(exported, exact, frame):
             player = rlottie_frame(only_part(doc, part), frame, 512, 512, scale=scale)
             shown = truth if part is None else truth.only(part)
             reference = render_rgba(shown)
-            check(f"{name}/{part or 'face'}", agreement(player, reference), MIN_IOU)
+            check(f"{name}/{part or 'all'}", agreement(player, reference), MIN_IOU)
             colours = colour_agreement(player, reference, shown)
-            check(f"{name}/{part or 'face'}/colours", colours, MIN_IOU if part is None else MIN_PART_COLOURS)
+            check(f"{name}/{part or 'all'}/colours", colours, MIN_IOU if part is None else MIN_PART_COLOURS)
     assert not failing, f"frame {frame}: {failing}"
