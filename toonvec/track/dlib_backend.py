@@ -112,6 +112,8 @@ class DlibTracker:
     #: Correlation between the face patch now and one frame ago below which a cut is suspected
     #: (a fade or a lighting change keeps the correlation high; a different picture does not).
     CUT_CORRELATION = 0.6
+    #: Grey-level spread below which a frame is blank (black between shots): no search needed.
+    FLAT_FRAME = 2.0
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
     PREDICT_MARGIN = 0.25
 
@@ -222,6 +224,8 @@ class DlibTracker:
         if scale < 1.0:
             gray = cv2.resize(gray, (max(1, round(width * scale)), max(1, round(height * scale))),
                               interpolation=cv2.INTER_AREA)
+        if float(cv2.meanStdDev(gray)[1][0, 0]) < self.FLAT_FRAME:
+            return None  # a black or flat frame (a fade, a blank) cannot show a face
         boxes, scores = self._detect(gray, self.detect_threshold)
         boxes = [(x0 / scale, y0 / scale, x1 / scale, y1 / scale) for x0, y0, x1, y1 in boxes]
         choice = self._choose(boxes)

@@ -8,7 +8,8 @@ stay marked missing; nothing is interpolated across them.
 
 Decoding runs in a helper thread one frame ahead of tracking: OpenCV's decoder and dlib's
 detector both release the GIL, so on two cores tracking costs little more wall time than
-decoding alone. At most ``_PREFETCH`` decoded frames wait in the queue.
+decoding alone. At most ``_PREFETCH`` decoded frames wait in the queue: enough to keep the
+decoder busy through a slow frame (a face search takes about two frames' decoding time).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from toonvec.track.pupils import locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
 from toonvec.track.types import Observation, Track
 
-_PREFETCH = 2
+_PREFETCH = 4
 
 
 def resolve_smoothing(smoothing: Smoothing | Mapping[str, float] | bool | None) -> Smoothing:
