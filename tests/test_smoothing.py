@@ -162,3 +162,22 @@ def test_settings_round_trip_and_validation() -> None:
                 {"points.beta": -1.0}, {"points.d_cutoff": float("nan")}):
         with pytest.raises(UsageError):
             Smoothing.from_mapping(bad)
+
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=60, deadline=None)
+@given(values=st.lists(st.floats(-1e4, 1e4), min_size=1, max_size=40),
+       steps=st.lists(st.floats(1e-3, 1.0), min_size=40, max_size=40),
+       min_cutoff=st.floats(0.01, 20.0), beta=st.floats(0.0, 100.0), d_cutoff=st.floats(0.01, 20.0))
+def test_one_euro_output_stays_within_what_it_saw(values, steps, min_cutoff, beta, d_cutoff) -> None:
+    """Each output is a blend of the previous output and the new input: it never overshoots."""
+    f = OneEuroFilter(OneEuroSettings(min_cutoff, beta, d_cutoff))
+    time, low, high = 0.0, math.inf, -math.inf
+    for value, step in zip(values, steps):
+        time += step
+        low, high = min(low, value), max(high, value)
+        out = f(np.array([[value]]), time)[0, 0]
+        assert low - 1e-6 <= out <= high + 1e-6
