@@ -6,7 +6,7 @@ adds the pupils; :mod:`~toonvec.track.pose` the head angles; :mod:`~toonvec.trac
 filters points and angles within each run of consecutive face frames. Frames without a face
 stay marked missing; nothing is interpolated across them.
 
-Decoding runs in a helper thread one frame ahead of tracking: OpenCV's decoder and dlib's
+Decoding runs in a helper thread a few frames ahead of tracking: OpenCV's decoder and dlib's
 detector both release the GIL, so on two cores tracking costs little more wall time than
 decoding alone. At most ``_PREFETCH`` decoded frames wait in the queue: enough to keep the
 decoder busy through a slow frame (a face search takes about two frames' decoding time).
