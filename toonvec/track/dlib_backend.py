@@ -9,7 +9,7 @@ Per frame the cost is what matters (a clip should track at close to decoding spe
   on every ``search_every``-th frame only; when it finds a face, :meth:`DlibTracker.track_back`
   follows that face backwards through the frames skipped since the last search (the caller
   keeps them, see :attr:`DlibTracker.history`), so no frame with a face is missed.
-  The first frames after a face is found are re-detected sooner (after 1, 2, 3 ... frames):
+  The first frames after a face is found are re-detected sooner (after 1, 2, 4 ... frames):
   a first detection is often on a poor frame (a fade-in, motion blur).
 * **Track**: the box for this frame is predicted from the previous frame's landmarks, using a
   box *calibrated at detection*: the detector box's offset and size relative to the rigid
@@ -117,7 +117,7 @@ class DlibTracker:
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
     PREDICT_MARGIN = 0.25
 
-    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 8,
+    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 10,
                  search_every: int = 4, detect_threshold: float = 0.0, model_path: str | None = None) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
@@ -267,9 +267,10 @@ class DlibTracker:
         crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
         self._since_detect += 1
         cut = self._patch_changed(crop, box)
-        # Right after acquiring a face, confirm it sooner (1, 2, 3 ... frames): the first
-        # detection is often on a poor frame (a fade-in, motion blur).
-        if cut or self._since_detect >= min(self.redetect_every, self._run_detections):
+        # Right after acquiring a face, confirm it sooner (after 1, 2, 4 ... frames): the
+        # first detection is often on a poor frame (a fade-in, motion blur).
+        due = min(self.redetect_every, 1 << min(max(self._run_detections - 1, 0), 16))
+        if cut or self._since_detect >= due:
             found = self._redetect(image, box)
             if found is None:
                 self._misses += 1
