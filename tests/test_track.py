@@ -209,15 +209,17 @@ def test_still_head_yaw_jitter(obama_frame: np.ndarray) -> None:
 
 
 def test_calibrated_box_does_not_shrink(obama_frame: np.ndarray) -> None:
-    """Tracking alone (no re-detection) keeps the face's size over many frames."""
-    tracker = DlibTracker(redetect_every=10**6)
+    """Tracking keeps the face's framing over many frames: no drift, and it settles."""
+    tracker = DlibTracker(redetect_every=10**6)  # only the confirmations after 1, 2, 4 ... frames
     tracker.CUT_CORRELATION = -2.0  # never suspect a cut: test the box calibration alone
     sizes = []
     for img in _noisy_still(obama_frame, 80, seed=1):
         fix = tracker.observe(img)
         assert fix is not None
         sizes.append(fix.box[2] - fix.box[0])
-    assert abs(sizes[-1] / sizes[0] - 1) < 0.05, (sizes[0], sizes[-1])
+    settled = sizes[20:]
+    assert max(settled) / min(settled) < 1.06, settled
+    assert abs(np.mean(sizes[-20:]) / sizes[0] - 1) < 0.08, (sizes[0], sizes[-20:])
 
 
 def _write_sequence(folder: Path, images: list[np.ndarray]) -> str:

@@ -20,7 +20,8 @@ Per frame the cost is what matters (a clip should track at close to decoding spe
   downscaled like the search image, the face at most 160 px), and at once when the landmarks
   jump or the face's patch stops correlating with the last frame's (a shot cut). The detection there re-calibrates the box and
   refreshes the confidence; two misses in a row, or a detection elsewhere, mean the face was
-  lost and the tracker searches the whole frame again in the same frame.
+  lost and the tracker searches the whole frame again in the same frame. The calibration is
+  the running mean over the run's detections (HOG quantises each box to its 8-pixel cells).
 
 Which face: the tracker follows one face. At the first detection the faces are ranked by box
 area (largest first) and ``face`` picks one (0 = largest); from then on the same face is
@@ -112,6 +113,8 @@ class DlibTracker:
     #: Correlation between the face patch now and one frame ago below which a cut is suspected
     #: (a fade or a lighting change keeps the correlation high; a different picture does not).
     CUT_CORRELATION = 0.6
+    #: Smallest weight a new detection gets in the box calibration (a running mean until then).
+    CALIBRATION_MEMORY = 0.1
     #: Grey-level spread below which a frame is blank (black between shots): no search needed.
     FLAT_FRAME = 2.0
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
@@ -280,7 +283,10 @@ class DlibTracker:
                 box, score = found
                 crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
                 landmarks = self._predict(crop, box)
-                self._calibration = self._calibration.blend(_Calibration.measure(box, landmarks), 0.3)
+                # A running mean over this run's detections (each box is quantised by HOG's
+                # cells), slowly forgetting the oldest: the framing settles instead of wandering.
+                weight = max(1.0 / (self._run_detections + 1), self.CALIBRATION_MEMORY)
+                self._calibration = self._calibration.blend(_Calibration.measure(box, landmarks), weight)
                 return self._accept(crop, box, landmarks, score, detected=True)
         landmarks = self._predict(crop, box)
         previous = self._landmarks
