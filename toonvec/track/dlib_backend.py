@@ -280,13 +280,17 @@ class DlibTracker:
                 if cut or self._misses >= 2:
                     return None
             else:
-                box, score = found
+                detected_box, score = found
+                # The detection confirms the face and refines the calibration: a running mean
+                # over this run's detections (HOG quantises each box to its cells), slowly
+                # forgetting the oldest. The landmarks still come from the tracked box, so a
+                # re-detection does not make them jump.
+                weight = max(1.0 / (self._run_detections + 1), self.CALIBRATION_MEMORY)
+                framed = self._predict(_GreyCrop(image, detected_box, self.PREDICT_MARGIN), detected_box)
+                self._calibration = self._calibration.blend(_Calibration.measure(detected_box, framed), weight)
+                box = self._calibration.box_for(self._landmarks)
                 crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
                 landmarks = self._predict(crop, box)
-                # A running mean over this run's detections (each box is quantised by HOG's
-                # cells), slowly forgetting the oldest: the framing settles instead of wandering.
-                weight = max(1.0 / (self._run_detections + 1), self.CALIBRATION_MEMORY)
-                self._calibration = self._calibration.blend(_Calibration.measure(box, landmarks), weight)
                 return self._accept(crop, box, landmarks, score, detected=True)
         landmarks = self._predict(crop, box)
         previous = self._landmarks
