@@ -1,7 +1,7 @@
 """Real players for the exporter tests: rlottie, lottie-web and SMIL in headless Chromium.
 
 Every comparison is one method: the player renders at ``SCALE`` times the
-canvas, the result is averaged down with INTER_AREA, and its ink mask (alpha
+canvas (``CHROMIUM_SCALE`` for Chromium), the result is averaged down with INTER_AREA, and its ink mask (alpha
 >= 0.5) is held against the OpenCV reference raster of the same frame by IoU.
 A missing player skips outside CI and fails in CI (``CI`` set), so a green CI
 run means every player really ran.
@@ -32,6 +32,10 @@ CHROMIUM = Path(os.environ.get("TOONVEC_CHROMIUM", "/usr/bin/chromium"))
 LOTTIE_SCHEMA = NODE_MODULES / "@lottie-animation-community" / "lottie-specs" / "src" / "data" / "lottie.schema.json"
 #: Players render at this multiple of the canvas before averaging down.
 SCALE = 2
+#: ...except Chromium, whose anti-aliasing at 2x leaves a 3 px nose stroke at IoU 0.965
+#: with the reference on the real clip (3x: >= 0.982, 4x: >= 0.980, resvg at 2x: >= 0.985;
+#: measured on obama2s frames 0/20/40/59 with a 0.02 px file).
+CHROMIUM_SCALE = 3
 #: The agreement every player must reach with the reference raster.
 MIN_IOU = 0.97
 #: Colour agreement inside one part: anti-aliased edges of 2-3 px strokes snap to the
@@ -141,7 +145,7 @@ class BrowserRun:
     errors: list[str]
 
 
-def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, scale: int = SCALE) -> BrowserRun:
+def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, scale: int = CHROMIUM_SCALE) -> BrowserRun:
     """Render every item (see tests/js/render.js) in one browser session."""
     require_chromium()
     workdir.mkdir(parents=True, exist_ok=True)
@@ -194,3 +198,16 @@ def colour_agreement(player: np.ndarray, reference: np.ndarray, drawing) -> floa
     white covers the same area); colours can.
     """
     return class_agreement(palette_classes(player, drawing), palette_classes(reference, drawing))
+
+
+def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whole: bool) -> None:
+    """Record in ``failing`` where a capture misses the reference raster of ``shown``."""
+    from toonvec.export.raster import render_rgba
+
+    reference = render_rgba(shown)
+    area = agreement(capture, reference)
+    if area < MIN_IOU:
+        failing[label] = round(area, 4)
+    colours = colour_agreement(capture, reference, shown)
+    if colours < (MIN_IOU if whole else MIN_PART_COLOURS):
+        failing[f"{label}/colours"] = round(colours, 4)

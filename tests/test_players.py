@@ -1,6 +1,6 @@
 """lottie-web and the animated SVG in headless Chromium, in one browser session.
 
-Every capture is rendered at 2x and averaged down, then compared with the
+Every capture is rendered at 3x (players.CHROMIUM_SCALE) and averaged down, then compared with the
 OpenCV reference raster of the same frame, by filled area (IoU >= 0.97) and
 by colour. The file exported at 0.02 px is compared per part and for the
 whole face with the exact drawings; the default one (0.25 px) for the whole
