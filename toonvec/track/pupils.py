@@ -13,6 +13,8 @@ methods from one frame to the next.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -29,7 +31,7 @@ HIGH_CONTRAST = 0.25
 
 
 def _ramp(value: float, low: float, high: float) -> float:
-    return float(np.clip((value - low) / (high - low), 0.0, 1.0))
+    return min(max((value - low) / (high - low), 0.0), 1.0)
 
 
 def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float], float]:
@@ -38,64 +40,56 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float]
     The result is a blend of the darkest-region estimate and the eye centre, weighted by the
     confidence; confidence 0 means the eye centre was returned.
     """
-    centre = eye.mean(axis=0)
-    width = float(np.hypot(*(eye[3] - eye[0])))
-    opening = float((np.hypot(*(eye[1] - eye[5])) + np.hypot(*(eye[2] - eye[4]))) / 2.0)
-    fallback = (float(centre[0]), float(centre[1]))
+    (ax, ay), (bx, by), (cx, cy), (dx, dy), (ex, ey), (fx, fy) = eye.tolist()
+    centre = ((ax + bx + cx + dx + ex + fx) / 6.0, (ay + by + cy + dy + ey + fy) / 6.0)
+    width = math.hypot(dx - ax, dy - ay)
+    opening = (math.hypot(bx - fx, by - fy) + math.hypot(cx - ex, cy - ey)) / 2.0
     if width < MIN_EYE_WIDTH:
-        return fallback, 0.0
+        return centre, 0.0
     open_weight = _ramp(opening / width, CLOSED_OPENING, FULL_OPENING)
     if open_weight == 0.0:
-        return fallback, 0.0
+        return centre, 0.0
 
     height, img_width = gray.shape[:2]
     margin = 2
-    x0 = max(int(np.floor(eye[:, 0].min())) - margin, 0)
-    y0 = max(int(np.floor(eye[:, 1].min())) - margin, 0)
-    x1 = min(int(np.ceil(eye[:, 0].max())) + margin + 1, img_width)
-    y1 = min(int(np.ceil(eye[:, 1].max())) + margin + 1, height)
+    x0 = max(math.floor(min(ax, bx, cx, dx, ex, fx)) - margin, 0)
+    y0 = max(math.floor(min(ay, by, cy, dy, ey, fy)) - margin, 0)
+    x1 = min(math.ceil(max(ax, bx, cx, dx, ex, fx)) + margin + 1, img_width)
+    y1 = min(math.ceil(max(ay, by, cy, dy, ey, fy)) + margin + 1, height)
     if x1 - x0 < 4 or y1 - y0 < 3:
-        return fallback, 0.0
+        return centre, 0.0
     patch = gray[y0:y1, x0:x1].astype(np.float32)
     mask = np.zeros(patch.shape, np.uint8)
-    polygon = np.round(eye - (x0, y0)).astype(np.int32)
-    cv2.fillConvexPoly(mask, polygon, 1)
+    cv2.fillConvexPoly(mask, np.round(eye - (x0, y0)).astype(np.int32), 1)
+    if cv2.countNonZero(mask) < 6:
+        return centre, 0.0
     # Keep the search away from the lid line and lashes, which are dark too.
-    shrink = max(1, int(round(opening * 0.15)))
+    shrink = max(1, round(opening * 0.15))
     inner = cv2.erode(mask, np.ones((2 * shrink + 1, 2 * shrink + 1), np.uint8))
-    if inner.sum() < 4:
+    if cv2.countNonZero(inner) < 4:
         inner = mask
-    if mask.sum() < 6:
-        return fallback, 0.0
 
     iris = max(1.0, width * 0.12)  # about the iris radius
     blurred = cv2.GaussianBlur(patch, (0, 0), iris / 2.0)
-    inside = blurred[inner > 0]
-    darkest = float(inside.min())
+    darkest, _, (col, row), _ = cv2.minMaxLoc(blurred, mask=inner)
     median = float(np.median(patch[mask > 0]))
     contrast = (median - darkest) / max(median, 1.0)
     weight = open_weight * _ramp(contrast, LOW_CONTRAST, HIGH_CONTRAST)
     if weight == 0.0:
-        return fallback, 0.0
+        return centre, 0.0
 
-    masked = np.where(inner > 0, blurred, np.inf)
-    row, col = np.unravel_index(int(np.argmin(masked)), masked.shape)
     # Darkness-weighted centroid in an iris-sized window around the minimum.
-    r = int(np.ceil(iris))
-    ry0, ry1 = max(row - r, 0), min(row + r + 1, patch.shape[0])
-    rx0, rx1 = max(col - r, 0), min(col + r + 1, patch.shape[1])
-    window = blurred[ry0:ry1, rx0:rx1]
-    darkness = np.clip(median - window, 0.0, None) * (mask[ry0:ry1, rx0:rx1] > 0)
-    total = float(darkness.sum())
-    if total <= 0:
-        px, py = float(col), float(row)
+    r = math.ceil(iris)
+    ry0, rx0 = max(row - r, 0), max(col - r, 0)
+    window = blurred[ry0:row + r + 1, rx0:col + r + 1]
+    darkness = np.maximum(median - window, 0.0) * mask[ry0:row + r + 1, rx0:col + r + 1]
+    moments = cv2.moments(darkness)
+    if moments["m00"] > 0:
+        px, py = moments["m10"] / moments["m00"] + rx0, moments["m01"] / moments["m00"] + ry0
     else:
-        ys, xs = np.mgrid[ry0:ry1, rx0:rx1]
-        px = float((darkness * xs).sum() / total)
-        py = float((darkness * ys).sum() / total)
-    pupil = np.array([px + x0, py + y0])
-    blended = weight * pupil + (1.0 - weight) * centre
-    return (float(blended[0]), float(blended[1])), weight
+        px, py = float(col), float(row)
+    return ((weight * (px + x0) + (1.0 - weight) * centre[0]),
+            (weight * (py + y0) + (1.0 - weight) * centre[1])), weight
 
 
 def locate_pupils(image: np.ndarray, landmarks: np.ndarray) -> tuple[tuple[float, float], tuple[float, float], float]:
