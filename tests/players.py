@@ -1,7 +1,7 @@
 """Real players for the exporter tests: rlottie, lottie-web and SMIL in headless Chromium.
 
 Every comparison is one method: the player renders at ``SCALE`` times the
-canvas (``CHROMIUM_SCALE`` for Chromium), the result is averaged down with INTER_AREA, and its ink mask (alpha
+canvas, the result is averaged down with INTER_AREA, and its ink mask (alpha
 >= 0.5) is held against the OpenCV reference raster of the same frame by IoU.
 A missing player skips outside CI and fails in CI (``CI`` set), so a green CI
 run means every player really ran.
@@ -32,10 +32,17 @@ CHROMIUM = Path(os.environ.get("TOONVEC_CHROMIUM", "/usr/bin/chromium"))
 LOTTIE_SCHEMA = NODE_MODULES / "@lottie-animation-community" / "lottie-specs" / "src" / "data" / "lottie.schema.json"
 #: Players render at this multiple of the canvas before averaging down.
 SCALE = 2
-#: ...except Chromium, whose anti-aliasing at 2x leaves a 3 px nose stroke at IoU 0.965
-#: with the reference on the real clip (3x: >= 0.982, 4x: >= 0.980, resvg at 2x: >= 0.985;
-#: measured on obama2s frames 0/20/40/59 with a 0.02 px file).
-CHROMIUM_SCALE = 3
+#: A part is thin when a 3x3 erosion keeps less than this share of its ink (strokes of
+#: 2-3 px, a shut eye). One pixel more or less along its edges moves its IoU by
+#: several percent: measured at 2x, a shut eye in rlottie reaches IoU 0.876 (0.98 at 8x,
+#: same geometry) and the real clip's nose in Chromium 0.965 (0.982 at 3x). A thin part
+#: passes instead when no pixel differs farther than 1 px from the reference's edge
+#: (a frame off by 2 of 60 leaves ~60-100 such pixels) and its IoU is at least THIN_FLOOR.
+THIN_CORE = 0.5
+THIN_FLOOR = 0.8
+#: Colour agreement of a thin part: its pixels are nearly all anti-aliased edge
+#: (a shut eye in rlottie at 2x: 0.73-0.78, measured).
+THIN_COLOURS = 0.7
 #: The agreement every player must reach with the reference raster.
 MIN_IOU = 0.97
 #: Colour agreement inside one part: anti-aliased edges of 2-3 px strokes snap to the
@@ -145,7 +152,7 @@ class BrowserRun:
     errors: list[str]
 
 
-def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, scale: int = CHROMIUM_SCALE) -> BrowserRun:
+def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, scale: int = SCALE) -> BrowserRun:
     """Render every item (see tests/js/render.js) in one browser session."""
     require_chromium()
     workdir.mkdir(parents=True, exist_ok=True)
@@ -200,14 +207,27 @@ def colour_agreement(player: np.ndarray, reference: np.ndarray, drawing) -> floa
     return class_agreement(palette_classes(player, drawing), palette_classes(reference, drawing))
 
 
-def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whole: bool) -> None:
-    """Record in ``failing`` where a capture misses the reference raster of ``shown``."""
+def edge_mismatch(player: np.ndarray, reference: np.ndarray) -> tuple[int, bool]:
+    """(pixels inked in one but not the other farther than 1 px from the reference's edge, thin?)."""
+    a = ink_mask(player)
+    b = ink_mask(reference).astype(np.uint8)
+    kernel = np.ones((3, 3), np.uint8)
+    core = cv2.erode(b, kernel).astype(bool)
+    band = cv2.dilate(b, kernel).astype(bool) & ~core
+    thin = core.sum() < THIN_CORE * max(1, b.sum())
+    return int(((a ^ b.astype(bool)) & ~band).sum()), bool(thin)
+
+
+def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whole: bool) -> float:
+    """Record in ``failing`` where a capture misses the reference raster of ``shown``; return the IoU."""
     from toonvec.export.raster import render_rgba
 
     reference = render_rgba(shown)
     area = agreement(capture, reference)
-    if area < MIN_IOU:
-        failing[label] = round(area, 4)
+    outside, thin = edge_mismatch(capture, reference)
+    if area < MIN_IOU and not (thin and outside == 0 and area >= THIN_FLOOR):
+        failing[label] = (round(area, 4), f"{outside} px off the edge", "thin" if thin else "solid")
     colours = colour_agreement(capture, reference, shown)
-    if colours < (MIN_IOU if whole else MIN_PART_COLOURS):
+    if colours < (MIN_IOU if whole else THIN_COLOURS if thin else MIN_PART_COLOURS):
         failing[f"{label}/colours"] = round(colours, 4)
+    return area

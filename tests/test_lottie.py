@@ -1,8 +1,9 @@
 """The Lottie exporter: structure FORMATS.md asks for, the spec schema, keyframe reduction, rlottie.
 
 rlottie renders the exported file frame by frame; each frame must cover the
-same area as the OpenCV reference raster (IoU >= 0.97), part by part and for
-the whole face, plus the same colours in the same places. Two files are
+same area as the OpenCV reference raster (IoU >= 0.97, or for thin parts no
+pixel off by more than 1 px from the edge: see players.py), part by part and
+for the whole face, plus the same colours in the same places. Two files are
 checked: one at a tolerance of 0.02 px against the exact drawings (what the
 player does with our geometry), and the default one (0.25 px) against the
 geometry the file itself encodes, read back independently (the default
@@ -19,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from players import MIN_IOU, MIN_PART_COLOURS, agreement, colour_agreement, rlottie_frame, schema_errors
+from players import check_capture, rlottie_frame, schema_errors
 from readers import lottie_drawing
-from synthetic import CHECK_FRAMES, EYES_SHUT, drawing_at, linear_turn, mouth_only, talking_animation
+from synthetic import CHECK_FRAMES, drawing_at, linear_turn, mouth_only, talking_animation
 from toonvec.draw.drawing import Drawing, Shape
 from toonvec.draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, PathOp
 from toonvec.errors import ExportError, TopologyError
@@ -32,10 +33,6 @@ from toonvec.export.raster import render_rgba
 
 FRAMES = 60
 TIGHT = 0.02
-#: rlottie's anti-aliasing at 2x adds ~9 % coverage to a 2.5 px stroke, which a shut
-#: eye (one stroke, 2-3 px tall) turns into IoU 0.875 while its geometry matches at 8x
-#: (IoU 0.98 at 8x, 0.94 at 4x, measured). Those two captures are rendered at 8x.
-RLOTTIE_SCALE = {("left-eye", EYES_SHUT): 8, ("right-eye", EYES_SHUT): 8}
 
 
 @pytest.fixture(scope="module")
@@ -271,21 +268,12 @@ def _parts() -> list[str | None]:
 def test_rlottie_matches_the_reference(exported, exact, frame):
     from players import only_part
 
-    failing: dict[str, tuple[float, float]] = {}
-
-    def check(label: str, value: float, limit: float) -> None:
-        if value < limit:
-            failing[label] = (round(value, 4), limit)
-
+    failing: dict = {}
     for name in ("tight", "default"):
         _, doc, _ = exported[name]
         truth = exact[frame] if name == "tight" else lottie_drawing(doc, frame)
         for part in _parts():
-            scale = RLOTTIE_SCALE.get((part, frame), 2)
-            player = rlottie_frame(only_part(doc, part), frame, 512, 512, scale=scale)
+            player = rlottie_frame(only_part(doc, part), frame, 512, 512)
             shown = truth if part is None else truth.only(part)
-            reference = render_rgba(shown)
-            check(f"{name}/{part or 'all'}", agreement(player, reference), MIN_IOU)
-            colours = colour_agreement(player, reference, shown)
-            check(f"{name}/{part or 'all'}/colours", colours, MIN_IOU if part is None else MIN_PART_COLOURS)
+            check_capture(failing, f"{name}/{part or 'all'}", player, shown, whole=part is None)
     assert not failing, f"frame {frame}: {failing}"

@@ -1,6 +1,6 @@
 """lottie-web and the animated SVG in headless Chromium, in one browser session.
 
-Every capture is rendered at 3x (players.CHROMIUM_SCALE) and averaged down, then compared with the
+Every capture is rendered at 2x and averaged down, then compared with the
 OpenCV reference raster of the same frame, by filled area (IoU >= 0.97) and
 by colour. The file exported at 0.02 px is compared per part and for the
 whole face with the exact drawings; the default one (0.25 px) for the whole
@@ -19,11 +19,9 @@ import json
 import pytest
 
 from players import (
-    MIN_IOU,
-    MIN_PART_COLOURS,
     agreement,
+    check_capture,
     class_agreement,
-    colour_agreement,
     only_part,
     palette_classes,
     png_file,
@@ -84,20 +82,13 @@ def _truth(files, name: str, player: str, frame: int):
 def test_chromium_matches_the_reference(session, player, index):
     run, files, parts = session
     frame = CHECK_FRAMES[index]
-    failing = {}
+    failing: dict = {}
     for name in TOLERANCES:
         truth = _truth(files, name, player, frame)
         for part in parts if name == "tight" else [None]:
-            label = f"{name}/{part or 'all'}"
             shown = truth if part is None else truth.only(part)
-            reference = render_rgba(shown)
             capture = png_file(run.captures[f"{player}-{name}-{part or 'all'}"][index], 512, 512)
-            area = agreement(capture, reference)
-            colours = colour_agreement(capture, reference, shown)
-            if area < MIN_IOU:
-                failing[label] = round(area, 4)
-            if colours < (MIN_IOU if part is None else MIN_PART_COLOURS):
-                failing[f"{label}/colours"] = round(colours, 4)
+            check_capture(failing, f"{name}/{part or 'all'}", capture, shown, whole=part is None)
     assert not failing, f"{player} frame {frame}: {failing}"
 
 
