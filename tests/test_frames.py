@@ -79,11 +79,16 @@ def _peak(frames: int, tmp_path, name: str) -> int:
 
 
 def test_frame_export_streams(tmp_path):
-    """Peak memory for 300 frames is that of 30: one drawing at a time."""
+    """Peak memory for 300 frames is that of 30: one drawing at a time.
+
+    Holding the drawings would add ~90 KB per frame (27 MB for 300); a warm-up
+    export first takes one-time caches out of the comparison.
+    """
+    _peak(3, tmp_path, "warm")
     small = _peak(30, tmp_path, "a")
     large = _peak(300, tmp_path, "b")
     print(f"peak traced memory: {small} B for 30 frames, {large} B for 300")
-    assert large < small * 1.3 + 200_000, (small, large)
+    assert large < small + 300_000, (small, large)
 
 
 def test_mp4_preview(tmp_path):
