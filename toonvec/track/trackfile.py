@@ -9,7 +9,7 @@ field.
 
 Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree; times are kept
 exactly, they are the container's): far below the
-tracker's own precision, and it keeps files small (about 3 kB per face frame).
+tracker's own precision, and it keeps files small (about 2 kB per face frame).
 """
 
 from __future__ import annotations
