@@ -13,20 +13,22 @@ import cv2
 import numpy as np
 
 FPS = 15.0
+#: First frame of the shared clip used: 13 is the cut from the title card, 15 is the face steady.
+FIRST = 15
 
 
 def face_frames(clip: Path, count: int, size: tuple[int, int] = (640, 360)) -> list[np.ndarray]:
-    """``count`` frames with a face (from frame 13 of the shared clip on), resized."""
+    """``count`` frames with a face (from frame FIRST of the shared clip on, looping), resized."""
     cap = cv2.VideoCapture(str(clip))
     frames: list[np.ndarray] = []
     index = 0
     while len(frames) < count:
         ok, image = cap.read()
         if not ok:
-            cap.set(cv2.CAP_PROP_POS_FRAMES, 13)
-            index = 13
+            cap.set(cv2.CAP_PROP_POS_FRAMES, FIRST)
+            index = FIRST
             continue
-        if index >= 13:
+        if index >= FIRST:
             frames.append(cv2.resize(image, size, interpolation=cv2.INTER_AREA))
         index += 1
     cap.release()
@@ -63,12 +65,13 @@ def leaves_and_returns(path: Path, clip: Path) -> Path:
 
 
 def two_faces(path: Path, clip: Path) -> Path:
-    """The speaker twice: large on the left, small on the right."""
+    """The speaker twice: larger on the left, smaller on the right (both wider than a sixth of the frame)."""
     frames = []
-    for f in face_frames(clip, 10, (960, 540)):
-        canvas = np.full((540, 1440, 3), 60, np.uint8)
-        canvas[:, :960] = f
-        canvas[135:405, 960:1440] = cv2.resize(f, (480, 270))
+    for f in face_frames(clip, 10, (1920, 1080)):
+        head = f[120:720, 610:1210]  # a 600 px square around the face (x 725-1102, y 228-614)
+        canvas = np.full((600, 1080, 3), 60, np.uint8)
+        canvas[:, :600] = head
+        canvas[60:540, 600:1080] = cv2.resize(head, (480, 480), interpolation=cv2.INTER_AREA)
         frames.append(canvas)
     return write_clip(path, frames)
 

@@ -178,7 +178,7 @@ def test_two_faces_follow_one_and_face_picks_the_other(obama_clip: Path, work: P
         frames = json.loads(track.read_text())["frames"]
         assert all(f["found"] for f in frames)
         xs[face] = [f["points"]["9.3"][0] for f in frames]
-    assert max(xs[0]) < 960 <= min(xs[1])  # the large face is on the left, the small one on the right
+    assert max(xs[0]) < 600 <= min(xs[1])  # the larger face is on the left, the smaller one on the right
 
 
 def test_sigint_mid_export_leaves_nothing(obama_clip: Path, work: Path) -> None:
