@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from imaging import ink_mask, iou, png_to_rgba
+from imaging import png_to_rgba
 from synthetic import drawing_at, talking_animation
 from toonvec.errors import ExportError, UsageError
 from toonvec.export.base import Animation

@@ -15,7 +15,6 @@ exact drawings directly, to within the tolerance.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,7 +28,6 @@ from toonvec.errors import ExportError, TopologyError
 from toonvec.export.base import Animation
 from toonvec.export.keyframes import contour_points
 from toonvec.export.lottie import export_lottie
-from toonvec.export.raster import render_rgba
 
 FRAMES = 60
 TIGHT = 0.02

@@ -123,20 +123,24 @@ def contour_points(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.
             ins[0] = ins.pop()
         layouts.append(ContourLayout(len(verts), closed))
         blocks.append(np.array(verts + ins + outs, dtype=float))
-        verts.clear(), ins.clear(), outs.clear()
+        for points in (verts, ins, outs):
+            points.clear()
+
+    def add(p, incoming, outgoing) -> None:
+        verts.append(p)
+        ins.append(incoming)
+        outs.append(outgoing)
 
     for op in recording:
         if op.op == MOVE_TO:
             finish(False)
-            p = op.points[0]
-            verts.append(p), ins.append(p), outs.append(p)
+            add(op.points[0], op.points[0], op.points[0])
         elif op.op == LINE_TO:
-            p = op.points[0]
-            verts.append(p), ins.append(p), outs.append(p)
+            add(op.points[0], op.points[0], op.points[0])
         elif op.op == CURVE_TO:
             c1, c2, p = op.points
             outs[-1] = c1
-            verts.append(p), ins.append(c2), outs.append(p)
+            add(p, c2, p)
         elif op.op == CLOSE_PATH:
             finish(True)
         else:

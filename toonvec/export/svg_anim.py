@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 from lxml import etree
 
 from ..atomic import write_bytes_atomic
