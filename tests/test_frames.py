@@ -81,14 +81,17 @@ def _peak(frames: int, tmp_path, name: str) -> int:
 def test_frame_export_streams(tmp_path):
     """Peak memory for 300 frames is that of 30: one drawing at a time.
 
-    Holding the drawings would add ~90 KB per frame (27 MB for 300); a warm-up
-    export first takes one-time caches out of the comparison.
+    Holding the drawings would add ~90 KB per frame (24 MB more for 300 than
+    for 30). A warm-up export takes one-time caches out of the comparison, and
+    the lower of two runs is kept, since a garbage collection of an earlier
+    test's objects can land in either (seen once: +1.9 MB). The bound, 1.5 MB,
+    still catches a leak of 6 KB per frame.
     """
     _peak(3, tmp_path, "warm")
-    small = _peak(30, tmp_path, "a")
-    large = _peak(300, tmp_path, "b")
+    small = min(_peak(30, tmp_path, f"a{k}") for k in range(2))
+    large = min(_peak(300, tmp_path, f"b{k}") for k in range(2))
     print(f"peak traced memory: {small} B for 30 frames, {large} B for 300")
-    assert large < small + 300_000, (small, large)
+    assert large < small + 1_500_000, (small, large)
 
 
 def test_mp4_preview(tmp_path):
