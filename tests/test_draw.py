@@ -129,6 +129,22 @@ def test_turn_is_clamped_to_the_model_limit() -> None:
     assert draw_face(model, Pose(model.points, turn=10 * limit)) == draw_face(model, Pose(model.points, turn=limit))
 
 
+def test_roll_is_a_rotation_about_the_pivot() -> None:
+    model = load_model("male")
+    flat, rolled = draw_face(model), draw_face(model, Pose(model.points, roll=10.0))
+    assert rolled.rotation == 10.0 and rolled.pivot == flat.pivot
+    assert [s.path for s in rolled.shapes] == [s.path for s in flat.shapes]  # paths stay upright
+    baked = rolled.baked()
+    assert baked.rotation == 0.0
+    chin = lambda d: max(p[1] for op in next(s for s in d.shapes if s.name == "face-contour").path for p in op.points)  # noqa: E731
+    px, py = flat.pivot
+    start = next(s for s in flat.shapes if s.name == "nose-bottom").path[0].points[0]
+    moved = next(s for s in baked.shapes if s.name == "nose-bottom").path[0].points[0]
+    angle = np.degrees(np.arctan2(moved[1] - py, moved[0] - px) - np.arctan2(start[1] - py, start[0] - px))
+    assert angle == pytest.approx(10.0)  # clockwise on screen (y down)
+    assert chin(baked) != chin(flat)
+
+
 def test_size_scales_geometry_and_strokes() -> None:
     model = load_model("male")
     small, big = draw_face(model), draw_face(model, size=1024)
@@ -146,7 +162,7 @@ def test_svg_is_valid_labelled_and_deterministic() -> None:
     data = drawing_to_svg(d)
     assert data == drawing_to_svg(d)
     root = etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True))
-    groups = root.findall(f"{SVG_NS}g")
+    groups = root.find(f"{SVG_NS}g[@id='head']").findall(f"{SVG_NS}g")
     assert [g.get("id") for g in groups] == list(PARTS)
     assert all(g.get("{http://www.inkscape.org/namespaces/inkscape}label") == g.get("id") for g in groups)
     ids = [el.get("id") for el in root.iter() if el.get("id")]

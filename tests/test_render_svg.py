@@ -29,11 +29,14 @@ def _cases():
         for turn in (-8, 0, 8):
             yield name, f"turn {turn}"
         yield name, "eyes closed, mouth open"
+        yield name, "rolled 9 degrees"
 
 
 def _pose(model, case: str) -> Pose:
     if case.startswith("turn"):
         return Pose(model.points, turn=float(case.split()[1]))
+    if case.startswith("rolled"):
+        return Pose(model.points, turn=5.0, roll=9.0)
     return eyes_closed_mouth_open(model)
 
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import TopologyError
-from .pens import Recording
+from .pens import Affine, Point, Recording, RecordingPen, TransformPen, replay
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,12 +27,20 @@ class Shape:
 
 @dataclass(frozen=True, slots=True)
 class Drawing:
-    """A face drawn on a ``width`` x ``height`` canvas; shapes paint in order (first is bottom)."""
+    """A face drawn on a ``width`` x ``height`` canvas; shapes paint in order (first is bottom).
+
+    The shapes are shown turned by ``rotation`` degrees (clockwise on screen)
+    about ``pivot``: the head's roll. It stays a transform rather than being
+    baked into the paths, so animated formats write one angle per keyframe
+    instead of moving every vertex; :meth:`baked` gives the plain paths.
+    """
 
     width: int
     height: int
     shapes: tuple[Shape, ...]
     title: str = ""
+    rotation: float = 0.0
+    pivot: Point = (0.0, 0.0)
 
     @property
     def parts(self) -> tuple[str, ...]:
@@ -41,7 +49,23 @@ class Drawing:
 
     def only(self, *parts: str) -> "Drawing":
         """The same drawing with just the given parts (to compare renderers part by part)."""
-        return Drawing(self.width, self.height, tuple(s for s in self.shapes if s.part in parts), self.title)
+        return replace(self, shapes=tuple(s for s in self.shapes if s.part in parts))
+
+    @property
+    def transform(self) -> Affine:
+        return Affine.rotation(self.rotation, self.pivot)
+
+    def baked(self) -> "Drawing":
+        """The same picture with the rotation applied to every path (rotation 0)."""
+        if self.rotation == 0.0:
+            return self
+        t = self.transform
+        shapes = []
+        for s in self.shapes:
+            pen = RecordingPen()
+            replay(s.path, TransformPen(pen, t))
+            shapes.append(replace(s, path=pen.recording()))
+        return replace(self, shapes=tuple(shapes), rotation=0.0)
 
     def signature(self) -> tuple[tuple[str, str, tuple[str, ...]], ...]:
         """What must not change between frames of one animation."""

@@ -71,7 +71,8 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
     pts = _oblique(model, pose.points, turn)
     mid_x, mid_y = model.mid_eye
     chin_y = model.points["2.1"][1]
-    to_canvas = Affine.rotation(pose.roll, (mid_x, (mid_y + chin_y) / 2.0)).then(Affine.scale(scale))
+    to_canvas = Affine.scale(scale)
+    pivot = to_canvas.apply((mid_x, (mid_y + chin_y) / 2.0))
     painter = _Painter(model.style, to_canvas)
     _hair(painter, model, pts)
     _ears(painter, model, pts, turn)
@@ -80,7 +81,7 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
     _eyebrows(painter, model, pts)
     _eyes(painter, model, pts)
     _mouth(painter, pts)
-    return Drawing(width, height, tuple(painter.shapes), title=model.name)
+    return Drawing(width, height, tuple(painter.shapes), title=model.name, rotation=pose.roll, pivot=pivot)
 
 
 def _oblique(model: FaceModel, points: Mapping[str, Point], turn: float) -> dict[str, Point]:

@@ -103,6 +103,7 @@ def _stroke_supersample(width: float) -> int:
 
 def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarray:
     """Rasterise to straight-alpha RGBA float32 in [0, 1], shape ``(height, width, 4)``."""
+    drawing = drawing.baked()
     size = (drawing.width, drawing.height)
     rgb = np.zeros((drawing.height, drawing.width, 3), dtype=np.float32)
     alpha = np.zeros((drawing.height, drawing.width), dtype=np.float32)

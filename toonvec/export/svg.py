@@ -87,14 +87,28 @@ def part_group(parent: etree._Element, part: str) -> etree._Element:
     )
 
 
+def rotate_value(angle: float, pivot: tuple[float, float]) -> str:
+    """An SVG rotation about a point (also the value syntax of ``animateTransform``)."""
+    return f"{fmt(angle, 3)} {fmt(pivot[0])} {fmt(pivot[1])}"
+
+
+def head_group(root: etree._Element, drawing: Drawing) -> etree._Element:
+    """The group that holds every part and carries the head's roll."""
+    head = etree.SubElement(root, f"{{{SVG_NS}}}g", attrib={"id": "head"})
+    if drawing.rotation:
+        head.set("transform", f"rotate({rotate_value(drawing.rotation, drawing.pivot)})")
+    return head
+
+
 def drawing_to_svg(drawing: Drawing) -> bytes:
     """The drawing as a standalone SVG document."""
     root = svg_root(drawing)
+    head = head_group(root, drawing)
     groups: dict[str, etree._Element] = {}
     for shape in drawing.shapes:
         group = groups.get(shape.part)
         if group is None:
-            group = groups[shape.part] = part_group(root, shape.part)
+            group = groups[shape.part] = part_group(head, shape.part)
         attrs = {"id": shape.name, "d": path_data(shape.path), **shape_attributes(shape)}
         etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
