@@ -118,7 +118,7 @@ class DlibTracker:
     #: Grey-level spread below which a frame is blank (black between shots): no search needed.
     FLAT_FRAME = 2.0
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
-    PREDICT_MARGIN = 0.25
+    PREDICT_MARGIN = 0.15
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 10,
                  search_every: int = 5, detect_threshold: float = 0.0, model_path: str | None = None,
