@@ -99,5 +99,5 @@ def rotated(path: Path, clip: Path) -> Path | None:
     write_clip(raw, [cv2.rotate(f, cv2.ROTATE_90_CLOCKWISE) for f in face_frames(clip, 10)])
     ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
     cmd = [ffmpeg, "-y", "-loglevel", "error", "-display_rotation", "90", "-i", str(raw), "-c", "copy", str(path)]
-    subprocess.run(cmd, check=True, capture_output=True, env={**os.environ, "FFREPORT": ""})
+    subprocess.run(cmd, check=True, capture_output=True)
     return path

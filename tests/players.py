@@ -113,9 +113,10 @@ def svg_only_part(data: bytes, part: str | None) -> bytes:
     from lxml import etree
 
     root = etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True))
-    for group in root.findall("{http://www.w3.org/2000/svg}g"):
+    head = root.find("{http://www.w3.org/2000/svg}g[@id='head']")
+    for group in head.findall("{http://www.w3.org/2000/svg}g"):
         if group.get("id") != part:
-            root.remove(group)
+            head.remove(group)
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8")
 
 

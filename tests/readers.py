@@ -55,9 +55,33 @@ def _hex(colour: list[float]) -> str:
     return "#" + "".join(f"{round(c * 255):02x}" for c in colour[:3])
 
 
+def _scalar_at(prop: dict, frame: float) -> float:
+    """A one-dimensional property (such as rotation) at ``frame``, linear between keyframes."""
+    if not prop["a"]:
+        value = prop["k"]
+        return float(value[0] if isinstance(value, list) else value)
+    keys = prop["k"]
+    first = lambda k: float(k["s"][0] if isinstance(k["s"], list) else k["s"])  # noqa: E731
+    if frame <= keys[0]["t"]:
+        return first(keys[0])
+    for a, b in zip(keys, keys[1:]):
+        if a["t"] <= frame < b["t"]:
+            t = (frame - a["t"]) / (b["t"] - a["t"])
+            return (1 - t) * first(a) + t * first(b)
+    return first(keys[-1])
+
+
 def lottie_drawing(doc: dict, frame: float) -> Drawing:
-    """What a Lottie document of toonvec's shape shows at ``frame``, bottom shape first."""
+    """What a Lottie document of toonvec's shape shows at ``frame``, bottom shape first.
+
+    The layer turns about its anchor, which sits on its position: the head's roll about its pivot.
+    """
     shapes = []
+    (layer_doc,) = doc["layers"]
+    ks = layer_doc["ks"]
+    anchor, position = ks["a"]["k"][:2], ks["p"]["k"][:2]
+    assert anchor == position, (anchor, position)
+    rotation = _scalar_at(ks["r"], frame)
     for layer in reversed(doc["layers"]):
         for part in reversed(layer["shapes"]):
             assert part["ty"] == "gr" and part["it"][-1]["ty"] == "tr"
@@ -74,7 +98,7 @@ def lottie_drawing(doc: dict, frame: float) -> Drawing:
                     elif item["ty"] == "st":
                         stroke, width = _hex(item["c"]["k"]), float(item["w"]["k"])
                 shapes.append(Shape(part["nm"], sub["nm"], tuple(ops), fill, stroke, width))
-    return Drawing(doc["w"], doc["h"], tuple(shapes))
+    return Drawing(doc["w"], doc["h"], tuple(shapes), "", rotation, (float(anchor[0]), float(anchor[1])))
 
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
@@ -125,11 +149,37 @@ def _smil_value(path: etree._Element, time: float) -> str:
     return values[-1]
 
 
+def _rotation_at(head: etree._Element, time: float) -> tuple[float, tuple[float, float]]:
+    """The head group's rotate(angle cx cy) at ``time``: its animateTransform, else its transform."""
+    anim = head.find(f"{SVG}animateTransform")
+    text = head.get("transform")
+    if anim is None:
+        if text is None:
+            return 0.0, (0.0, 0.0)
+        angle, cx, cy = (float(x) for x in _NUMBER.findall(text))
+        return angle, (cx, cy)
+    assert anim.get("type") == "rotate"
+    dur = float(anim.get("dur").rstrip("s"))
+    local = (time % dur) / dur
+    times = [float(t) for t in anim.get("keyTimes").split(";")]
+    values = [[float(x) for x in _NUMBER.findall(v)] for v in anim.get("values").split(";")]
+    for k in range(len(times) - 1):
+        if times[k] <= local < times[k + 1]:
+            t = (local - times[k]) / (times[k + 1] - times[k])
+            a, b = values[k], values[k + 1]
+            assert a[1:] == b[1:]
+            return (1 - t) * a[0] + t * b[0], (a[1], a[2])
+    return values[-1][0], (values[-1][1], values[-1][2])
+
+
 def svg_drawing(data: bytes, time: float) -> Drawing:
     """What an animated SVG of toonvec's shape shows at ``time`` seconds."""
     root = etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True))
     shapes = []
-    for group in root.findall(f"{SVG}g"):
+    (head,) = root.findall(f"{SVG}g")
+    assert head.get("id") == "head"
+    rotation, pivot = _rotation_at(head, time)
+    for group in head.findall(f"{SVG}g"):
         for path in group.findall(f"{SVG}path"):
             fill = path.get("fill")
             stroke = path.get("stroke")
@@ -143,4 +193,4 @@ def svg_drawing(data: bytes, time: float) -> Drawing:
                     float(path.get("stroke-width", 0)),
                 )
             )
-    return Drawing(int(root.get("width")), int(root.get("height")), tuple(shapes))
+    return Drawing(int(root.get("width")), int(root.get("height")), tuple(shapes), "", rotation, pivot)

@@ -65,6 +65,8 @@ def _paths(doc: dict):
 
 
 def _deviation(a: Drawing, b: Drawing) -> float:
+    """Largest distance between corresponding control points, as shown (the roll applied)."""
+    a, b = a.baked(), b.baked()
     worst = 0.0
     assert [s.name for s in a.shapes] == [s.name for s in b.shapes]
     for sa, sb in zip(a.shapes, b.shapes):

@@ -64,7 +64,7 @@ def test_geometry_within_the_tolerance(clip):
     worst = 0.0
     for f, exact in enumerate(drawings):
         for shown in (lottie_drawing(doc, f), svg_drawing(svg, f / anim.fps)):
-            for a, b in zip(shown.shapes, exact.shapes):
+            for a, b in zip(shown.baked().shapes, exact.baked().shapes):
                 pa, pb = contour_points(a.path)[1], contour_points(b.path)[1]
                 worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
     assert worst <= 0.25

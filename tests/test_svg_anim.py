@@ -97,21 +97,23 @@ def test_geometry_stays_within_the_tolerance(exported):
     report, data, _ = exported
     worst = 0.0
     for f in range(FRAMES):
-        shown, exact = svg_drawing(data, f / 30), drawing_at(f, FRAMES)
+        shown, exact = svg_drawing(data, f / 30).baked(), drawing_at(f, FRAMES).baked()
         for a, b in zip(shown.shapes, exact.shapes):
             assert a.name == b.name and (a.fill, a.stroke) == (b.fill, b.stroke)
             (la, pa), (lb, pb) = contour_points(a.path), contour_points(b.path)
             assert la == lb
             worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
     assert worst <= 0.25
-    assert report.max_error == pytest.approx(worst, abs=1e-6)
+    assert report.max_error == pytest.approx(worst, abs=1e-4)  # keyTimes are written to 6 places
 
 
 def test_groups_follow_painting_order(exported):
     _, data, _ = exported
     drawing = drawing_at(0, FRAMES)
     root = _root(data)
-    assert [g.get("id") for g in root.findall(f"{SVG}g")] == list(drawing.parts)
+    (head,) = root.findall(f"{SVG}g")
+    assert head.get("id") == "head"
+    assert [g.get("id") for g in head.findall(f"{SVG}g")] == list(drawing.parts)
     assert [p.get("id") for p in root.iter(f"{SVG}path")] == [s.name for s in drawing.shapes]
     assert root.find(f"{SVG}script") is None and b"href" not in data
 

@@ -34,9 +34,9 @@ from .drawing import Drawing, Shape
 from .pens import Affine, Pen, Point, RecordingPen, TransformPen
 
 #: Chaikin passes for eyebrows: fixed, so the vertex count never varies.
-BROW_PASSES = 3
+BROW_PASSES = 2
 #: Vertices of the iris and pupil polygons.
-ROUND_VERTICES = 24
+ROUND_VERTICES = 16
 #: Samples per lid curve segment when clamping the iris inside the eye.
 LID_SAMPLES = 24
 

@@ -11,6 +11,11 @@ control points, so the same bound holds for every point of the drawn curve.
 Numbers are rounded to the fewest decimal places whose rounding error is at
 most half the tolerance; the reduction gets the rest. The error reported is
 measured afterwards, from the rounded numbers, against the exact drawings.
+
+The head's roll (``Drawing.rotation`` about ``Drawing.pivot``) is one more
+track, a single angle per frame: a quarter of the budget goes to it (an angle
+error moves a point by at most the angle times its distance from the pivot),
+the rest to the paths, and the error is measured on the rotated points.
 """
 
 from __future__ import annotations
@@ -66,6 +71,21 @@ class Tracks:
     frame_count: int
     title: str
     shapes: tuple[ShapeTrack, ...]
+    #: The head's roll per frame (degrees, clockwise) and the point it turns about.
+    rotation: np.ndarray
+    pivot: tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class RotationKeys:
+    """The keyframes kept for the head's roll: frame numbers and rounded angles (degrees)."""
+
+    frames: tuple[int, ...]
+    values: np.ndarray
+
+    @property
+    def static(self) -> bool:
+        return len(self.frames) == 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,6 +110,7 @@ class KeyframePlan:
     places: int
     shapes: tuple[ShapeKeys, ...]
     max_error: float
+    rotation: RotationKeys
 
     @property
     def kept(self) -> int:
@@ -164,12 +185,16 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
     reference: Drawing | None = None
     layouts: list[tuple[ContourLayout, ...]] = []
     per_frame: list[list[np.ndarray]] = []
+    angles: list[float] = []
     for index, drawing in enumerate(animation.frames()):
         if reference is None:
             reference = drawing
         else:
             check_topology(reference, drawing, frame=index)
             _check_style(reference, drawing, index)
+            if math.dist(drawing.pivot, reference.pivot) > 1e-6:
+                raise ExportError("the head's pivot moves; only its angle may animate", frame=index)
+        angles.append(float(drawing.rotation))
         if (drawing.width, drawing.height) != (animation.width, animation.height):
             raise ExportError(
                 f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
@@ -194,7 +219,10 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
         ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]))
         for k, shape in enumerate(reference.shapes)
     )
-    return Tracks(animation.width, animation.height, animation.fps, len(per_frame), animation.title, shapes)
+    pivot = (float(reference.pivot[0]), float(reference.pivot[1]))
+    return Tracks(
+        animation.width, animation.height, animation.fps, len(per_frame), animation.title, shapes, np.array(angles), pivot
+    )
 
 
 def _check_style(reference: Drawing, drawing: Drawing, index: int) -> None:
@@ -282,18 +310,51 @@ def interpolate(frames: Sequence[int], values: np.ndarray, count: int) -> np.nda
     return values[j] * (1.0 - t) + values[j + 1] * t
 
 
+#: Decimal places of the roll angle: 1/2000 degree moves a point 512 px away by 0.005 px.
+ANGLE_PLACES = 3
+#: Share of the error budget given to the roll.
+ROTATION_SHARE = 0.05
+
+
+def rotate(points: np.ndarray, degrees: np.ndarray, pivot: tuple[float, float]) -> np.ndarray:
+    """``points`` (frames, n, 2) turned by each frame's angle about ``pivot`` (clockwise on screen)."""
+    r = np.radians(np.asarray(degrees, dtype=float))[:, None]
+    cos, sin = np.cos(r), np.sin(r)
+    x, y = points[..., 0] - pivot[0], points[..., 1] - pivot[1]
+    return np.stack([cos * x - sin * y + pivot[0], sin * x + cos * y + pivot[1]], axis=-1)
+
+
+def _plan_rotation(tracks: Tracks, budget: float) -> RotationKeys:
+    """Keyframes of the roll, so that no point moves more than ``budget`` px from where it should be."""
+    if not np.any(tracks.rotation):
+        return RotationKeys((0,), np.zeros(1))
+    radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
+    # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
+    arc = np.radians(tracks.rotation)[:, None, None] * radius
+    frames = reduce_keyframes(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget)
+    return RotationKeys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
+
+
 def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
-    """Choose keyframes and rounding for every shape; measure the error actually left."""
+    """Choose keyframes and rounding for every shape and the roll; measure the error actually left."""
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
     places = places_for(tolerance)
     budget = tolerance - rounding_error(places)
+    rolled = bool(np.any(tracks.rotation))
+    rotation = _plan_rotation(tracks, ROTATION_SHARE * budget)
+    path_budget = budget * (1.0 - ROTATION_SHARE) if rolled else budget
+    shown_angle = interpolate(rotation.frames, rotation.values[:, None, None], tracks.frame_count)[:, 0, 0]
     keys: list[ShapeKeys] = []
     worst = 0.0
     for track in tracks.shapes:
-        frames = reduce_keyframes(track.points, budget)
+        frames = reduce_keyframes(track.points, path_budget)
         values = np.round(track.points[list(frames)], places) + 0.0
         shown = interpolate(frames, values, tracks.frame_count)
-        worst = max(worst, _deviation(shown - track.points))
+        if rolled:
+            error = rotate(shown, shown_angle, tracks.pivot) - rotate(track.points, tracks.rotation, tracks.pivot)
+        else:
+            error = shown - track.points
+        worst = max(worst, _deviation(error))
         keys.append(ShapeKeys(track, frames, values))
-    return KeyframePlan(tracks, tolerance, places, tuple(keys), worst)
+    return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)

@@ -31,6 +31,8 @@ from .report import ExportReport, ProgressCallback
 BODYMOVIN_VERSION = "5.7.0"
 #: Decimal places of colour channels: enough to give back the exact 8-bit value.
 COLOUR_PLACES = 3
+#: Decimal places of the head's pivot: it is written once, so keep it exact.
+PIVOT_PLACES = 3
 #: Decimal places of stroke widths.
 WIDTH_PLACES = 2
 
@@ -158,7 +160,7 @@ class Group:
 @dataclass(frozen=True, slots=True, kw_only=True)
 class LayerTransform:
     opacity: Static = key("o", Static(value=100))
-    rotation: Static = key("r", Static(value=0))
+    rotation: Static | Animated = key("r", Static(value=0))
     position: Static = key("p", Static(value=(0, 0, 0)))
     anchor: Static = key("a", Static(value=(0, 0, 0)))
     scale: Static = key("s", Static(value=(100, 100, 100)))
@@ -225,15 +227,7 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
         if keys.static:
             prop: Static | Animated = Static(value=per_key[0][c])
         else:
-            last = len(keys.frames) - 1
-            prop = Animated(
-                keyframes=[
-                    Keyframe(time=t, value=[per_key[k][c]])
-                    if k == last
-                    else Keyframe(time=t, value=[per_key[k][c]], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
-                    for k, t in enumerate(keys.frames)
-                ]
-            )
+            prop = _keyframes(keys.frames, [[per_key[k][c]] for k in range(len(keys.frames))])
         items.append(Path(shape=prop))
     if shape.stroke and shape.stroke_width > 0:
         items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
@@ -255,6 +249,32 @@ def part_runs(shapes: Sequence[ShapeKeys]) -> list[tuple[str, list[ShapeKeys]]]:
     return runs
 
 
+def _keyframes(frames: Sequence[int], values: Sequence[Any]) -> Animated:
+    """Linear keyframes; every one but the last carries its easing (rlottie needs it)."""
+    last = len(frames) - 1
+    return Animated(
+        keyframes=[
+            Keyframe(time=t, value=values[k])
+            if k == last
+            else Keyframe(time=t, value=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
+            for k, t in enumerate(frames)
+        ]
+    )
+
+
+def _head_transform(plan: KeyframePlan) -> LayerTransform:
+    """The head's roll as the layer's rotation about the pivot (anchor and position both on it)."""
+    px, py = plan.tracks.pivot
+    pivot = Static(value=(round(px, PIVOT_PLACES) + 0.0, round(py, PIVOT_PLACES) + 0.0, 0))
+    roll = plan.rotation
+    rotation: Static | Animated
+    if roll.static:
+        rotation = Static(value=float(roll.values[0]))
+    else:
+        rotation = _keyframes(roll.frames, [[float(v)] for v in roll.values])
+    return LayerTransform(rotation=rotation, position=pivot, anchor=pivot)
+
+
 def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
     """The plan as a Lottie composition (bottom shapes last, as Lottie paints)."""
     tracks = plan.tracks
@@ -262,7 +282,9 @@ def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
         Group(name=part, items=[*(_shape_group(s, plan.places) for s in reversed(members)), GroupTransform()])
         for part, members in reversed(part_runs(plan.shapes))
     ]
-    layer = ShapeLayer(name=tracks.title or "face", out_point=tracks.frame_count, shapes=groups)
+    layer = ShapeLayer(
+        name=tracks.title or "face", out_point=tracks.frame_count, shapes=groups, transform=_head_transform(plan)
+    )
     return Composition(
         tgs=1 if tgs else None,
         name=tracks.title or "toonvec",

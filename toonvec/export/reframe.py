@@ -24,7 +24,8 @@ def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: i
         rec = RecordingPen()
         replay(s.path, TransformPen(rec, transform))
         shapes.append(Shape(s.part, s.name, rec.recording(), s.fill, s.stroke, s.stroke_width * transform.mean_scale))
-    return Drawing(width, height, tuple(shapes), drawing.title)
+    # A uniform scale and shift commute with a rotation about the moved pivot.
+    return Drawing(width, height, tuple(shapes), drawing.title, drawing.rotation, transform.apply(drawing.pivot))
 
 
 def fit_canvas(animation: Animation, width: int, height: int) -> Animation:
@@ -57,7 +58,8 @@ def lerp_drawing(a: Drawing, b: Drawing, t: float) -> Drawing:
             for pa, pb in zip(sa.path, sb.path)
         )
         shapes.append(Shape(sa.part, sa.name, ops, sa.fill, sa.stroke, sa.stroke_width))
-    return Drawing(a.width, a.height, tuple(shapes), a.title)
+    rotation = a.rotation + (b.rotation - a.rotation) * t
+    return Drawing(a.width, a.height, tuple(shapes), a.title, rotation, a.pivot)
 
 
 def resampled_count(animation: Animation, fps: float) -> int:

@@ -89,7 +89,7 @@ def part_group(parent: etree._Element, part: str) -> etree._Element:
 
 def rotate_value(angle: float, pivot: tuple[float, float]) -> str:
     """An SVG rotation about a point (also the value syntax of ``animateTransform``)."""
-    return f"{fmt(angle, 3)} {fmt(pivot[0])} {fmt(pivot[1])}"
+    return f"{fmt(angle, 3)} {fmt(pivot[0], 3)} {fmt(pivot[1], 3)}"
 
 
 def head_group(root: etree._Element, drawing: Drawing) -> etree._Element:

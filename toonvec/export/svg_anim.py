@@ -24,7 +24,7 @@ from .base import Animation
 from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, read_tracks, split_contours
 from .lottie import gzip_bytes, part_runs
 from .report import ExportReport, ProgressCallback
-from .svg import SVG_NS, fmt, part_group, path_data, shape_attributes, svg_root
+from .svg import SVG_NS, fmt, head_group, part_group, path_data, rotate_value, shape_attributes, svg_root
 
 #: Decimal places of keyTimes and dur: finer than a millisecond in any clip.
 TIME_PLACES = 6
@@ -57,10 +57,30 @@ def key_times(frames: tuple[int, ...], frame_count: int) -> list[float]:
 def animated_svg(plan: KeyframePlan) -> bytes:
     """The plan as one SVG document (deterministic: same plan, same bytes)."""
     tracks = plan.tracks
-    root = svg_root(Drawing(tracks.width, tracks.height, (), tracks.title))
+    roll = plan.rotation
+    first = Drawing(tracks.width, tracks.height, (), tracks.title, float(roll.values[0]), tracks.pivot)
+    root = svg_root(first)
+    head = head_group(root, first)
     dur = fmt(tracks.frame_count / tracks.fps, TIME_PLACES)
+    timing = {"dur": f"{dur}s", "repeatCount": "indefinite", "fill": "freeze", "calcMode": "linear"}
+    if not roll.static:
+        times = key_times(roll.frames, tracks.frame_count)
+        angles = [rotate_value(float(v), tracks.pivot) for v in roll.values]
+        angles += [angles[-1]] * (len(times) - len(angles))
+        head.set("transform", f"rotate({angles[0]})")
+        etree.SubElement(
+            head,
+            f"{{{SVG_NS}}}animateTransform",
+            attrib={
+                "attributeName": "transform",
+                "type": "rotate",
+                **timing,
+                "keyTimes": ";".join(fmt(t, TIME_PLACES) for t in times),
+                "values": ";".join(angles),
+            },
+        )
     for part, members in part_runs(plan.shapes):
-        group = part_group(root, part)
+        group = part_group(head, part)
         for keys in members:
             shape = keys.track.shape
             values = [path_data(keyframe_recording(keys, k), plan.places) for k in range(len(keys.frames))]
@@ -75,10 +95,7 @@ def animated_svg(plan: KeyframePlan) -> bytes:
                 f"{{{SVG_NS}}}animate",
                 attrib={
                     "attributeName": "d",
-                    "dur": f"{dur}s",
-                    "repeatCount": "indefinite",
-                    "fill": "freeze",
-                    "calcMode": "linear",
+                    **timing,
                     "keyTimes": ";".join(fmt(t, TIME_PLACES) for t in times),
                     "values": ";".join(values),
                 },
