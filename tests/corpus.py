@@ -5,7 +5,6 @@ Nothing here is committed as data; every clip is written into the test's tmp fol
 
 from __future__ import annotations
 
-import os
 import subprocess
 from pathlib import Path
 

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import io
-import os
+import subprocess
+import sys
 import warnings
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
+from privileges import unprivileged_prefix
 
 from toonvec.clip import ClipInfo, Frame, open_clip
 from toonvec.errors import ClipError
@@ -118,12 +120,16 @@ def test_bad_clip_is_clip_error(tmp_path: Path, kind: str) -> None:
 
 
 def test_unreadable_permission(tmp_path: Path) -> None:
-    if os.geteuid() == 0:
-        pytest.skip("root reads any file, so a permission error cannot be staged")
     path = _write_clip(tmp_path / "locked.mp4", frames=2)
     path.chmod(0)
-    with pytest.raises(ClipError, match="permission"):
-        open_clip(path)
+    # In a child process, so that as root it can run without the capability to read any file.
+    code = (
+        "import sys\nfrom toonvec.clip import open_clip\nfrom toonvec.errors import ClipError\n"
+        "try:\n    open_clip(sys.argv[1])\nexcept ClipError as exc:\n    print(exc)\n    sys.exit(3)\n"
+    )
+    result = subprocess.run([*unprivileged_prefix(), sys.executable, "-c", code, str(path)], capture_output=True, text=True)
+    assert result.returncode == 3, result.stderr
+    assert "permission" in result.stdout and str(path) in result.stdout
 
 
 def _truncated_mid_clip(tmp_path: Path) -> Path:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -12,12 +11,9 @@ from pathlib import Path
 
 import corpus
 import pytest
+from privileges import unprivileged_prefix
 
 from toonvec.errors import ClipError, NoFaceError, UsageError
-
-
-#: Root reads every file; without these two capabilities it obeys file modes like anyone else.
-WITHOUT_DAC = ["setpriv", "--bounding-set", "-dac_override,-dac_read_search", "--inh-caps=-dac_override,-dac_read_search", "--"]
 
 
 def toonvec(*args: str, prefix: list[str] | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -109,12 +105,7 @@ def test_an_unreadable_clip(obama_clip: Path, work: Path) -> None:
     clip = corpus.write_clip(work / "secret.mp4", corpus.face_frames(obama_clip, 6))
     clip.chmod(0o000)
     out = work / "out.json"
-    prefix = None
-    if os.geteuid() == 0:
-        if shutil.which("setpriv") is None:
-            pytest.skip("running as root without setpriv: a permission error cannot be staged")
-        prefix = WITHOUT_DAC
-    result = toonvec("export", str(clip), "-o", str(out), "-q", prefix=prefix)
+    result = toonvec("export", str(clip), "-o", str(out), "-q", prefix=unprivileged_prefix())
     assert_one_line_failure(result, ClipError.exit_code, str(clip), "permission")
     assert not out.exists()
 

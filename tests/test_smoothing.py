@@ -109,8 +109,8 @@ def test_default_point_settings_would_flatten_a_blink() -> None:
     lids_like_points = Smoothing(eyes=general.points, points=general.points)
     raw = _noisy_still(60, sigma=0.0, seed=0, blink_at=40, depth=8.0)
     depth_of = {}
-    for name, settings in (("eyes", general), ("points", lids_like_points)):
-        smoother = TrackSmoother(settings)
+    for name, chosen in (("eyes", general), ("points", lids_like_points)):
+        smoother = TrackSmoother(chosen)
         out = [smoother(o) for o in raw]
         depth_of[name] = max(o.points["3.2"][1] for o in out[40:44]) - out[39].points["3.2"][1]
     assert depth_of["eyes"] > depth_of["points"]

@@ -115,7 +115,7 @@ class Bezier:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class Path:
+class ShapePath:
     TYPE: ClassVar[str] = "sh"
     name: str | None = key("nm", None)
     shape: Static | Animated = key("ks")
@@ -228,7 +228,7 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
             prop: Static | Animated = Static(value=per_key[0][c])
         else:
             prop = _keyframes(keys.frames, [[per_key[k][c]] for k in range(len(keys.frames))])
-        items.append(Path(shape=prop))
+        items.append(ShapePath(shape=prop))
     if shape.stroke and shape.stroke_width > 0:
         items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
     if shape.fill:
