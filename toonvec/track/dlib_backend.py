@@ -120,9 +120,9 @@ class DlibTracker:
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
     PREDICT_MARGIN = 0.15
 
-    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 10,
+    def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 15,
                  search_every: int = 5, detect_threshold: float = 0.0, model_path: str | None = None,
-                 box_scales: tuple[float, ...] = (0.95, 1.05)) -> None:
+                 box_scales: tuple[float, ...] = (1.0,)) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
         if detect_width < 80:
