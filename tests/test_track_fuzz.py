@@ -1,0 +1,112 @@
+"""Property tests: any JSON either loads as a valid track or raises TrackError, nothing else."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from toonvec.clip import ClipInfo
+from toonvec.errors import TrackError
+from toonvec.jsonio import parse_json
+from toonvec.track.landmarks import POINT_NAMES
+from toonvec.track.trackfile import track_from_json, track_to_json
+from toonvec.track.types import Observation, Track
+
+
+def _good_document() -> dict:
+    """A small track with a face in two frames and none in one."""
+    points = {name: (10.0 + k, 20.0 + 0.5 * k) for k, name in enumerate(POINT_NAMES)}
+    frames = (
+        Observation(0, 0.0, True, points, tuple((float(i), float(i)) for i in range(68)), 1.0, -2.0, 3.0, 0.9),
+        Observation.missing(1, 1 / 30),
+        Observation(2, 2 / 30, True, points, tuple((float(i), 2.0 * i) for i in range(68)), 0.0, 0.0, 0.0, 0.5),
+    )
+    track = Track(ClipInfo("clip.mp4", 640, 360, 30.0, 3), frames, {"points.min_cutoff": 1.0})
+    return track_to_json(track)
+
+
+GOOD = _good_document()
+
+scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(min_value=-(10**12), max_value=10**12),
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.text(max_size=10),
+    st.sampled_from(["3.1", "toonvec-track/1", "<x/>", "", "found"]),
+)
+json_values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)),
+    max_leaves=12,
+)
+
+
+def _paths(data, prefix=()):
+    yield prefix
+    if isinstance(data, dict):
+        for k, v in data.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _paths(v, prefix + (i,))
+
+
+ALL_PATHS = list(_paths(GOOD))
+
+
+def _check(document) -> None:
+    try:
+        track = track_from_json(document, source="fuzz.track.json")
+    except TrackError as exc:
+        assert "fuzz.track.json" in str(exc)
+        return
+    assert isinstance(track, Track)
+    for obs in track.frames:
+        assert all(math.isfinite(v) for p in obs.points.values() for v in p)
+        assert all(math.isfinite(v) for v in (obs.time, obs.yaw, obs.pitch, obs.roll, obs.confidence))
+    times = [obs.time for obs in track.frames]
+    assert times == sorted(times)
+
+
+def test_the_good_document_loads() -> None:
+    track = track_from_json(copy.deepcopy(GOOD), source="good.json")
+    assert [o.found for o in track.frames] == [True, False, True]
+
+
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(json_values)
+def test_arbitrary_json_is_a_track_or_a_track_error(document) -> None:
+    _check(document)
+
+
+@settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(ALL_PATHS), json_values, st.booleans())
+def test_a_valid_track_with_one_part_replaced_or_removed(path, value, remove) -> None:
+    document = copy.deepcopy(GOOD)
+    if not path:
+        _check(value)
+        return
+    parent = document
+    for key in path[:-1]:
+        parent = parent[key]
+    if remove and isinstance(parent, dict):
+        del parent[path[-1]]
+    elif remove and isinstance(parent, list):
+        del parent[path[-1]]
+    else:
+        parent[path[-1]] = value
+    _check(document)
+
+
+@settings(max_examples=600, deadline=None)
+@given(st.text(max_size=64))
+def test_arbitrary_text_parses_or_raises_track_error(text) -> None:
+    try:
+        document = parse_json(text, source="fuzz.track.json", error=TrackError)
+    except TrackError:
+        return
+    _check(document)
