@@ -1,0 +1,101 @@
+"""The command line: draw, models, export's defaults, and its one-line answers."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from imaging import png_to_rgba
+
+from toonvec.cli import main
+from toonvec.errors import ModelError, UsageError
+from toonvec.export.command import default_output
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_models_lists_both(capsys) -> None:
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0].startswith("female") and "male " in out
+
+
+def test_draw_svg_and_png(tmp_path: Path, capsys) -> None:
+    svg, png = tmp_path / "m.svg", tmp_path / "f.png"
+    assert main(["draw", "-o", str(svg), "--turn", "8"]) == 0
+    assert svg.read_bytes().startswith(b"<?xml") and b'id="mouth"' in svg.read_bytes()
+    assert main(["draw", "--model", "female", "--size", "256", "--background", "#ffffff", "-o", str(png)]) == 0
+    image = png_to_rgba(png.read_bytes())
+    assert image.shape == (256, 256, 4) and image[..., 3].min() == 1.0
+    assert main(["draw", "-o", str(svg)]) == UsageError.exit_code  # exists, no --force
+    assert "--force" in capsys.readouterr().err
+    assert main(["draw", "-o", str(svg), "--force"]) == 0
+
+
+def test_draw_takes_a_model_file(tmp_path: Path) -> None:
+    from toonvec.model import dump_model, load_model
+
+    mine = tmp_path / "mine.json"
+    data = json.loads(dump_model(load_model("female")))
+    data["style"]["hair"]["fill"] = "#00ff00"
+    mine.write_text(json.dumps(data))
+    out = tmp_path / "mine.svg"
+    assert main(["draw", "--model", str(mine), "-o", str(out)]) == 0
+    assert b"#00ff00" in out.read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "word"),
+    [
+        (["draw", "-o", "x.gif"], UsageError.exit_code, ".svg or .png"),
+        (["draw", "--model", "martian", "-o", "x.svg"], ModelError.exit_code, "built-in"),
+        (["draw", "--size", "5", "-o", "x.svg"], UsageError.exit_code, "--size"),
+        (["draw", "--background", "red", "-o", "x.png"], UsageError.exit_code, "--background"),
+        (["export", "clip.mp4", "--format", "gif"], UsageError.exit_code, "invalid choice"),
+        (["export", "clip.mp4", "--tolerance", "0"], UsageError.exit_code, "--tolerance"),
+        (["export", "clip.mp4", "-o", "x.mp4", "--format", "lottie", "--side-by-side"], UsageError.exit_code, "side-by-side"),
+        (["frobnicate"], UsageError.exit_code, "invalid choice"),
+    ],
+)
+def test_usage_errors_are_one_line(tmp_path: Path, args, code, word) -> None:
+    result = subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True, cwd=tmp_path)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == code and len(lines) == 1 and word in lines[0], result.stderr
+
+
+def test_help_documents_the_exit_codes() -> None:
+    result = run("--help")
+    assert result.returncode == 0
+    for text in ("ClipError", "NoFaceError", "ModelError", "TrackError", "ExportError", "130"):
+        assert text in result.stdout
+
+
+def test_verbose_shows_the_traceback(tmp_path: Path) -> None:
+    result = run("-v", "export", str(tmp_path / "absent.mp4"), "-q")
+    assert result.returncode == 3 and "Traceback" in result.stderr
+
+
+def test_default_outputs_sit_beside_the_clip() -> None:
+    clip = Path("/videos/talk.mp4")
+    assert default_output(clip, (".json",), False) == Path("/videos/talk.json")
+    assert default_output(clip, (".mp4",), False) == Path("/videos/talk.toon.mp4")
+    assert default_output(clip, (), True) == Path("/videos/talk_frames")
+    assert default_output(Path("/videos/talk.mp4.track.json"), (".json",), False) == Path("/videos/talk.json")
+
+
+def test_export_from_a_track_file_with_default_output(obama_clip: Path, tmp_path: Path) -> None:
+    track = tmp_path / "obama.track.json"
+    assert run("track", str(obama_clip), "-o", str(track), "-q").returncode == 0
+    result = run("export", str(track), "--model", "female", "--format", "tgs")
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / "obama.tgs"
+    assert out.exists() and "wrote" in result.stderr and "max error" in result.stderr
+    window = run("export", str(track), "-o", str(tmp_path / "w.json"), "--start", "1.0", "--end", "1.5", "-q")
+    assert window.returncode == 0, window.stderr
+    doc = json.loads((tmp_path / "w.json").read_text())
+    assert 14 <= doc["op"] <= 17 and doc["fr"] == pytest.approx(29.97, abs=0.01)
