@@ -68,7 +68,7 @@ def test_geometry_within_the_tolerance(clip):
                 pa, pb = contour_points(a.path)[1], contour_points(b.path)[1]
                 worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
     assert worst <= 0.25
-    assert reports["lottie"].max_error == pytest.approx(worst, abs=1e-5)
+    assert reports["lottie"].max_error == pytest.approx(worst, abs=1e-4)  # SMIL keyTimes are written to 6 places
 
 
 @pytest.fixture(scope="module")
