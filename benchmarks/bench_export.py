@@ -30,6 +30,7 @@ from toonvec.export.raster import render_rgba  # noqa: E402
 from toonvec.export.registry import exporters  # noqa: E402
 
 CLIP = ROOT.parent / "shared" / "data" / "obama2s.mp4"
+SAMPLE = ROOT / "samples" / "talking.mp4"
 TARGET_BYTES_PER_SECOND = 20 * 1024
 TARGET_ERROR = 0.5
 
@@ -42,13 +43,14 @@ def in_memory(animation: Animation) -> tuple[Animation, float]:
     return Animation(animation.width, animation.height, animation.fps, len(drawings), lambda: iter(drawings), animation.title), took
 
 
-def clip_animation() -> Animation | None:
-    if not CLIP.is_file():
+def clip_animation(clip: Path, model: str = "male") -> Animation | None:
+    """The real pipeline on a clip (None when the clip is absent)."""
+    if not clip.is_file():
         return None
     from toonvec.model import load_model
     from toonvec.pipeline import animation_from_track, load_source
 
-    return animation_from_track(load_source(CLIP), load_model("male"), size=512)
+    return animation_from_track(load_source(clip), load_model(model), size=512)
 
 
 def bench(name: str, animation: Animation, tolerances: list[float], folder: Path) -> None:
@@ -93,9 +95,10 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         bench("synthetic", talking_animation(90, fps=30), args.tolerance, folder)
-        clip = None if args.no_clip else clip_animation()
+        bench("sample (female)", clip_animation(SAMPLE, "female"), args.tolerance, folder)
+        clip = None if args.no_clip else clip_animation(CLIP)
         if clip is not None:
-            bench("obama2s", clip, args.tolerance, folder)
+            bench("obama2s (male)", clip, args.tolerance, folder)
         elif not args.no_clip:
             print(f"\n({CLIP} is absent: clip benchmark skipped)")
     return 0
