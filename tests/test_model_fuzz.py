@@ -2,47 +2,23 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 
+from fuzzing import changed, json_values, paths
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from toonvec.draw import draw_face
 from toonvec.errors import ModelError
 from toonvec.export.svg import drawing_to_svg
-from toonvec.model import FaceModel, load_model, model_from_dict, model_to_dict
 from toonvec.jsonio import parse_json
+from toonvec.model import FaceModel, load_model, model_from_dict, model_to_dict
 
 GOOD = model_to_dict(load_model("male"))
 
-scalars = st.one_of(
-    st.none(),
-    st.booleans(),
-    st.integers(min_value=-(10**12), max_value=10**12),
-    st.floats(allow_nan=False, allow_infinity=False),
-    st.text(max_size=12),
-    st.sampled_from(["#ffffff", "#12345g", "<svg/>", "a&b", "hair.1", "3.5", "NaN", "1e999"]),
-)
-json_values = st.recursive(
-    scalars,
-    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)),
-    max_leaves=12,
-)
-
-
-def _paths(data, prefix=()):
-    yield prefix
-    if isinstance(data, dict):
-        for k, v in data.items():
-            yield from _paths(v, prefix + (k,))
-    elif isinstance(data, list):
-        for i, v in enumerate(data):
-            yield from _paths(v, prefix + (i,))
-
-
-ALL_PATHS = list(_paths(GOOD))
+JSON = json_values("#ffffff", "#12345g", "hair.1", "3.5")
+ALL_PATHS = list(paths(GOOD))
 
 
 def _check(data) -> None:
@@ -57,26 +33,15 @@ def _check(data) -> None:
 
 
 @settings(max_examples=800, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(json_values)
+@given(JSON)
 def test_arbitrary_json_is_a_model_or_a_model_error(data) -> None:
     _check(data)
 
 
 @settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(ALL_PATHS), json_values, st.booleans())
+@given(st.sampled_from(ALL_PATHS), JSON, st.booleans())
 def test_a_valid_model_with_one_part_replaced_or_removed(path, value, remove) -> None:
-    data = copy.deepcopy(GOOD)
-    if not path:
-        _check(value)
-        return
-    parent = data
-    for key in path[:-1]:
-        parent = parent[key]
-    if remove and isinstance(parent, dict):
-        del parent[path[-1]]
-    else:
-        parent[path[-1]] = value
-    _check(data)
+    _check(changed(GOOD, path, value, remove))
 
 
 @settings(max_examples=1000, deadline=None)

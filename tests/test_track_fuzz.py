@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import math
 
+from fuzzing import changed, json_values, paths
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -30,32 +31,8 @@ def _good_document() -> dict:
 
 GOOD = _good_document()
 
-scalars = st.one_of(
-    st.none(),
-    st.booleans(),
-    st.integers(min_value=-(10**12), max_value=10**12),
-    st.floats(allow_nan=False, allow_infinity=False),
-    st.text(max_size=10),
-    st.sampled_from(["3.1", "toonvec-track/1", "<x/>", "", "found"]),
-)
-json_values = st.recursive(
-    scalars,
-    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)),
-    max_leaves=12,
-)
-
-
-def _paths(data, prefix=()):
-    yield prefix
-    if isinstance(data, dict):
-        for k, v in data.items():
-            yield from _paths(v, prefix + (k,))
-    elif isinstance(data, list):
-        for i, v in enumerate(data):
-            yield from _paths(v, prefix + (i,))
-
-
-ALL_PATHS = list(_paths(GOOD))
+JSON = json_values("3.1", "toonvec-track/1", "found")
+ALL_PATHS = list(paths(GOOD))
 
 
 def _check(document) -> None:
@@ -78,28 +55,15 @@ def test_the_good_document_loads() -> None:
 
 
 @settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(json_values)
+@given(JSON)
 def test_arbitrary_json_is_a_track_or_a_track_error(document) -> None:
     _check(document)
 
 
 @settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(ALL_PATHS), json_values, st.booleans())
+@given(st.sampled_from(ALL_PATHS), JSON, st.booleans())
 def test_a_valid_track_with_one_part_replaced_or_removed(path, value, remove) -> None:
-    document = copy.deepcopy(GOOD)
-    if not path:
-        _check(value)
-        return
-    parent = document
-    for key in path[:-1]:
-        parent = parent[key]
-    if remove and isinstance(parent, dict):
-        del parent[path[-1]]
-    elif remove and isinstance(parent, list):
-        del parent[path[-1]]
-    else:
-        parent[path[-1]] = value
-    _check(document)
+    _check(changed(GOOD, path, value, remove))
 
 
 @settings(max_examples=600, deadline=None)

@@ -318,15 +318,4 @@ def export_lottie(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance)
     data = lottie_bytes(plan)
     write_bytes_atomic(path, data)
-    return ExportReport(
-        format="lottie",
-        path=str(path),
-        frames=plan.tracks.frame_count,
-        duration=plan.tracks.frame_count / plan.tracks.fps,
-        bytes=len(data),
-        gzipped_bytes=len(gzip_bytes(data)),
-        keyframes_kept=plan.kept,
-        keyframes_total=plan.total,
-        max_error=plan.max_error,
-        tolerance=tolerance,
-    )
+    return ExportReport.of_plan("lottie", path, plan, data, len(gzip_bytes(data)))

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .keyframes import KeyframePlan
 
 #: Called with the number of frames just processed (e.g. ``Progress.update``).
 ProgressCallback = Callable[[int], None]
@@ -34,3 +39,20 @@ class ExportReport:
     keyframes_total: int | None = None
     max_error: float | None = None
     tolerance: float | None = None
+
+    @classmethod
+    def of_plan(cls, format: str, path: str | Path, plan: KeyframePlan, data: bytes, gzipped: int) -> ExportReport:
+        """The report of a vector export written from ``plan`` as ``data``."""
+        tracks = plan.tracks
+        return cls(
+            format=format,
+            path=str(path),
+            frames=tracks.frame_count,
+            duration=tracks.frame_count / tracks.fps,
+            bytes=len(data),
+            gzipped_bytes=gzipped,
+            keyframes_kept=plan.kept,
+            keyframes_total=plan.total,
+            max_error=plan.max_error,
+            tolerance=plan.tolerance,
+        )

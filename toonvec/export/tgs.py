@@ -73,15 +73,4 @@ def export_tgs(
             )
         tried = min(MAX_TOLERANCE, tried * TOLERANCE_STEP)
     write_bytes_atomic(path, data)
-    return ExportReport(
-        format="tgs",
-        path=str(path),
-        frames=tracks.frame_count,
-        duration=tracks.frame_count / fps,
-        bytes=len(data),
-        gzipped_bytes=len(data),
-        keyframes_kept=plan.kept,
-        keyframes_total=plan.total,
-        max_error=plan.max_error,
-        tolerance=tried,
-    )
+    return ExportReport.of_plan("tgs", path, plan, data, len(data))
