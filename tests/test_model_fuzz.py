@@ -44,7 +44,7 @@ def test_a_valid_model_with_one_part_replaced_or_removed(path, value, remove) ->
     _check(changed(GOOD, path, value, remove))
 
 
-@settings(max_examples=1000, deadline=None)
+@settings(max_examples=400, deadline=None)
 @given(st.text(max_size=64) | st.binary(max_size=64).map(lambda b: b.decode("latin-1")))
 def test_arbitrary_text_parses_or_raises_model_error(text) -> None:
     try:

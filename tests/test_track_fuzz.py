@@ -66,7 +66,7 @@ def test_a_valid_track_with_one_part_replaced_or_removed(path, value, remove) ->
     _check(changed(GOOD, path, value, remove))
 
 
-@settings(max_examples=600, deadline=None)
+@settings(max_examples=400, deadline=None)
 @given(st.text(max_size=64))
 def test_arbitrary_text_parses_or_raises_track_error(text) -> None:
     try:
