@@ -1,4 +1,4 @@
-"""Outputs appear whole or not at all.
+"""Outputs appear whole or not at all, and never replace what the user did not ask to replace.
 
 Everything toonvec writes goes to a temporary sibling first and is renamed
 into place only when complete, so an error, Ctrl-C or a full disk never
@@ -10,11 +10,11 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import ExportError
+from .errors import ExportError, UsageError
 
 
 def _umask() -> int:
@@ -44,6 +44,15 @@ def atomic_path(target: str | Path, *, suffix: str | None = None) -> Iterator[Pa
         raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def check_output_path(output: Path, *, force: bool, inputs: Sequence[Path] = ()) -> None:
+    """Refuse to overwrite an input, or anything existing unless ``--force``."""
+    for source in inputs:
+        if source.exists() and output.exists() and output.resolve() == source.resolve():
+            raise UsageError("the output is the input; choose another output path", path=output)
+    if output.exists() and not force:
+        raise UsageError("already exists; pass --force to overwrite it", path=output)
 
 
 def write_bytes_atomic(target: str | Path, data: bytes) -> None:

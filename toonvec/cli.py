@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
+from .atomic import check_output_path
 from .errors import (
     ClipError,
     ExportError,
@@ -92,15 +93,6 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_arguments(export)
     export.set_defaults(run=run_export)
     return parser
-
-
-def check_output_path(output: Path, *, force: bool, inputs: Sequence[Path] = ()) -> None:
-    """Refuse to overwrite an input, or anything existing unless ``--force``."""
-    for source in inputs:
-        if source.exists() and output.exists() and output.resolve() == source.resolve():
-            raise UsageError("the output is the input; choose another output path", path=output)
-    if output.exists() and not force:
-        raise UsageError("already exists; pass --force to overwrite it", path=output)
 
 
 def _check_size(size: int | None) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .draw.drawing import Drawing, check_topology
@@ -57,8 +57,6 @@ def load_source(path: str | Path, *, face: int = 0, progress: bool = False, part
 
 
 def _window(track: Track, start: float | None, end: float | None) -> Track:
-    from dataclasses import replace
-
     lo = -math.inf if start is None else start - 1e-9
     hi = math.inf if end is None else end + 1e-9
     frames = tuple(o for o in track.frames if lo <= o.time <= hi)

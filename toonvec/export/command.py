@@ -90,6 +90,7 @@ def _check_length(source: Path) -> None:
 
 def run_export(args: argparse.Namespace) -> int:
     """Export ``args.source`` as an animation; returns the exit code."""
+    from ..atomic import check_output_path
     from ..model import load_model
     from ..pipeline import animation_from_track, load_source
     from ..progress import Progress
@@ -103,8 +104,6 @@ def run_export(args: argparse.Namespace) -> int:
     else:
         output = Path(args.output)
         exporter = find_exporter(output, args.format)
-    from ..cli import check_output_path
-
     model = load_model(args.model)
     check_output_path(output, force=args.force, inputs=[source, Path(model.source)])
     if output.exists() and output.is_dir() != exporter.directory:

@@ -56,7 +56,7 @@ def default_output(clip: str) -> Path:
 
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
-    from toonvec.cli import check_output_path
+    from toonvec.atomic import check_output_path
     from toonvec.track import save_track, track_clip
 
     if args.no_smoothing and args.smoothing:
