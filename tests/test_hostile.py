@@ -172,6 +172,26 @@ def test_two_faces_follow_one_and_face_picks_the_other(obama_clip: Path, work: P
     assert max(xs[0]) < 600 <= min(xs[1])  # the larger face is on the left, the smaller one on the right
 
 
+def test_a_100000_frame_clip_is_refused_at_once(work: Path) -> None:
+    import cv2
+    import numpy as np
+
+    clip = work / "long.mp4"
+    writer = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, (16, 16))
+    blank = np.zeros((16, 16, 3), np.uint8)
+    for _ in range(100_000):
+        writer.write(blank)
+    writer.release()
+    started = time.monotonic()
+    result = toonvec("export", str(clip), "-o", str(work / "long.json"), "-q")
+    assert_one_line_failure(result, UsageError.exit_code, "100000 frames", "--start/--end")
+    assert time.monotonic() - started < 30  # refused before decoding, not after
+    no_leftovers(work, clip.name)
+    # A window of it within the limit is not refused for its length (this clip has no face).
+    windowed = toonvec("export", str(clip), "-o", str(work / "long.json"), "--start", "0", "--end", "2", "-q")
+    assert_one_line_failure(windowed, NoFaceError.exit_code, "no face")
+
+
 def test_sigint_mid_export_leaves_nothing(obama_clip: Path, work: Path) -> None:
     out = work / "frames"
     proc = subprocess.Popen(

@@ -72,15 +72,22 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise UsageError(f"--face must be 0 or more, not {args.face}")
 
 
-def _check_length(source: Path) -> None:
-    """Refuse a clip too long for one run before decoding it."""
+def _check_length(source: Path, start: float | None, end: float | None) -> None:
+    """Refuse a clip (or the window of it asked for) too long for one run, before decoding it."""
     from ..clip import open_clip
     from ..pipeline import is_track_file
 
     if is_track_file(source):
         return
     with open_clip(source) as clip:
-        count = clip.info.frame_count
+        count, fps = clip.info.frame_count, clip.info.fps
+    if fps > 0 and (start is not None or end is not None):
+        last = count / fps if end is None else min(end, count / fps)
+        count = int((last - (start or 0.0)) * fps) + 1
+    _refuse_beyond_limit(count, source)
+
+
+def _refuse_beyond_limit(count: int, source: Path) -> None:
     if count > MAX_FRAMES:
         raise UsageError(
             f"has {count} frames; toonvec exports at most {MAX_FRAMES} in one run: pick a window with --start/--end",
@@ -111,11 +118,12 @@ def run_export(args: argparse.Namespace) -> int:
         raise UsageError(f"exists and is not {kind}; choose another output", path=output)
     if args.side_by_side and exporter.name != "mp4":
         raise UsageError("--side-by-side only applies to the mp4 preview")
-    _check_length(source)
+    _check_length(source, args.start, args.end)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a partial clip's warning is printed below as one line
         track = load_source(source, face=args.face, progress=not args.quiet, partial=args.partial,
                             start=args.start, end=args.end)
+    _refuse_beyond_limit(len(track.frames), source)
     animation = animation_from_track(track, model, size=args.size, fps=args.fps,
                                      neutral_frame=args.neutral_frame, with_source=args.side_by_side)
     with Progress(animation.frame_count, not args.quiet, exporter.name) as bar:
