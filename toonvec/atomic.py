@@ -24,7 +24,7 @@ def _umask() -> int:
 
 
 @contextmanager
-def atomic_path(target: str | Path, *, suffix: str | None = None) -> Iterator[Path]:
+def atomic_path(target: str | os.PathLike[str], *, suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; rename it onto ``target`` on success."""
     target = Path(target)
     folder = target.parent if str(target.parent) else Path(".")
@@ -55,14 +55,14 @@ def check_output_path(output: Path, *, force: bool, inputs: Sequence[Path] = ())
         raise UsageError("already exists; pass --force to overwrite it", path=output)
 
 
-def write_bytes_atomic(target: str | Path, data: bytes) -> None:
+def write_bytes_atomic(target: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``target`` all at once."""
     with atomic_path(target) as tmp:
         tmp.write_bytes(data)
 
 
 @contextmanager
-def atomic_dir(target: str | Path) -> Iterator[Path]:
+def atomic_dir(target: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary folder beside ``target``; it becomes ``target`` on success.
 
     An existing ``target`` folder is replaced only once the new one is complete.

@@ -6,7 +6,7 @@ message names the file (and the frame, where one applies) and says what to do.
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
 
 class ToonvecError(Exception):
@@ -14,9 +14,9 @@ class ToonvecError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message: str, *, path: str | Path | None = None, frame: int | None = None) -> None:
+    def __init__(self, message: str, *, path: str | os.PathLike[str] | None = None, frame: int | None = None) -> None:
         self.message = message
-        self.path = None if path is None else str(path)
+        self.path = None if path is None else os.fspath(path)
         self.frame = frame
         super().__init__(str(self))
 

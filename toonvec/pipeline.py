@@ -132,6 +132,8 @@ def _source_frames(track: Track, timeline: Timeline) -> Iterator[object]:
     with open_clip(track.clip.path, partial=True) as clip:
         frames = iter(clip)
         current = next(frames, None)
+        if current is None:
+            return
         upcoming = next(frames, None)
         for k in range(timeline.frame_count):
             t = timeline.time(k)

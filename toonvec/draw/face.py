@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from types import MappingProxyType
 
 import numpy as np
@@ -148,7 +149,7 @@ def _hair(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None
     passes = model.parameters.hair_smoothing
     if passes:
         outline = corner_cut(outline, passes, closed=True)
-    painter.add("hair", "hair-outline", "hair", lambda pen: _polyline(pen, outline, closed=True))
+    painter.add("hair", "hair-outline", "hair", partial(_polyline, points=outline, closed=True))
 
 
 def _ears(painter: _Painter, model: FaceModel, pts: Mapping[str, Point], turn: float) -> None:
@@ -174,7 +175,7 @@ def _face(painter: _Painter, pts: Mapping[str, Point]) -> None:
         [pts[n] for n in ("2.14", "10.10", "11.2")],
         [pts[n] for n in ("11.2", "11.2a", "11.1", "11.3a", "11.3")],
     ]
-    painter.add("face", "face-contour", "skin", lambda pen: _arcs(pen, arcs, closed=True))
+    painter.add("face", "face-contour", "skin", partial(_arcs, arcs=arcs, closed=True))
 
 
 def _nose(painter: _Painter, pts: Mapping[str, Point], mid_y: float) -> None:
@@ -190,7 +191,7 @@ def _nose(painter: _Painter, pts: Mapping[str, Point], mid_y: float) -> None:
         ("nose-left-wing", (p["9.13"], p["9.1"], p["9.5"])),
         ("nose-bottom", (d, p["9.15"], e)),
     ):
-        painter.add("nose", name, "nose", lambda pen, arc=arc: _arcs(pen, [arc], closed=False), fill=False)
+        painter.add("nose", name, "nose", partial(_arcs, arcs=[arc], closed=False), fill=False)
 
 
 def _eyebrows(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
@@ -204,7 +205,7 @@ def _eyebrows(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> 
         top = corner_cut([pts[inner], pts[middle], pts[outer_mid], pts[outer]], BROW_PASSES)
         bottom = corner_cut([pts[outer], f, g, pts[inner]], BROW_PASSES)
         outline = top + bottom[1:-1]
-        painter.add(part, f"{part}-outline", "brow", lambda pen, o=outline: _polyline(pen, o, closed=True))
+        painter.add(part, f"{part}-outline", "brow", partial(_polyline, points=outline, closed=True))
 
 
 def _eyes(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
@@ -218,10 +219,10 @@ def _eyes(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None
         lids = _LidBounds(top, bottom)
         iris = lids.clamp_circle(pts[pupil], iris_r)
         dark = lids.clamp_circle(pts[pupil], pupil_r)
-        outline = lambda pen, t=top, b=bottom: _arcs(pen, [t, b], closed=True)  # noqa: E731
+        outline = partial(_arcs, arcs=[top, bottom], closed=True)
         painter.add(part, f"{part}-white", "eye", outline, stroke=False)
-        painter.add(part, f"{part}-iris", "iris", lambda pen, o=iris: _polyline(pen, o, closed=True), stroke=False)
-        painter.add(part, f"{part}-pupil", "pupil", lambda pen, o=dark: _polyline(pen, o, closed=True), stroke=False)
+        painter.add(part, f"{part}-iris", "iris", partial(_polyline, points=iris, closed=True), stroke=False)
+        painter.add(part, f"{part}-pupil", "pupil", partial(_polyline, points=dark, closed=True), stroke=False)
         painter.add(part, f"{part}-outline", "eye", outline, fill=False)
 
 
@@ -262,6 +263,6 @@ def _mouth(painter: _Painter, pts: Mapping[str, Point]) -> None:
     inner_upper = [p["8.3"], p["2.2"], p["8.4"]]
     inner_lower = [p["8.4"], p["2.3"], p["8.3"]]
     outer_lower = [p["8.3"], p["8.2"], p["8.4"]]
-    painter.add("mouth", "mouth-inside", "mouth", lambda pen: _arcs(pen, [inner_upper, inner_lower], closed=True), stroke=False)
-    painter.add("mouth", "lower-lip", "lips", lambda pen: _arcs(pen, [inner_lower, outer_lower], closed=True))
-    painter.add("mouth", "upper-lip", "lips", lambda pen: _arcs(pen, [*outer_upper, inner_upper], closed=True))
+    painter.add("mouth", "mouth-inside", "mouth", partial(_arcs, arcs=[inner_upper, inner_lower], closed=True), stroke=False)
+    painter.add("mouth", "lower-lip", "lips", partial(_arcs, arcs=[inner_lower, outer_lower], closed=True))
+    painter.add("mouth", "upper-lip", "lips", partial(_arcs, arcs=[*outer_upper, inner_upper], closed=True))

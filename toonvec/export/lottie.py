@@ -318,4 +318,4 @@ def export_lottie(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance)
     data = lottie_bytes(plan)
     write_bytes_atomic(path, data)
-    return ExportReport.of_plan("lottie", path, plan, data, len(gzip_bytes(data)))
+    return ExportReport.of_plan("lottie", path, plan, len(data), len(gzip_bytes(data)))

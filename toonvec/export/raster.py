@@ -43,7 +43,8 @@ def contours(recording: Recording) -> list[tuple[np.ndarray, bool]]:
             last = np.asarray(op.points[0], dtype=float)
             current.append(last[None])
         elif op.op == CURVE_TO:
-            seg = ((last[0], last[1]), *op.points)
+            c1, c2, end = op.points
+            seg = ((float(last[0]), float(last[1])), c1, c2, end)
             length = sum(math.dist(a, b) for a, b in zip(seg, seg[1:]))
             steps = max(4, math.ceil(length / MAX_CHORD))
             current.append(flatten_cubic(seg, steps))

@@ -41,15 +41,15 @@ class ExportReport:
     tolerance: float | None = None
 
     @classmethod
-    def of_plan(cls, format: str, path: str | Path, plan: KeyframePlan, data: bytes, gzipped: int) -> ExportReport:
-        """The report of a vector export written from ``plan`` as ``data``."""
+    def of_plan(cls, format: str, path: str | Path, plan: KeyframePlan, size: int, gzipped: int) -> ExportReport:
+        """The report of a vector export of ``size`` bytes written from ``plan``."""
         tracks = plan.tracks
         return cls(
             format=format,
             path=str(path),
             frames=tracks.frame_count,
             duration=tracks.frame_count / tracks.fps,
-            bytes=len(data),
+            bytes=size,
             gzipped_bytes=gzipped,
             keyframes_kept=plan.kept,
             keyframes_total=plan.total,

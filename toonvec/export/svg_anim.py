@@ -34,9 +34,9 @@ def keyframe_recording(keys: ShapeKeys, index: int) -> Recording:
     """Kept keyframe ``index`` of a shape as pen calls: ``M``, a ``C`` per segment, ``Z`` if closed."""
     ops: list[PathOp] = []
     for layout, v, i, o in split_contours(keys.track.layout, keys.values[index]):
-        pt = [tuple(map(float, p)) for p in v]
-        cin = [tuple(map(float, p)) for p in i]
-        cout = [tuple(map(float, p)) for p in o]
+        pt = [(float(p[0]), float(p[1])) for p in v]
+        cin = [(float(p[0]), float(p[1])) for p in i]
+        cout = [(float(p[0]), float(p[1])) for p in o]
         ops.append(PathOp(MOVE_TO, (pt[0],)))
         for k in range(1, layout.size):
             ops.append(PathOp(CURVE_TO, (cout[k - 1], cin[k], pt[k])))
@@ -114,4 +114,4 @@ def export_svg_anim(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance)
     data = animated_svg(plan)
     write_bytes_atomic(path, data)
-    return ExportReport.of_plan("svg", path, plan, data, len(gzip_bytes(data)))
+    return ExportReport.of_plan("svg", path, plan, len(data), len(gzip_bytes(data)))

@@ -73,4 +73,4 @@ def export_tgs(
             )
         tried = min(MAX_TOLERANCE, tried * TOLERANCE_STEP)
     write_bytes_atomic(path, data)
-    return ExportReport.of_plan("tgs", path, plan, data, len(data))
+    return ExportReport.of_plan("tgs", path, plan, len(data), len(data))

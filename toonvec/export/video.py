@@ -56,9 +56,11 @@ def export_mp4(
     side_by_side: bool = False,
 ) -> ExportReport:
     """Write the preview; with ``side_by_side`` the input frame is shown on the left."""
-    if side_by_side and animation.source_frames is None:
-        raise ExportError("this animation carries no input frames to show side by side", path=path)
-    sources: Iterator[object] | None = animation.source_frames() if side_by_side else None
+    sources: Iterator[object] | None = None
+    if side_by_side:
+        if animation.source_frames is None:
+            raise ExportError("this animation carries no input frames to show side by side", path=path)
+        sources = animation.source_frames()
     count = 0
     with atomic_path(path, suffix=".mp4") as tmp:
         writer = None

@@ -19,7 +19,7 @@ import os
 import queue
 import threading
 from collections import deque
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Generator, Iterable, Mapping
 from contextlib import closing
 from dataclasses import replace
 
@@ -64,7 +64,7 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     return Observation(index, time, True, points, lm, yaw, pitch, roll, float(np.clip(fix.confidence, 0.0, 1.0)))
 
 
-def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Iterator[Frame]:
+def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Frame, None, None]:
     """Decode in a helper thread, ``depth`` frames ahead; errors surface in the caller's thread."""
     slots: queue.Queue[tuple[str, object]] = queue.Queue(maxsize=depth)
     stop = threading.Event()
