@@ -77,8 +77,8 @@ class Tracks:
 
 
 @dataclass(frozen=True, slots=True)
-class RotationKeys:
-    """The keyframes kept for the head's roll: frame numbers and rounded angles (degrees)."""
+class Keys:
+    """Kept keyframes: frame numbers and the rounded values at them (the head's roll: degrees)."""
 
     frames: tuple[int, ...]
     values: np.ndarray
@@ -89,16 +89,10 @@ class RotationKeys:
 
 
 @dataclass(frozen=True, slots=True)
-class ShapeKeys:
-    """The keyframes kept for one shape: frame numbers and rounded control points."""
+class ShapeKeys(Keys):
+    """The keyframes kept for one shape: ``values`` are its rounded control points."""
 
     track: ShapeTrack
-    frames: tuple[int, ...]
-    values: np.ndarray
-
-    @property
-    def static(self) -> bool:
-        return len(self.frames) == 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,7 +104,7 @@ class KeyframePlan:
     places: int
     shapes: tuple[ShapeKeys, ...]
     max_error: float
-    rotation: RotationKeys
+    rotation: Keys
 
     @property
     def kept(self) -> int:
@@ -324,15 +318,15 @@ def rotate(points: np.ndarray, degrees: np.ndarray, pivot: tuple[float, float]) 
     return np.stack([cos * x - sin * y + pivot[0], sin * x + cos * y + pivot[1]], axis=-1)
 
 
-def _plan_rotation(tracks: Tracks, budget: float) -> RotationKeys:
+def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     """Keyframes of the roll, so that no point moves more than ``budget`` px from where it should be."""
     if not np.any(tracks.rotation):
-        return RotationKeys((0,), np.zeros(1))
+        return Keys((0,), np.zeros(1))
     radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
     # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
     arc = np.radians(tracks.rotation)[:, None, None] * radius
     frames = reduce_keyframes(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget)
-    return RotationKeys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
+    return Keys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
 
 
 def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
@@ -356,5 +350,5 @@ def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
         else:
             error = shown - track.points
         worst = max(worst, _deviation(error))
-        keys.append(ShapeKeys(track, frames, values))
+        keys.append(ShapeKeys(frames=frames, values=values, track=track))
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import gzip
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -307,6 +307,22 @@ def gzip_bytes(data: bytes) -> bytes:
     return gzip.compress(data, compresslevel=9, mtime=0)
 
 
+def export_plan(
+    animation: Animation,
+    path: str | Path,
+    *,
+    format: str,
+    encode: Callable[[KeyframePlan], bytes],
+    tolerance: float,
+    progress: ProgressCallback | None,
+) -> ExportReport:
+    """Plan the keyframes of ``animation``, write what ``encode`` makes of them, and report."""
+    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
+    data = encode(plan)
+    write_bytes_atomic(path, data)
+    return ExportReport.of_plan(format, path, plan, len(data), len(gzip_bytes(data)))
+
+
 def export_lottie(
     animation: Animation,
     path: str | Path,
@@ -315,7 +331,4 @@ def export_lottie(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as Lottie JSON; keyframes within ``tolerance`` px are dropped."""
-    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
-    data = lottie_bytes(plan)
-    write_bytes_atomic(path, data)
-    return ExportReport.of_plan("lottie", path, plan, len(data), len(gzip_bytes(data)))
+    return export_plan(animation, path, format="lottie", encode=lottie_bytes, tolerance=tolerance, progress=progress)

@@ -17,12 +17,11 @@ from pathlib import Path
 
 from lxml import etree
 
-from ..atomic import write_bytes_atomic
 from ..draw.drawing import Drawing
 from ..draw.pens import CLOSE_PATH, CURVE_TO, MOVE_TO, PathOp, Recording
 from .base import Animation
-from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, read_tracks, split_contours
-from .lottie import gzip_bytes, part_runs
+from .keyframes import KeyframePlan, ShapeKeys, split_contours
+from .lottie import export_plan, part_runs
 from .report import ExportReport, ProgressCallback
 from .svg import SVG_NS, fmt, head_group, part_group, path_data, rotate_value, shape_attributes, svg_root
 
@@ -111,7 +110,4 @@ def export_svg_anim(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as one SMIL-animated SVG."""
-    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
-    data = animated_svg(plan)
-    write_bytes_atomic(path, data)
-    return ExportReport.of_plan("svg", path, plan, len(data), len(gzip_bytes(data)))
+    return export_plan(animation, path, format="svg", encode=animated_svg, tolerance=tolerance, progress=progress)
