@@ -83,6 +83,16 @@ def four_k(path: Path, clip: Path) -> Path:
     return write_clip(path, face_frames(clip, 4, (3840, 2160)))
 
 
+def small_face(path: Path, clip: Path) -> Path:
+    """A 4K frame with the 1080p picture in its middle: the face is a fifteenth of the width."""
+    frames = []
+    for f in face_frames(clip, 20, (1920, 1080)):
+        canvas = np.full((2160, 3840, 3), 80, np.uint8)
+        canvas[540:1620, 960:2880] = f
+        frames.append(canvas)
+    return write_clip(path, frames)
+
+
 def grayscale(path: Path, clip: Path) -> Path:
     frames = [cv2.cvtColor(f, cv2.COLOR_BGR2GRAY) for f in face_frames(clip, 10)]
     return write_clip(path, frames, color=False)

@@ -129,11 +129,12 @@ def _lottie(path: Path) -> dict:
     return json.loads(path.read_text())
 
 
-@pytest.mark.parametrize("kind", ["leaves and returns", "4K", "grayscale", "rotation metadata"])
+@pytest.mark.parametrize("kind", ["leaves and returns", "4K", "small face", "grayscale", "rotation metadata"])
 def test_awkward_clips_export(obama_clip: Path, work: Path, kind: str) -> None:
     make = {
         "leaves and returns": corpus.leaves_and_returns,
         "4K": corpus.four_k,
+        "small face": corpus.small_face,
         "grayscale": corpus.grayscale,
         "rotation metadata": corpus.rotated,
     }[kind]

@@ -3,8 +3,10 @@
 Per frame the cost is what matters (a clip should track at close to decoding speed), so:
 
 * **Search** (no face yet, or lost): the HOG detector runs on the whole frame downscaled to
-  ``detect_width`` pixels (HOG's 80-pixel window then finds faces wider than about
-  ``80 / detect_width`` of the frame). Landmarks are always predicted on the full frame.
+  ``detect_width`` pixels (it finds faces down to about 50 px there, a tenth of the frame),
+  and on every fourth search that finds nothing, at twice the width (a face down to a
+  fifteenth or so).
+  Landmarks are always predicted on the full frame.
   Searching is the costliest step (about 10 ms on 1080p), so while no face is in view it runs
   on every ``search_every``-th frame only; when it finds a face, :meth:`DlibTracker.track_back`
   follows that face backwards through the frames skipped since the last search (the caller
@@ -117,12 +119,16 @@ class DlibTracker:
     CALIBRATION_MEMORY = 0.1
     #: Grey-level spread below which a frame is blank (black between shots): no search needed.
     FLAT_FRAME = 2.0
+    #: Face width (pixels) a re-detection crop is never scaled below: HOG finds faces down to about 50.
+    MIN_DETECT_FACE = 64
+    #: The finer search pass looks at this many times ``detect_width`` (every ``small_face_every``-th search).
+    SMALL_FACE_FACTOR = 2
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
     PREDICT_MARGIN = 0.15
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 15,
                  search_every: int = 5, detect_threshold: float = 0.0, model_path: str | None = None,
-                 box_scales: tuple[float, ...] = (1.0,)) -> None:
+                 box_scales: tuple[float, ...] = (1.0,), small_face_every: int = 4) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
         if detect_width < 80:
@@ -136,6 +142,9 @@ class DlibTracker:
         self.redetect_every = redetect_every
         self.search_every = search_every
         self.box_scales = tuple(float(k) for k in box_scales)
+        if small_face_every < 1:
+            raise UsageError(f"the small-face search interval must be at least 1, not {small_face_every}")
+        self.small_face_every = small_face_every
         self.detect_threshold = detect_threshold
         self._model_path = model_path
         self._detector: Any = None
@@ -144,8 +153,9 @@ class DlibTracker:
 
     @property
     def history(self) -> int:
-        """How many face-less frames before a new face :meth:`track_back` may be given."""
-        return self.search_every - 1
+        """How many face-less frames before a new face :meth:`track_back` may be given: all
+        since the last thorough search, since a small face can only have been missed there."""
+        return self.search_every * self.small_face_every - 1
 
     # --- lifecycle --------------------------------------------------------------------------
 
@@ -161,6 +171,7 @@ class DlibTracker:
         self._thumb: np.ndarray | None = None
         self._acquired = False
         self._since_search = self.search_every  # search on the very first frame
+        self._fruitless_searches = 0
 
     def _load(self) -> None:
         """Load the detector and the predictor model once, on first use."""
@@ -225,21 +236,36 @@ class DlibTracker:
             setattr(self, name, value)
 
     def _search(self, image: np.ndarray) -> FaceFix | None:
+        """Look for faces in the whole frame at ``detect_width``; on every ``small_face_every``-th
+        search that finds none, also at twice that width, for faces down to about a fifteenth
+        of the frame's width. The finer pass costs about four times as much, so it runs
+        rarely; the frames skipped meanwhile are tracked back once the face is found."""
         height, width = image.shape[:2]
-        scale = min(1.0, self.detect_width / width)
-        gray = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
-        if scale < 1.0:
-            gray = cv2.resize(gray, (max(1, round(width * scale)), max(1, round(height * scale))),
-                              interpolation=cv2.INTER_AREA)
-        if float(cv2.meanStdDev(gray)[1][0, 0]) < self.FLAT_FRAME:
-            return None  # a black or flat frame (a fade, a blank) cannot show a face
-        boxes, scores = self._detect(gray, self.detect_threshold)
-        boxes = [(x0 / scale, y0 / scale, x1 / scale, y1 / scale) for x0, y0, x1, y1 in boxes]
+        full = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        boxes: list[Box] = []
+        scores: list[float] = []
+        self._fruitless_searches += 1
+        widths = [self.detect_width]
+        if self._fruitless_searches % self.small_face_every == 0:
+            widths.append(self.SMALL_FACE_FACTOR * self.detect_width)
+        for detect_width in widths:
+            scale = min(1.0, detect_width / width)
+            gray = full
+            if scale < 1.0:
+                gray = cv2.resize(full, (max(1, round(width * scale)), max(1, round(height * scale))),
+                                  interpolation=cv2.INTER_AREA)
+            if float(cv2.meanStdDev(gray)[1][0, 0]) < self.FLAT_FRAME:
+                return None  # a black or flat frame (a fade, a blank) cannot show a face
+            found, scores = self._detect(gray, self.detect_threshold)
+            boxes = [(x0 / scale, y0 / scale, x1 / scale, y1 / scale) for x0, y0, x1, y1 in found]
+            if boxes or scale == 1.0:
+                break
         choice = self._choose(boxes)
         if choice is None:
             self._thumb = None
             return None
         box = boxes[choice]
+        self._fruitless_searches = 0
         crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
         landmarks = self._predict(crop, box)
         self._calibration = _Calibration.measure(box, landmarks)
@@ -336,7 +362,10 @@ class DlibTracker:
         y1 = int(min(height, box[3] + self.CROP_MARGIN * bh))
         if x1 - x0 < 8 or y1 - y0 < 8:
             return None
-        scale = min(1.0, self.detect_width / width, self.CROP_FACE_WIDTH / max(bw, 1.0))
+        # Downscaled like the search image, but never below what HOG still finds, nor above
+        # CROP_FACE_WIDTH: a small face in a large frame must stay detectable.
+        face_floor = self.MIN_DETECT_FACE / max(bw, 1.0)
+        scale = min(1.0, max(self.detect_width / width, face_floor), self.CROP_FACE_WIDTH / max(bw, 1.0))
         gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
         if scale < 1.0:
             gray = cv2.resize(gray, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),

@@ -124,18 +124,19 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
             raise UsageError(f"{name} must be a time in seconds (0 or more), not {value!r}")
     if start is not None and end is not None and end < start:
         raise UsageError(f"end ({end} s) comes before start ({start} s)")
-    if tracker is None:
-        from toonvec.track.dlib_backend import DlibTracker
-
-        tracker = DlibTracker(face=face)
-    else:
-        tracker.reset()
     raw: list[Observation] = []
-    # Face-less frames the backend may have skipped searching; re-examined when a face appears.
-    pending: deque[tuple[int, Frame]] = deque(maxlen=max(tracker.history, 0) or 1)
     decoded, reached_end = 0, True
     with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
         info = clip.info
+        if tracker is None:
+            from toonvec.track.dlib_backend import DlibTracker
+
+            # A still image gets one search: make it the thorough one.
+            tracker = DlibTracker(face=face, small_face_every=1 if info.frame_count <= 1 else 4)
+        else:
+            tracker.reset()
+        # Face-less frames the backend may have skipped searching; re-examined when a face appears.
+        pending: deque[tuple[int, Frame]] = deque(maxlen=max(tracker.history, 0) or 1)
         with Progress(info.frame_count, progress, "track") as bar:
             for frame in frames:
                 decoded += 1
