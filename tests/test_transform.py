@@ -45,14 +45,28 @@ def face_frames(obama_track):
 def test_the_neutral_frame_maps_exactly_onto_the_model(obama_track, name: str) -> None:
     model = load_model(name)
     poses = list(track_poses(obama_track, model))
-    neutral = next(p for p in poses if p.found)
-    assert neutral.index == 13
+    frame = calibrate(obama_track).frame
+    # The shot fades in from black over frames 13-21: the first well-exposed face is frame 22.
+    assert frame == 22
+    neutral = poses[frame]
+    assert neutral.index == frame and neutral.found
     assert set(neutral.pose.points) == set(model.points) and len(neutral.pose.points) == 72
     assert _max_gap(neutral.pose, draw_model_pose(model)) < 1e-9
     assert neutral.pose.turn == pytest.approx(0.0, abs=1e-9) and neutral.pose.roll == pytest.approx(0.0, abs=1e-9)
     # Frames before the first face show the neutral pose too, and the clip keeps its length.
     assert len(poses) == len(obama_track.frames) == 60
     assert all(_max_gap(p.pose, neutral.pose) < 1e-9 for p in poses[:13])
+    # A chosen neutral frame maps exactly too.
+    chosen = list(track_poses(obama_track, model, neutral_frame=13))[13]
+    assert _max_gap(chosen.pose, draw_model_pose(model)) < 1e-9
+
+
+def test_the_neutral_frame_skips_a_fade_in(face_frames) -> None:
+    dark = [replace(o, exposure=0.05 * (k + 1)) for k, o in enumerate(face_frames[:4])]
+    lit = [replace(o, exposure=0.4) for o in face_frames[4:12]]
+    assert calibrate(_track(dark + lit)).frame == 4
+    # Without exposures (an older track file) the first face frame is the neutral one.
+    assert calibrate(_track([replace(o, exposure=0.0) for o in face_frames[:6]])).frame == 0
 
 
 def draw_model_pose(model):
@@ -172,7 +186,7 @@ def test_missing_frames_hold_then_ease_back_to_neutral(face_frames) -> None:
     expressive = face_frames[17]  # mouth open in the shared clip
     settings = TransformSettings(hold_seconds=0.2, ease_seconds=0.4)
     gone = [Observation.missing(0, 0.0)] * 30
-    track = _track([face_frames[0], expressive] + gone + [expressive])
+    track = _track([face_frames[9], expressive] + gone + [expressive])  # 9: a well-exposed frame
     poses = [t.pose for t in track_poses(track, model, settings)]
     held, neutral = poses[1], poses[0]
     assert _max_gap(poses[2], held) == 0 and _max_gap(poses[1 + 6], held) == 0  # within 0.2 s

@@ -39,7 +39,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         help="largest vertex error, in canvas pixels, that keyframe reduction may leave (default 0.25)")
     parser.add_argument("--face", type=int, default=0, metavar="N", help="which face to follow (0 = the largest)")
     parser.add_argument("--neutral-frame", type=int, default=None, metavar="N",
-                        help="calibrate on this clip frame (default: the first frame with a face)")
+                        help="calibrate on this clip frame (default: the first frame with a well-exposed face)")
     parser.add_argument("--side-by-side", action="store_true", help="mp4: show the input frame beside the cartoon")
     parser.add_argument("--partial", action="store_true",
                         help="use the frames decoded before a broken clip's break (with a warning) instead of failing")

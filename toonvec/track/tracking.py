@@ -61,7 +61,20 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     points["3.5"], points["3.6"] = left, right
     yaw, pitch, roll = head_pose(landmarks)
     lm = tuple(map(tuple, landmarks.tolist()))
-    return Observation(index, time, True, points, lm, yaw, pitch, roll, float(np.clip(fix.confidence, 0.0, 1.0)))
+    confidence = float(np.clip(fix.confidence, 0.0, 1.0))
+    return Observation(index, time, True, points, lm, yaw, pitch, roll, confidence, face_exposure(image, fix.box))
+
+
+def face_exposure(image: np.ndarray, box: tuple[float, float, float, float]) -> float:
+    """Mean grey level (0..1) of the face's box, from a sparse grid of its pixels (cheap)."""
+    height, width = image.shape[:2]
+    x0, y0 = int(max(0, box[0])), int(max(0, box[1]))
+    x1, y1 = int(min(width, box[2])), int(min(height, box[3]))
+    if x1 <= x0 or y1 <= y0:
+        return 0.0
+    step = max(1, min(x1 - x0, y1 - y0) // 24)
+    patch = image[y0:y1:step, x0:x1:step]
+    return float(np.clip(patch.mean() / 255.0, 0.0, 1.0))
 
 
 def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Frame, None, None]:

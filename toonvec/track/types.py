@@ -29,6 +29,8 @@ class Observation:
     pitch: float
     roll: float
     confidence: float
+    #: Mean grey level (0..1) inside the face's box: low while a shot fades in from black.
+    exposure: float = 0.0
 
     @classmethod
     def missing(cls, index: int, time: float) -> Observation:

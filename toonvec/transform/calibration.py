@@ -1,9 +1,16 @@
 """Neutral calibration: the image side of the geometric ratio principle.
 
-Measured once, on the neutral frame (the first frame with a face unless the
-user picks another): eye heights, mouth width and height, lip heights, the
-basic mouth point M_image, and the neutral head pose that later frames are
-measured against.
+Measured once, on the neutral frame: eye heights, mouth width and height, lip
+heights, the basic mouth point M_image, and the neutral head pose that later
+frames are measured against.
+
+The neutral frame is the first frame with a *well-exposed* face unless the
+user picks another: a shot that fades in from black shows a face the tracker
+finds in the first dark frames, but its landmarks and pupils are off there,
+and every later frame would be measured against them (a calm face then reads
+as a frown). Frames whose face is darker than ``EXPOSED_SHARE`` of the clip's
+median face exposure are passed over; a track without exposures (older track
+files) calibrates on its first face frame.
 """
 
 from __future__ import annotations
@@ -20,6 +27,9 @@ from ..track.types import Observation, Track
 from .headframe import stable_array
 
 Point = tuple[float, float]
+
+#: A face at least this share of the clip's median face exposure counts as well exposed.
+EXPOSED_SHARE = 0.9
 
 #: Everything the transformer reads from an observation.
 REQUIRED = (
@@ -94,10 +104,11 @@ def calibrate(track: Track, *, neutral_frame: int | None = None) -> Calibration:
 
 def _neutral_observation(track: Track, neutral_frame: int | None) -> Observation:
     if neutral_frame is None:
-        for obs in track.frames:
-            if obs.found:
-                return obs
-        raise NoFaceError("no frame has a face to calibrate on", path=track.clip.path)
+        faces = [obs for obs in track.frames if obs.found]
+        if not faces:
+            raise NoFaceError("no frame has a face to calibrate on", path=track.clip.path)
+        typical = float(np.median([obs.exposure for obs in faces]))
+        return next((obs for obs in faces if obs.exposure >= EXPOSED_SHARE * typical), faces[0])
     for obs in track.frames:
         if obs.index == neutral_frame:
             if not obs.found:
