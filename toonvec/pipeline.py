@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .draw.drawing import Drawing, check_topology
+from .draw.drawing import Drawing
 from .draw.face import Pose, draw_face
 from .errors import UsageError
 from .export.base import Animation
@@ -106,10 +106,10 @@ def animation_from_track(
     first = draw_face(model, poses[0], size=size)
 
     def frames() -> Iterator[Drawing]:
+        # The drawer's operations depend on the model alone; the exporters that morph
+        # (keyframes, resampling) check every frame against the first themselves.
         for k, pose in enumerate(poses):
-            drawing = first if k == 0 else draw_face(model, pose, size=size)
-            check_topology(first, drawing, frame=k)
-            yield drawing
+            yield first if k == 0 else draw_face(model, pose, size=size)
 
     source = None
     if with_source and not is_track_file(track.clip.path):
