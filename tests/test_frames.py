@@ -38,15 +38,15 @@ def _failing(after: int) -> Animation:
 def test_svg_frames_are_numbered_and_parse(tmp_path):
     report = export_svg_frames(talking_animation(12), tmp_path / "out")
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == [f"frame_{k:05d}.svg" for k in range(12)]
-    assert report.frames == 12 and report.bytes == sum(p.stat().st_size for p in (tmp_path / "out").iterdir())
+    assert names == [".toonvec-frames", *(f"frame_{k:05d}.svg" for k in range(12))]  # the marker first
+    assert report.frames == 12 and report.bytes == sum(p.stat().st_size for p in (tmp_path / "out").glob("frame_*"))
     root = etree.parse(str(tmp_path / "out" / "frame_00005.svg"), etree.XMLParser(resolve_entities=False)).getroot()
     assert root.get("width") == "512"
 
 
 def test_png_frames_show_their_frame(tmp_path):
     export_png_frames(talking_animation(60), tmp_path / "png")
-    names = sorted(p.name for p in (tmp_path / "png").iterdir())
+    names = sorted(p.name for p in (tmp_path / "png").iterdir() if p.name != ".toonvec-frames")
     assert names[0] == "frame_00000.png" and names[-1] == "frame_00059.png" and len(names) == 60
     shown = png_to_rgba((tmp_path / "png" / "frame_00040.png").read_bytes())
     assert shown.shape == (512, 512, 4)

@@ -1,20 +1,39 @@
 """Outputs appear whole or not at all, and never replace what the user did not ask to replace.
 
-Everything toonvec writes goes to a temporary sibling first and is renamed
-into place only when complete, so an error, Ctrl-C or a full disk never
-leaves a half-written file, and an existing file survives a failed run.
+Everything toonvec writes goes to a temporary sibling first, is flushed to disk
+(fsync), and is renamed into place only when complete, so an error, a signal
+or a full disk never leaves a half-written file, and an existing file survives
+a failed run.
+
+Creation is exclusive: a target that did not exist when the write began is
+linked into place (``link`` fails if anything has appeared there since, a
+concurrent run's output or a dangling symlink alike) and is never replaced. A
+target that did exist is replaced only because the caller checked it first
+(:func:`check_output_path`, which wants ``--force``).
+
+A frame folder carries a marker file, :data:`FOLDER_MARK`. An existing folder
+is replaced only when it holds nothing but a previous toonvec output (the
+marker and frame files), and only after the new folder is complete.
 """
 
 from __future__ import annotations
 
+import errno
+import json
 import os
+import re
 import shutil
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import ExportError, UsageError
+
+#: The file that marks a folder as a toonvec frame sequence (and says what is in it).
+FOLDER_MARK = ".toonvec-frames"
+#: What a marked folder may hold besides its marker.
+_FRAME_FILE = re.compile(r"frame_\d{5,}\.(svg|png)")
 
 
 def _umask() -> int:
@@ -23,13 +42,62 @@ def _umask() -> int:
     return mask
 
 
-@contextmanager
-def atomic_path(target: str | os.PathLike[str], *, suffix: str | None = None) -> Iterator[Path]:
-    """Yield a temporary path beside ``target``; rename it onto ``target`` on success."""
-    target = Path(target)
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # some file systems cannot sync a directory; the data itself is synced
+    finally:
+        os.close(fd)
+
+
+def _parent(target: Path) -> Path:
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
         raise ExportError("the output folder does not exist", path=folder)
+    return folder
+
+
+def _place_file(tmp: Path, target: Path, *, existed: bool) -> None:
+    """Put ``tmp`` at ``target``: replace what existed at the start, else create exclusively."""
+    if existed:
+        os.replace(tmp, target)
+        return
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        raise ExportError("appeared while toonvec was writing it (another run?); it was not replaced",
+                          path=target) from None
+    except OSError as exc:
+        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK):
+            raise
+        # No hard links here (some FUSE and FAT mounts): check, then rename.
+        if os.path.lexists(target):
+            raise ExportError("appeared while toonvec was writing it (another run?); it was not replaced",
+                              path=target) from None
+        os.replace(tmp, target)
+    else:
+        tmp.unlink()
+
+
+@contextmanager
+def atomic_path(target: str | os.PathLike[str], *, suffix: str | None = None) -> Iterator[Path]:
+    """Yield a temporary path beside ``target``; move it onto ``target`` once complete."""
+    target = Path(target)
+    folder = _parent(target)
+    existed = os.path.lexists(target)
     try:
         fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix or target.suffix or ".tmp", dir=folder)
     except OSError as exc:
@@ -39,38 +107,44 @@ def atomic_path(target: str | os.PathLike[str], *, suffix: str | None = None) ->
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the user's usual mode
-        os.replace(tmp, target)
+        _fsync(tmp)
+        _place_file(tmp, target, existed=existed)
+        _fsync_dir(folder)
     except OSError as exc:
         raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
     finally:
         tmp.unlink(missing_ok=True)
 
 
-def check_output_path(output: Path, *, force: bool, inputs: Sequence[Path] = ()) -> None:
-    """Refuse to overwrite an input, or anything existing unless ``--force``."""
-    for source in inputs:
-        if source.exists() and output.exists() and output.resolve() == source.resolve():
-            raise UsageError("the output is the input; choose another output path", path=output)
-    if output.exists() and not force:
-        raise UsageError("already exists; pass --force to overwrite it", path=output)
-
-
 def write_bytes_atomic(target: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``target`` all at once."""
     with atomic_path(target) as tmp:
-        tmp.write_bytes(data)
+        with open(tmp, "wb") as handle:
+            handle.write(data)
+
+
+def is_toonvec_folder(folder: Path) -> bool:
+    """Whether ``folder`` holds nothing but a frame sequence toonvec wrote (or nothing at all)."""
+    names = [entry.name for entry in os.scandir(folder)]
+    if not names:
+        return True
+    return FOLDER_MARK in names and all(n == FOLDER_MARK or _FRAME_FILE.fullmatch(n) for n in names)
 
 
 @contextmanager
-def atomic_dir(target: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary folder beside ``target``; it becomes ``target`` on success.
+def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None = None) -> Iterator[Path]:
+    """Yield a temporary folder beside ``target``; it becomes ``target`` once complete.
 
-    An existing ``target`` folder is replaced only once the new one is complete.
+    The folder gets the marker file, with ``mark`` as its JSON content as it
+    stands when the body is done (so a writer may add its final counts). An
+    existing ``target`` is replaced only if it is a toonvec folder, and only
+    once the new one is complete.
     """
     target = Path(target)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise ExportError("the output folder does not exist", path=folder)
+    folder = _parent(target)
+    existed = os.path.lexists(target)
+    if existed and not (target.is_dir() and not target.is_symlink() and is_toonvec_folder(target)):
+        raise ExportError("exists and is not a frame folder toonvec wrote; it was left alone", path=target)
     try:
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=folder))
     except OSError as exc:
@@ -78,12 +152,23 @@ def atomic_dir(target: str | os.PathLike[str]) -> Iterator[Path]:
     old: Path | None = None
     try:
         yield tmp
+        marker = tmp / FOLDER_MARK
+        with open(marker, "w", encoding="utf-8") as handle:
+            json.dump({"toonvec": "frames", **(mark or {})}, handle, sort_keys=True)
+            handle.flush()
+            os.fsync(handle.fileno())
+        _fsync_dir(tmp)
         os.chmod(tmp, 0o777 & ~_umask())
-        if target.exists():
+        if os.path.lexists(target):
+            if not existed or not is_toonvec_folder(target):
+                raise ExportError("changed while toonvec was writing it; it was left alone", path=target)
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=folder))
             os.rmdir(old)
             os.replace(target, old)
-        os.replace(tmp, target)
+        elif existed:
+            raise ExportError("vanished while toonvec was writing it; nothing was replaced", path=target)
+        os.rename(tmp, target)
+        _fsync_dir(folder)
     except OSError as exc:
         if old is not None and not target.exists():
             os.replace(old, target)
@@ -94,3 +179,47 @@ def atomic_dir(target: str | os.PathLike[str]) -> Iterator[Path]:
             shutil.rmtree(tmp, ignore_errors=True)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+def sequence_files(pattern: str) -> list[Path]:
+    """The files an image-sequence pattern such as ``frames/%04d.png`` names (existing ones)."""
+    folder = Path(pattern).parent if str(Path(pattern).parent) else Path(".")
+    spec = re.compile(r"%0?\d*d")
+    name = Path(pattern).name
+    pieces = spec.split(name)
+    if len(pieces) != 2 or not folder.is_dir():
+        return []
+    regex = re.compile(re.escape(pieces[0]) + r"\d+" + re.escape(pieces[1]))
+    return [folder / entry.name for entry in os.scandir(folder) if regex.fullmatch(entry.name)]
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_output_path(output: Path, *, force: bool, inputs: Sequence[Path] | Iterable[Path] = ()) -> None:
+    """Refuse an output that is, holds or would replace an input, or anything existing without ``--force``.
+
+    Inputs are compared by their real paths (symlinks resolved) and by file
+    identity (hard links), so no spelling of a path lets an output destroy
+    the clip, a frame of an image sequence, a track file or a model file.
+    """
+    real_output = Path(os.path.realpath(output))
+    output_id = _identity(output)
+    for source in inputs:
+        if not os.path.lexists(source):
+            continue
+        real_source = Path(os.path.realpath(source))
+        if _inside(real_source, real_output) or (output_id is not None and output_id == _identity(source)):
+            what = "the input" if real_source == real_output or output_id == _identity(source) else "an input"
+            raise UsageError(f"the output is or holds {what} ({source}); choose another output path", path=output)
+    if os.path.lexists(output) and not force:
+        raise UsageError("already exists; pass --force to overwrite it", path=output)

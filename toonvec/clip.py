@@ -86,7 +86,7 @@ def _check_path(path: Path) -> None:
         raise ClipError("is empty (0 bytes)", path=path)
 
 
-def _is_sequence_pattern(text: str) -> bool:
+def is_sequence_pattern(text: str) -> bool:
     """``frames/%04d.png`` style patterns name image sequences, not one file."""
     if "%" not in text:
         return False
@@ -227,7 +227,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
     or empty file, a file that is not a video, or one whose first frame cannot be decoded.
     """
     text = os.fspath(path)
-    sequence = _is_sequence_pattern(text)
+    sequence = is_sequence_pattern(text)
     if sequence:
         first_path = Path(text % 0)
         if not first_path.exists():

@@ -95,9 +95,27 @@ def _refuse_beyond_limit(count: int, source: Path) -> None:
         )
 
 
+def source_inputs(source: Path) -> list[Path]:
+    """Every file a run reads from ``source``: the clip, an image sequence's frames, or a track
+    file and the clip it names (which a side-by-side preview reads again)."""
+    from ..atomic import sequence_files
+    from ..clip import is_sequence_pattern
+    from ..pipeline import is_track_file
+
+    text = str(source)
+    if is_sequence_pattern(text):
+        return [source, *sequence_files(text)]
+    if not is_track_file(source) or not source.is_file():
+        return [source]
+    from ..track.trackfile import load_track
+
+    clip = Path(load_track(source).clip.path)
+    return [source, clip, source.parent / clip]
+
+
 def run_export(args: argparse.Namespace) -> int:
     """Export ``args.source`` as an animation; returns the exit code."""
-    from ..atomic import check_output_path
+    from ..atomic import check_output_path, is_toonvec_folder
     from ..model import load_model
     from ..pipeline import animation_from_track, load_source
     from ..progress import Progress
@@ -112,10 +130,12 @@ def run_export(args: argparse.Namespace) -> int:
         output = Path(args.output)
         exporter = find_exporter(output, args.format)
     model = load_model(args.model)
-    check_output_path(output, force=args.force, inputs=[source, Path(model.source)])
+    check_output_path(output, force=args.force, inputs=[*source_inputs(source), Path(model.source)])
     if output.exists() and output.is_dir() != exporter.directory:
         kind = "a folder" if exporter.directory else "a file"
         raise UsageError(f"exists and is not {kind}; choose another output", path=output)
+    if exporter.directory and output.is_dir() and not is_toonvec_folder(output):
+        raise UsageError("is a folder toonvec did not write; it is never replaced, choose another output", path=output)
     if args.side_by_side and exporter.name != "mp4":
         raise UsageError("--side-by-side only applies to the mp4 preview")
     _check_length(source, args.start, args.end)

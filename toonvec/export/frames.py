@@ -44,7 +44,8 @@ def _export_frames(
 ) -> ExportReport:
     total = 0
     count = 0
-    with atomic_dir(path) as folder:
+    mark: dict[str, object] = {"format": fmt, "fps": animation.fps}  # written when the folder is complete
+    with atomic_dir(path, mark=mark) as folder:
         for index, drawing in enumerate(animation.frames()):
             target = folder / frame_name(index, suffix)
             write(drawing, target)
@@ -54,6 +55,7 @@ def _export_frames(
                 progress(1)
         if count == 0:
             raise ExportError("the animation has no frames", path=path)
+        mark["frames"] = count
     return ExportReport(format=fmt, path=str(path), frames=count, duration=count / animation.fps, bytes=total)
 
 

@@ -56,7 +56,7 @@ def default_output(clip: str) -> Path:
 
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
-    from toonvec.atomic import check_output_path
+    from toonvec.atomic import check_output_path, sequence_files
     from toonvec.track import save_track, track_clip
 
     if args.no_smoothing and args.smoothing:
@@ -64,7 +64,7 @@ def run_track(args: argparse.Namespace) -> int:
     smoothing: dict[str, float] | bool | None = False if args.no_smoothing else (dict(args.smoothing) or None)
     output = Path(args.output) if args.output else default_output(args.clip)
     clip_path = Path(args.clip)
-    check_output_path(output, force=args.force, inputs=[clip_path])
+    check_output_path(output, force=args.force, inputs=[clip_path, *sequence_files(args.clip)])
     with warnings.catch_warnings():
         # A partial clip's warning is reported below as one line, not as a Python warning.
         warnings.simplefilter("ignore")
