@@ -25,9 +25,9 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from synthetic import talking_animation  # noqa: E402
-from toonvec.export.base import Animation  # noqa: E402
-from toonvec.export.raster import render_rgba  # noqa: E402
-from toonvec.export.registry import exporters  # noqa: E402
+from toonvec.contracts import Animation  # noqa: E402
+from toonvec.formats.raster import render_rgba  # noqa: E402
+from toonvec.formats.registry import exporters  # noqa: E402
 
 CLIP = ROOT.parent / "shared" / "data" / "obama2s.mp4"
 SAMPLE = ROOT / "samples" / "talking.mp4"

@@ -14,7 +14,7 @@ import numpy as np
 
 from toonvec.atomic import write_bytes_atomic
 from toonvec.draw import Pose, draw_face
-from toonvec.export.raster import render_bgr
+from toonvec.formats.raster import render_bgr
 from toonvec.model import builtin_names, load_model
 
 TURNS = (-24.0, 0.0, 24.0)

@@ -12,7 +12,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from toonvec.export.registry import export
+from toonvec.formats.registry import export
 from toonvec.model import load_model
 from toonvec.pipeline import animation_from_track
 from toonvec.track import track_clip

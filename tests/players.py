@@ -221,7 +221,7 @@ def edge_mismatch(player: np.ndarray, reference: np.ndarray) -> tuple[int, bool]
 
 def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whole: bool) -> float:
     """Record in ``failing`` where a capture misses the reference raster of ``shown``; return the IoU."""
-    from toonvec.export.raster import render_rgba
+    from toonvec.formats.raster import render_rgba
 
     reference = render_rgba(shown)
     area = agreement(capture, reference)

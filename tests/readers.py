@@ -14,8 +14,8 @@ import re
 import numpy as np
 from lxml import etree
 
-from toonvec.draw.drawing import Drawing, Shape
-from toonvec.draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, PathOp
+from toonvec.contracts import Drawing, Shape
+from toonvec.contracts import Op, PathOp
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -42,12 +42,12 @@ def bezier_ops(bez: dict) -> list[PathOp]:
     v = np.asarray(bez["v"], float)
     i = np.asarray(bez["i"], float) + v
     o = np.asarray(bez["o"], float) + v
-    ops = [PathOp(MOVE_TO, (tuple(v[0]),))]
+    ops = [PathOp(Op.MOVE_TO, (tuple(v[0]),))]
     for k in range(1, len(v)):
-        ops.append(PathOp(CURVE_TO, (tuple(o[k - 1]), tuple(i[k]), tuple(v[k]))))
+        ops.append(PathOp(Op.CURVE_TO, (tuple(o[k - 1]), tuple(i[k]), tuple(v[k]))))
     if bez["c"]:
-        ops.append(PathOp(CURVE_TO, (tuple(o[-1]), tuple(i[0]), tuple(v[0]))))
-        ops.append(PathOp(CLOSE_PATH))
+        ops.append(PathOp(Op.CURVE_TO, (tuple(o[-1]), tuple(i[0]), tuple(v[0]))))
+        ops.append(PathOp(Op.CLOSE_PATH))
     return ops
 
 
@@ -117,13 +117,13 @@ def path_ops(d: str) -> list[PathOp]:
     for cmd, nums in parse_path(d):
         pts = [tuple(nums[k : k + 2]) for k in range(0, len(nums), 2)]
         if cmd == "M":
-            ops.append(PathOp(MOVE_TO, (pts[0],)))
+            ops.append(PathOp(Op.MOVE_TO, (pts[0],)))
         elif cmd == "L":
-            ops.append(PathOp(LINE_TO, (pts[0],)))
+            ops.append(PathOp(Op.LINE_TO, (pts[0],)))
         elif cmd == "C":
-            ops.append(PathOp(CURVE_TO, tuple(pts)))
+            ops.append(PathOp(Op.CURVE_TO, tuple(pts)))
         else:
-            ops.append(PathOp(CLOSE_PATH))
+            ops.append(PathOp(Op.CLOSE_PATH))
     return ops
 
 

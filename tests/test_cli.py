@@ -12,7 +12,7 @@ from imaging import png_to_rgba
 
 from toonvec.cli import main
 from toonvec.errors import ModelError, UsageError
-from toonvec.export.command import default_output
+from toonvec.cli.export import default_output
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

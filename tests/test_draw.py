@@ -8,12 +8,13 @@ from lxml import etree
 from poses import eyes_closed_mouth_open
 
 from toonvec.draw import Pose, check_topology, draw_face
-from toonvec.draw.drawing import Drawing
+from toonvec.contracts import Drawing
+from toonvec.draw.drawing import baked
 from toonvec.draw.face import ROUND_VERTICES
-from toonvec.draw.pens import CURVE_TO, LINE_TO
+from toonvec.contracts import Op
 from toonvec.errors import TopologyError
-from toonvec.export.raster import contours, render_rgba
-from toonvec.export.svg import drawing_to_svg
+from toonvec.formats.raster import contours, render_rgba
+from toonvec.formats.svg import drawing_to_svg
 from toonvec.model import builtin_names, load_model
 
 PARTS = ("hair", "right-ear", "left-ear", "face", "nose", "right-eyebrow", "left-eyebrow", "right-eye", "left-eye", "mouth")
@@ -62,12 +63,12 @@ def test_arcs_are_cubics_and_cut_parts_are_polylines() -> None:
     d = draw_face(load_model("female"))
     kinds = {s.name: {op.op for op in s.path[1:-1]} for s in d.shapes}
     for name in ("face-contour", "nose-bridge", "upper-lip", "lower-lip", "mouth-inside", "right-eye-white", "left-ear-outline"):
-        assert CURVE_TO in kinds[name], name
+        assert Op.CURVE_TO in kinds[name], name
     for name in ("hair-outline", "right-eyebrow-outline", "left-eyebrow-outline", "right-eye-iris"):
-        assert kinds[name] == {LINE_TO}, name
+        assert kinds[name] == {Op.LINE_TO}, name
     # Face contour: 4 arcs of 3, 3, 3 and 5 points = 10 cubic segments.
     face = next(s for s in d.shapes if s.name == "face-contour")
-    assert sum(op.op == CURVE_TO for op in face.path) == 10
+    assert sum(op.op == Op.CURVE_TO for op in face.path) == 10
 
 
 def _mask(drawing: Drawing, shape_name: str, threshold: float = 0.02) -> np.ndarray:
@@ -134,15 +135,15 @@ def test_roll_is_a_rotation_about_the_pivot() -> None:
     flat, rolled = draw_face(model), draw_face(model, Pose(model.points, roll=10.0))
     assert rolled.rotation == 10.0 and rolled.pivot == flat.pivot
     assert [s.path for s in rolled.shapes] == [s.path for s in flat.shapes]  # paths stay upright
-    baked = rolled.baked()
-    assert baked.rotation == 0.0
+    flat_paths = baked(rolled)
+    assert flat_paths.rotation == 0.0
     chin = lambda d: max(p[1] for op in next(s for s in d.shapes if s.name == "face-contour").path for p in op.points)  # noqa: E731
     px, py = flat.pivot
     start = next(s for s in flat.shapes if s.name == "nose-bottom").path[0].points[0]
-    moved = next(s for s in baked.shapes if s.name == "nose-bottom").path[0].points[0]
+    moved = next(s for s in flat_paths.shapes if s.name == "nose-bottom").path[0].points[0]
     angle = np.degrees(np.arctan2(moved[1] - py, moved[0] - px) - np.arctan2(start[1] - py, start[0] - px))
     assert angle == pytest.approx(10.0)  # clockwise on screen (y down)
-    assert chin(baked) != chin(flat)
+    assert chin(flat_paths) != chin(flat)
 
 
 def test_size_scales_geometry_and_strokes() -> None:

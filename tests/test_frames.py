@@ -14,12 +14,12 @@ from lxml import etree
 from imaging import png_to_rgba
 from synthetic import drawing_at, talking_animation
 from toonvec.errors import ExportError, UsageError
-from toonvec.export.base import Animation
-from toonvec.export.frames import export_png_frames, export_svg_frames
-from toonvec.export.raster import render_bgr, render_rgba
-from toonvec.export.registry import export, exporters, find_exporter
-from toonvec.export.report import ExportReport
-from toonvec.export.video import export_mp4
+from toonvec.contracts import Animation
+from toonvec.formats.frames import export_png_frames, export_svg_frames
+from toonvec.formats.raster import render_bgr, render_rgba
+from toonvec.formats.registry import export, exporters, find_exporter
+from toonvec.contracts import ExportReport
+from toonvec.formats.video import export_mp4
 
 
 def _failing(after: int) -> Animation:

@@ -22,12 +22,11 @@ import pytest
 from players import check_capture, rlottie_frame, schema_errors
 from readers import lottie_drawing
 from synthetic import CHECK_FRAMES, drawing_at, linear_turn, mouth_only, talking_animation
-from toonvec.draw.drawing import Drawing, Shape
-from toonvec.draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, PathOp
+from toonvec.contracts import Animation, Drawing, Op, PathOp, Shape
+from toonvec.draw.drawing import baked
 from toonvec.errors import ExportError, TopologyError
-from toonvec.export.base import Animation
-from toonvec.export.keyframes import contour_points
-from toonvec.export.lottie import export_lottie
+from toonvec.formats.keyframes import contour_points
+from toonvec.formats.lottie import export_lottie
 
 FRAMES = 60
 TIGHT = 0.02
@@ -66,7 +65,7 @@ def _paths(doc: dict):
 
 def _deviation(a: Drawing, b: Drawing) -> float:
     """Largest distance between corresponding control points, as shown (the roll applied)."""
-    a, b = a.baked(), b.baked()
+    a, b = baked(a), baked(b)
     worst = 0.0
     assert [s.name for s in a.shapes] == [s.name for s in b.shapes]
     for sa, sb in zip(a.shapes, b.shapes):
@@ -161,11 +160,11 @@ def test_closed_contours_drop_the_repeated_vertex(exported):
         prop = sh["ks"]
         bez = prop["k"][0]["s"][0] if prop["a"] else prop["k"]
         ops = by_name[name].path
-        drawn = sum(op.op in (MOVE_TO, LINE_TO, CURVE_TO) for op in ops)
-        closed = ops[-1].op == CLOSE_PATH
+        drawn = sum(op.op in (Op.MOVE_TO, Op.LINE_TO, Op.CURVE_TO) for op in ops)
+        closed = ops[-1].op == Op.CLOSE_PATH
         assert bez["c"] is closed
         assert len(bez["v"]) == drawn - (1 if closed else 0)
-        if closed and ops[-2].op == CURVE_TO:
+        if closed and ops[-2].op == Op.CURVE_TO:
             c1, c2, end = ops[-2].points
             last, first = np.asarray(bez["v"][-1]), np.asarray(bez["v"][0])
             assert np.allclose(last + bez["o"][-1], c1, atol=TIGHT)
@@ -176,7 +175,7 @@ def test_tangents_are_relative_and_lines_have_none(exported):
     _, doc, _ = exported["tight"]
     drawing = drawing_at(0, FRAMES)
     hair = next(s for s in drawing.shapes if s.name == "hair-outline")
-    assert all(op.op != CURVE_TO for op in hair.path)
+    assert all(op.op != Op.CURVE_TO for op in hair.path)
     (sh,) = [sh for name, sh in _paths(doc) if name == "hair-outline"]
     bez = sh["ks"]["k"][0]["s"][0] if sh["ks"]["a"] else sh["ks"]["k"]
     assert not np.any(bez["i"]) and not np.any(bez["o"])
@@ -230,8 +229,8 @@ def test_same_input_same_bytes(tmp_path):
 
 
 def _square(size: float, *, curve: bool = False) -> tuple[PathOp, ...]:
-    middle = PathOp(CURVE_TO, ((10, 10), (size, 10), (size, size))) if curve else PathOp(LINE_TO, ((size, size),))
-    return (PathOp(MOVE_TO, ((10, 10),)), PathOp(LINE_TO, ((size, 10),)), middle, PathOp(LINE_TO, ((10, 10),)), PathOp(CLOSE_PATH))
+    middle = PathOp(Op.CURVE_TO, ((10, 10), (size, 10), (size, size))) if curve else PathOp(Op.LINE_TO, ((size, size),))
+    return (PathOp(Op.MOVE_TO, ((10, 10),)), PathOp(Op.LINE_TO, ((size, 10),)), middle, PathOp(Op.LINE_TO, ((10, 10),)), PathOp(Op.CLOSE_PATH))
 
 
 def _animation(drawings: list[Drawing]) -> Animation:

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from toonvec.draw import draw_face
 from toonvec.errors import ModelError
-from toonvec.export.svg import drawing_to_svg
+from toonvec.formats.svg import drawing_to_svg
 from toonvec.jsonio import parse_json
 from toonvec.model import FaceModel, load_model, model_from_dict, model_to_dict
 

@@ -17,10 +17,11 @@ import pytest
 from players import check_capture, only_part, png_file, rlottie_frame, run_browser, schema_errors, svg_only_part
 from readers import lottie_drawing, svg_drawing
 from test_tgs import stricter_problems, tgs_validator_errors
-from toonvec.export.keyframes import contour_points, plan_keyframes, read_tracks
-from toonvec.export.lottie import export_lottie, lottie_bytes
-from toonvec.export.svg_anim import animated_svg, export_svg_anim
-from toonvec.export.tgs import export_tgs
+from toonvec.draw.drawing import baked
+from toonvec.formats.keyframes import contour_points, plan_keyframes, read_tracks
+from toonvec.formats.lottie import export_lottie, lottie_bytes
+from toonvec.formats.svg_anim import animated_svg, export_svg_anim
+from toonvec.formats.tgs import export_tgs
 
 CHECK_FRAMES = (0, 20, 40, 59)
 TIGHT = 0.02
@@ -64,7 +65,7 @@ def test_geometry_within_the_tolerance(clip):
     worst = 0.0
     for f, exact in enumerate(drawings):
         for shown in (lottie_drawing(doc, f), svg_drawing(svg, f / anim.fps)):
-            for a, b in zip(shown.baked().shapes, exact.baked().shapes):
+            for a, b in zip(baked(shown).shapes, baked(exact).shapes):
                 pa, pb = contour_points(a.path)[1], contour_points(b.path)[1]
                 worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
     assert worst <= 0.25

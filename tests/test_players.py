@@ -30,10 +30,10 @@ from players import (
 )
 from readers import lottie_drawing, svg_drawing
 from synthetic import CHECK_FRAMES, drawing_at, talking_animation
-from toonvec.export.keyframes import plan_keyframes, read_tracks
-from toonvec.export.lottie import lottie_bytes
-from toonvec.export.raster import render_rgba
-from toonvec.export.svg_anim import animated_svg
+from toonvec.formats.keyframes import plan_keyframes, read_tracks
+from toonvec.formats.lottie import lottie_bytes
+from toonvec.formats.raster import render_rgba
+from toonvec.formats.svg_anim import animated_svg
 
 FRAMES = 60
 FPS = 30

@@ -7,9 +7,9 @@ from imaging import PLAYER_ZOOM, downsample, ink_mask, iou, png_to_rgba
 from poses import eyes_closed_mouth_open
 
 from toonvec.draw import Pose, draw_face
-from toonvec.draw.drawing import Drawing
-from toonvec.export.raster import render_rgba
-from toonvec.export.svg import drawing_to_svg
+from toonvec.contracts import Drawing
+from toonvec.formats.raster import render_rgba
+from toonvec.formats.svg import drawing_to_svg
 from toonvec.model import load_model
 
 resvg_py = pytest.importorskip("resvg_py", reason="resvg-py is a test dependency (pip install -e .[test])")

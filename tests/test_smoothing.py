@@ -10,7 +10,7 @@ import pytest
 from toonvec.errors import UsageError
 from toonvec.track.landmarks import EYE_NAMES, POINT_NAMES, named_points
 from toonvec.track.smoothing import OneEuroFilter, OneEuroSettings, Smoothing, TrackSmoother
-from toonvec.track.types import Observation
+from toonvec.contracts import Observation
 
 FPS = 30.0
 

@@ -16,10 +16,11 @@ from lxml import etree
 from players import MIN_IOU, agreement, png_to_rgba
 from readers import parse_path, svg_drawing
 from synthetic import drawing_at, linear_turn, mouth_only, talking_animation
-from toonvec.export.keyframes import contour_points
-from toonvec.export.lottie import export_lottie
-from toonvec.export.raster import render_rgba
-from toonvec.export.svg_anim import export_svg_anim
+from toonvec.draw.drawing import baked
+from toonvec.formats.keyframes import contour_points
+from toonvec.formats.lottie import export_lottie
+from toonvec.formats.raster import render_rgba
+from toonvec.formats.svg_anim import export_svg_anim
 
 FRAMES = 60
 SVG = "{http://www.w3.org/2000/svg}"
@@ -97,7 +98,7 @@ def test_geometry_stays_within_the_tolerance(exported):
     report, data, _ = exported
     worst = 0.0
     for f in range(FRAMES):
-        shown, exact = svg_drawing(data, f / 30).baked(), drawing_at(f, FRAMES).baked()
+        shown, exact = baked(svg_drawing(data, f / 30)), baked(drawing_at(f, FRAMES))
         for a, b in zip(shown.shapes, exact.shapes):
             assert a.name == b.name and (a.fill, a.stroke) == (b.fill, b.stroke)
             (la, pa), (lb, pb) = contour_points(a.path), contour_points(b.path)

@@ -13,8 +13,8 @@ from players import MIN_IOU, agreement, rlottie_frame, schema_errors
 from readers import lottie_drawing
 from synthetic import custom_animation, pose_at, talking_animation
 from toonvec.errors import ExportError
-from toonvec.export.raster import render_rgba
-from toonvec.export.tgs import MAX_BYTES, export_tgs
+from toonvec.formats.raster import render_rgba
+from toonvec.formats.tgs import MAX_BYTES, export_tgs
 
 #: Keys behind Telegram's forbidden features (FORMATS.md §2).
 FORBIDDEN_KEYS = {"masksProperties", "ef", "tt", "mm", "tm"}

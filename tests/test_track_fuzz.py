@@ -14,7 +14,7 @@ from toonvec.errors import TrackError
 from toonvec.jsonio import parse_json
 from toonvec.track.landmarks import POINT_NAMES
 from toonvec.track.trackfile import track_from_json, track_to_json
-from toonvec.track.types import Observation, Track
+from toonvec.contracts import Observation, Track
 
 
 def _good_document() -> dict:

@@ -11,7 +11,7 @@ import pytest
 from toonvec.clip import ClipInfo
 from toonvec.draw import check_topology, draw_face
 from toonvec.model import load_model
-from toonvec.track.types import Observation, Track
+from toonvec.contracts import Observation, Track
 from toonvec.transform import FaceTransformer, TransformSettings, calibrate, track_poses
 
 

@@ -25,13 +25,13 @@ import math
 import os
 import warnings
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 
 import cv2
 import numpy as np
 
+from toonvec.contracts import ClipInfo, Frame
 from toonvec.errors import ClipError
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
@@ -47,24 +47,6 @@ SEQUENCE_FPS = 30.0
 _ANIMATED_SUFFIXES = frozenset({".gif", ".webp", ".apng"})
 
 
-@dataclass(frozen=True, slots=True)
-class ClipInfo:
-    """What the container says about a clip (``frame_count`` may be an estimate, 0 if unknown)."""
-
-    path: str
-    width: int
-    height: int
-    fps: float
-    frame_count: int
-
-
-@dataclass(frozen=True, slots=True)
-class Frame:
-    """One decoded frame: BGR uint8 HxWx3 image, time in seconds from the container."""
-
-    index: int
-    time: float
-    image: np.ndarray
 
 
 def _check_path(path: Path) -> None:

@@ -13,12 +13,12 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .draw.drawing import Drawing
-from .draw.face import Pose, draw_face
+from .contracts import Drawing, Pose
+from .draw.face import draw_face
 from .errors import UsageError
-from .export.base import Animation
+from .contracts import Animation
 from .model.facemodel import FaceModel
-from .track.types import Track
+from .contracts import Track
 from .transform import TimedPose, TransformSettings, track_poses
 
 #: Output frame rates toonvec accepts.

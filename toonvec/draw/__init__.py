@@ -1,8 +1,9 @@
 """Drawing: pens and recordings, curve schemes, and the face drawer."""
 
-from .drawing import Drawing, Shape, check_topology
-from .face import Pose, draw_face, neutral_pose
-from .pens import Affine, PathOp, Pen, RecordingPen, TransformPen, replay
+from ..contracts import Drawing, PathOp, Pose, Shape
+from .drawing import baked, check_topology
+from .face import draw_face, neutral_pose
+from .pens import Affine, Pen, RecordingPen, TransformPen, replay
 
 __all__ = [
     "Affine",
@@ -13,6 +14,7 @@ __all__ = [
     "RecordingPen",
     "Shape",
     "TransformPen",
+    "baked",
     "check_topology",
     "draw_face",
     "neutral_pose",

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .pens import Point
+from ..contracts import Point
 
 Segment = tuple[Point, Point, Point, Point]  # p0, c1, c2, p1 of one cubic Bezier
 

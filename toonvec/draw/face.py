@@ -25,14 +25,13 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
-from types import MappingProxyType
 
 import numpy as np
 
+from ..contracts import Drawing, Point, Pose, Shape
 from ..model.facemodel import HAIR_POINTS, FaceModel, PartStyle
 from .curves import corner_cut, flatten_cubic, through_bezier
-from .drawing import Drawing, Shape
-from .pens import Affine, Pen, Point, RecordingPen, TransformPen
+from .pens import Affine, Pen, RecordingPen, TransformPen
 
 #: Chaikin passes for eyebrows: fixed, so the vertex count never varies.
 BROW_PASSES = 2
@@ -42,16 +41,6 @@ ROUND_VERTICES = 16
 LID_SAMPLES = 24
 
 
-@dataclass(frozen=True, slots=True)
-class Pose:
-    """One frame's face model control points, head turn ``t`` (model units) and roll (degrees, clockwise)."""
-
-    points: Mapping[str, Point]
-    turn: float = 0.0
-    roll: float = 0.0
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "points", MappingProxyType(dict(self.points)))
 
 
 def neutral_pose(model: FaceModel, *, turn: float = 0.0) -> Pose:

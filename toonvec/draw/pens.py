@@ -15,24 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
-Point = tuple[float, float]
-
-MOVE_TO = "move_to"
-LINE_TO = "line_to"
-CURVE_TO = "curve_to"
-CLOSE_PATH = "close_path"
-
-
-@dataclass(frozen=True, slots=True)
-class PathOp:
-    """One pen call: ``op`` and its points (1 for move/line, 3 for curve, 0 for close)."""
-
-    op: str
-    points: tuple[Point, ...] = ()
-
-
-Recording = tuple[PathOp, ...]
-
+from ..contracts import Op, PathOp, Point, Recording
 
 class Pen(Protocol):
     """What the face drawer draws into."""
@@ -53,16 +36,16 @@ class RecordingPen:
         self._ops: list[PathOp] = []
 
     def move_to(self, p: Point) -> None:
-        self._ops.append(PathOp(MOVE_TO, (_pt(p),)))
+        self._ops.append(PathOp(Op.MOVE_TO, (_pt(p),)))
 
     def line_to(self, p: Point) -> None:
-        self._ops.append(PathOp(LINE_TO, (_pt(p),)))
+        self._ops.append(PathOp(Op.LINE_TO, (_pt(p),)))
 
     def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
-        self._ops.append(PathOp(CURVE_TO, (_pt(c1), _pt(c2), _pt(p))))
+        self._ops.append(PathOp(Op.CURVE_TO, (_pt(c1), _pt(c2), _pt(p))))
 
     def close_path(self) -> None:
-        self._ops.append(PathOp(CLOSE_PATH))
+        self._ops.append(PathOp(Op.CLOSE_PATH))
 
     def recording(self) -> Recording:
         return tuple(self._ops)
@@ -137,13 +120,13 @@ class TransformPen:
 def replay(recording: Recording, pen: Pen) -> None:
     """Feed a recording into another pen."""
     for op in recording:
-        if op.op == MOVE_TO:
+        if op.op == Op.MOVE_TO:
             pen.move_to(op.points[0])
-        elif op.op == LINE_TO:
+        elif op.op == Op.LINE_TO:
             pen.line_to(op.points[0])
-        elif op.op == CURVE_TO:
+        elif op.op == Op.CURVE_TO:
             pen.curve_to(*op.points)
-        elif op.op == CLOSE_PATH:
+        elif op.op == Op.CLOSE_PATH:
             pen.close_path()
         else:
             raise ValueError(f"unknown pen operation {op.op!r}")

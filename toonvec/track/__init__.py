@@ -7,7 +7,7 @@ from toonvec.track.backend import FaceFix, Tracker
 from toonvec.track.smoothing import OneEuroSettings, Smoothing
 from toonvec.track.trackfile import load_track, save_track
 from toonvec.track.tracking import track_clip
-from toonvec.track.types import Observation, Point, Track
+from toonvec.contracts import Observation, Point, Track
 
 __all__ = [
     "FaceFix",

@@ -39,7 +39,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from toonvec.track.types import Point
+from toonvec.contracts import Point
 
 LANDMARK_COUNT = 68
 

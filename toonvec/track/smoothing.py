@@ -30,7 +30,7 @@ import numpy as np
 
 from toonvec.errors import UsageError
 from toonvec.track.landmarks import EYE_NAMES, MOUTH_NAMES, POINT_NAMES, RIGID, inter_ocular
-from toonvec.track.types import Observation, Point
+from toonvec.contracts import Observation, Point
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
 _ROWS = {

@@ -33,7 +33,7 @@ from toonvec.track.landmarks import named_points
 from toonvec.track.pose import head_pose
 from toonvec.track.pupils import locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
-from toonvec.track.types import Observation, Track
+from toonvec.contracts import Observation, Track
 
 _PREFETCH = 4
 

@@ -23,7 +23,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import NoFaceError, UsageError
-from ..track.types import Observation, Track
+from ..contracts import Observation, Track
 from .headframe import stable_array
 
 Point = tuple[float, float]

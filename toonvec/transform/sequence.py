@@ -10,9 +10,9 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..draw.face import Pose
+from ..contracts import Pose
 from ..model.facemodel import FaceModel
-from ..track.types import Track
+from ..contracts import Track
 from .calibration import calibrate
 from .transformer import FaceTransformer, TransformSettings, blend
 

@@ -30,9 +30,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..draw.face import Pose
 from ..model.facemodel import FaceModel
-from ..track.types import Observation
+from ..contracts import Observation, Pose
 from .calibration import Calibration
 from .headframe import to_head_frame
 

@@ -14,8 +14,7 @@ from pathlib import Path
 from lxml import etree
 
 from ..atomic import write_bytes_atomic
-from ..draw.drawing import Drawing, Shape
-from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+from ..contracts import Drawing, Op, Recording, Shape
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -35,13 +34,13 @@ def path_data(recording: Recording, places: int = PLACES) -> str:
     parts: list[str] = []
     for op in recording:
         coords = " ".join(f"{fmt(x, places)} {fmt(y, places)}" for x, y in op.points)
-        if op.op == MOVE_TO:
+        if op.op == Op.MOVE_TO:
             parts.append(f"M{coords}")
-        elif op.op == LINE_TO:
+        elif op.op == Op.LINE_TO:
             parts.append(f"L{coords}")
-        elif op.op == CURVE_TO:
+        elif op.op == Op.CURVE_TO:
             parts.append(f"C{coords}")
-        elif op.op == CLOSE_PATH:
+        elif op.op == Op.CLOSE_PATH:
             parts.append("Z")
     return " ".join(parts)
 

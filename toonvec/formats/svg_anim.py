@@ -17,12 +17,11 @@ from pathlib import Path
 
 from lxml import etree
 
-from ..draw.drawing import Drawing
-from ..draw.pens import CLOSE_PATH, CURVE_TO, MOVE_TO, PathOp, Recording
-from .base import Animation
+from ..contracts import Drawing, Op, PathOp, Recording
+from ..contracts import Animation
 from .keyframes import KeyframePlan, ShapeKeys, split_contours
 from .lottie import export_plan, part_runs
-from .report import ExportReport, ProgressCallback
+from ..contracts import ExportReport, ProgressCallback
 from .svg import SVG_NS, fmt, head_group, part_group, path_data, rotate_value, shape_attributes, svg_root
 
 #: Decimal places of keyTimes and dur: finer than a millisecond in any clip.
@@ -36,12 +35,12 @@ def keyframe_recording(keys: ShapeKeys, index: int) -> Recording:
         pt = [(float(p[0]), float(p[1])) for p in v]
         cin = [(float(p[0]), float(p[1])) for p in i]
         cout = [(float(p[0]), float(p[1])) for p in o]
-        ops.append(PathOp(MOVE_TO, (pt[0],)))
+        ops.append(PathOp(Op.MOVE_TO, (pt[0],)))
         for k in range(1, layout.size):
-            ops.append(PathOp(CURVE_TO, (cout[k - 1], cin[k], pt[k])))
+            ops.append(PathOp(Op.CURVE_TO, (cout[k - 1], cin[k], pt[k])))
         if layout.closed:
-            ops.append(PathOp(CURVE_TO, (cout[-1], cin[0], pt[0])))
-            ops.append(PathOp(CLOSE_PATH))
+            ops.append(PathOp(Op.CURVE_TO, (cout[-1], cin[0], pt[0])))
+            ops.append(PathOp(Op.CLOSE_PATH))
     return tuple(ops)
 
 

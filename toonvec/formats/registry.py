@@ -14,8 +14,8 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import UsageError
-from .base import Animation
-from .report import ExportReport, ProgressCallback
+from ..contracts import Animation
+from ..contracts import ExportReport, ProgressCallback
 
 ExportFunction = Callable[..., ExportReport]
 

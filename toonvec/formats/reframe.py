@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 
-from ..draw.drawing import Drawing, Shape, check_topology
+from ..contracts import Drawing, Shape
+from ..draw.drawing import check_topology
 from ..draw.pens import Affine, PathOp, RecordingPen, TransformPen, replay
 from ..errors import ExportError
-from .base import Animation
+from ..contracts import Animation
 
 
 def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:

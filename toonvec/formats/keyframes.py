@@ -21,16 +21,18 @@ the rest to the paths, and the error is measured on the rotated points.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..draw.drawing import Drawing, Shape, check_topology
-from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+from ..contracts import Drawing, Shape
+from ..draw.drawing import check_topology
+from ..contracts import Op, Recording
 from ..errors import ExportError, TopologyError
-from .base import Animation
-from .report import ProgressCallback
+from ..contracts import Animation
+from ..contracts import ExportReport, ProgressCallback
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
@@ -147,16 +149,16 @@ def contour_points(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.
         outs.append(outgoing)
 
     for op in recording:
-        if op.op == MOVE_TO:
+        if op.op == Op.MOVE_TO:
             finish(False)
             add(op.points[0], op.points[0], op.points[0])
-        elif op.op == LINE_TO:
+        elif op.op == Op.LINE_TO:
             add(op.points[0], op.points[0], op.points[0])
-        elif op.op == CURVE_TO:
+        elif op.op == Op.CURVE_TO:
             c1, c2, p = op.points
             outs[-1] = c1
             add(p, c2, p)
-        elif op.op == CLOSE_PATH:
+        elif op.op == Op.CLOSE_PATH:
             finish(True)
         else:
             raise ExportError(f"unknown pen operation {op.op!r}")
@@ -352,3 +354,20 @@ def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
         worst = max(worst, _deviation(error))
         keys.append(ShapeKeys(frames=frames, values=values, track=track))
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
+
+
+def plan_report(format: str, path: str | os.PathLike[str], plan: KeyframePlan, size: int, gzipped: int) -> ExportReport:
+    """The report of a vector export of ``size`` bytes written from ``plan``."""
+    tracks = plan.tracks
+    return ExportReport(
+        format=format,
+        path=os.fspath(path),
+        frames=tracks.frame_count,
+        duration=tracks.frame_count / tracks.fps,
+        bytes=size,
+        gzipped_bytes=gzipped,
+        keyframes_kept=plan.kept,
+        keyframes_total=plan.total,
+        max_error=plan.max_error,
+        tolerance=plan.tolerance,
+    )

@@ -15,11 +15,11 @@ from pathlib import Path
 
 from ..atomic import write_bytes_atomic
 from ..errors import ExportError
-from .base import Animation
-from .keyframes import plan_keyframes, read_tracks
+from ..contracts import Animation
+from .keyframes import plan_keyframes, plan_report, read_tracks
 from .lottie import gzip_bytes, lottie_bytes
 from .reframe import fit_canvas, resample
-from .report import ExportReport, ProgressCallback
+from ..contracts import ExportReport, ProgressCallback
 
 SIZE = 512
 MAX_SECONDS = 3.0
@@ -73,4 +73,4 @@ def export_tgs(
             )
         tried = min(MAX_TOLERANCE, tried * TOLERANCE_STEP)
     write_bytes_atomic(path, data)
-    return ExportReport.of_plan("tgs", path, plan, len(data), len(data))
+    return plan_report("tgs", path, plan, len(data), len(data))

@@ -17,8 +17,8 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..draw.curves import flatten_cubic
-from ..draw.drawing import Drawing, Shape
-from ..draw.pens import CLOSE_PATH, CURVE_TO, LINE_TO, MOVE_TO, Recording
+from ..draw.drawing import baked
+from ..contracts import Drawing, Op, Recording, Shape
 from ..errors import ExportError
 
 SUPERSAMPLE = 8
@@ -34,22 +34,22 @@ def contours(recording: Recording) -> list[tuple[np.ndarray, bool]]:
     current: list[np.ndarray] = []
     last = np.zeros(2)
     for op in recording:
-        if op.op == MOVE_TO:
+        if op.op == Op.MOVE_TO:
             if current:
                 out.append((np.vstack(current), False))
             last = np.asarray(op.points[0], dtype=float)
             current = [last[None]]
-        elif op.op == LINE_TO:
+        elif op.op == Op.LINE_TO:
             last = np.asarray(op.points[0], dtype=float)
             current.append(last[None])
-        elif op.op == CURVE_TO:
+        elif op.op == Op.CURVE_TO:
             c1, c2, end = op.points
             seg = ((float(last[0]), float(last[1])), c1, c2, end)
             length = sum(math.dist(a, b) for a, b in zip(seg, seg[1:]))
             steps = max(4, math.ceil(length / MAX_CHORD))
             current.append(flatten_cubic(seg, steps))
             last = np.asarray(op.points[2], dtype=float)
-        elif op.op == CLOSE_PATH and current:
+        elif op.op == Op.CLOSE_PATH and current:
             out.append((np.vstack(current), True))
             current = []
     if current:
@@ -104,7 +104,7 @@ def _stroke_supersample(width: float) -> int:
 
 def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarray:
     """Rasterise to straight-alpha RGBA float32 in [0, 1], shape ``(height, width, 4)``."""
-    drawing = drawing.baked()
+    drawing = baked(drawing)
     size = (drawing.width, drawing.height)
     rgb = np.zeros((drawing.height, drawing.width, 3), dtype=np.float32)
     alpha = np.zeros((drawing.height, drawing.width), dtype=np.float32)

@@ -11,11 +11,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..atomic import atomic_dir, write_bytes_atomic
-from ..draw.drawing import Drawing
+from ..contracts import Drawing
 from ..errors import ExportError
-from .base import Animation
+from ..contracts import Animation
 from .raster import write_png
-from .report import ExportReport, ProgressCallback
+from ..contracts import ExportReport, ProgressCallback
 from .svg import drawing_to_svg
 
 #: Frame file names: numbered from 0 in output order.

@@ -13,9 +13,9 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__
-from .atomic import check_output_path
-from .errors import (
+from .. import __version__
+from ..atomic import check_output_path
+from ..errors import (
     ClipError,
     ExportError,
     Interrupted,
@@ -71,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     draw.add_argument("-f", "--force", action="store_true", help="overwrite OUT if it exists")
     draw.set_defaults(run=_run_draw)
 
-    from .track.command import add_track_arguments, run_track
+    from .track import add_track_arguments, run_track
 
     track = commands.add_parser(
         "track",
@@ -81,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_track_arguments(track)
     track.set_defaults(run=run_track)
 
-    from .export.command import add_export_arguments, run_export
+    from .export import add_export_arguments, run_export
 
     export = commands.add_parser(
         "export",
@@ -101,7 +101,7 @@ def _check_size(size: int | None) -> None:
 
 
 def _run_models(args: argparse.Namespace) -> int:
-    from .model import builtin_names, load_model
+    from ..model import builtin_names, load_model
 
     for name in builtin_names():
         print(f"{name:10} {load_model(name).description}")
@@ -109,10 +109,10 @@ def _run_models(args: argparse.Namespace) -> int:
 
 
 def _run_draw(args: argparse.Namespace) -> int:
-    from .draw import Pose, draw_face
-    from .export.raster import write_png
-    from .export.svg import write_svg
-    from .model import load_model
+    from ..draw import Pose, draw_face
+    from ..formats.raster import write_png
+    from ..formats.svg import write_svg
+    from ..model import load_model
 
     _check_size(args.size)
     output = Path(args.output)

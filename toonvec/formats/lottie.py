@@ -23,9 +23,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..atomic import write_bytes_atomic
-from .base import Animation
-from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, read_tracks, split_contours
-from .report import ExportReport, ProgressCallback
+from ..contracts import Animation
+from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, plan_report, read_tracks, split_contours
+from ..contracts import ExportReport, ProgressCallback
 
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
 BODYMOVIN_VERSION = "5.7.0"
@@ -320,7 +320,7 @@ def export_plan(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance)
     data = encode(plan)
     write_bytes_atomic(path, data)
-    return ExportReport.of_plan(format, path, plan, len(data), len(gzip_bytes(data)))
+    return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))
 
 
 def export_lottie(

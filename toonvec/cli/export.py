@@ -22,7 +22,7 @@ MAX_FRAMES = 36_000
 
 def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     """The ``export`` subcommand's options."""
-    from .registry import exporters
+    from ..formats.registry import exporters
 
     formats = list(exporters())
     parser.add_argument("source", metavar="CLIP|TRACK.json", help="a video, a still image, or a track file from 'toonvec track'")
@@ -119,7 +119,7 @@ def run_export(args: argparse.Namespace) -> int:
     from ..model import load_model
     from ..pipeline import animation_from_track, load_source
     from ..progress import Progress
-    from .registry import exporters, find_exporter
+    from ..formats.registry import exporters, find_exporter
 
     _check_numbers(args)
     source = Path(args.source)

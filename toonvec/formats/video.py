@@ -16,9 +16,9 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import ExportError
-from .base import Animation
+from ..contracts import Animation
 from .raster import render_bgr
-from .report import ExportReport, ProgressCallback
+from ..contracts import ExportReport, ProgressCallback
 
 FOURCC = "mp4v"
 BACKGROUND = "#ffffff"
