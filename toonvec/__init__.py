@@ -6,8 +6,8 @@ from .errors import (
     ExportError,
     ModelError,
     NoFaceError,
-    TopologyError,
     ToonvecError,
+    TopologyError,
     TrackError,
     UsageError,
 )

@@ -13,12 +13,10 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .contracts import Drawing, Pose
+from .contracts import Animation, Drawing, Pose, Track
 from .draw.face import draw_face
 from .errors import UsageError
-from .contracts import Animation
 from .model.facemodel import FaceModel
-from .contracts import Track
 from .transform import TimedPose, TransformSettings, track_poses
 
 #: Output frame rates toonvec accepts.

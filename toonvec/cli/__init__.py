@@ -21,8 +21,8 @@ from ..errors import (
     Interrupted,
     ModelError,
     NoFaceError,
-    TopologyError,
     ToonvecError,
+    TopologyError,
     TrackError,
     UsageError,
 )

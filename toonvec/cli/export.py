@@ -116,10 +116,10 @@ def source_inputs(source: Path) -> list[Path]:
 def run_export(args: argparse.Namespace) -> int:
     """Export ``args.source`` as an animation; returns the exit code."""
     from ..atomic import check_output_path, is_toonvec_folder
+    from ..formats.registry import exporters, find_exporter
     from ..model import load_model
     from ..pipeline import animation_from_track, load_source
     from ..progress import Progress
-    from ..formats.registry import exporters, find_exporter
 
     _check_numbers(args)
     source = Path(args.source)

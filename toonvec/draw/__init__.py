@@ -1,9 +1,10 @@
 """Drawing: pens and recordings, curve schemes, and the face drawer."""
 
 from ..contracts import Drawing, PathOp, Pose, Shape
+from ..geometry import Affine
 from .drawing import baked, check_topology
 from .face import draw_face, neutral_pose
-from .pens import Affine, Pen, RecordingPen, TransformPen, replay
+from .pens import Pen, RecordingPen, TransformPen, replay
 
 __all__ = [
     "Affine",

@@ -6,7 +6,8 @@ from dataclasses import replace
 
 from ..contracts import Drawing
 from ..errors import TopologyError
-from .pens import Affine, RecordingPen, TransformPen, replay
+from ..geometry import Affine
+from .pens import RecordingPen, TransformPen, replay
 
 
 def head_transform(drawing: Drawing) -> Affine:

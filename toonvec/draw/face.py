@@ -29,9 +29,10 @@ from functools import partial
 import numpy as np
 
 from ..contracts import Drawing, Point, Pose, Shape
+from ..geometry import Affine
 from ..model.facemodel import HAIR_POINTS, FaceModel, PartStyle
 from .curves import corner_cut, flatten_cubic, through_bezier
-from .pens import Affine, Pen, RecordingPen, TransformPen
+from .pens import Pen, RecordingPen, TransformPen
 
 #: Chaikin passes for eyebrows: fixed, so the vertex count never varies.
 BROW_PASSES = 2

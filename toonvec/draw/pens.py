@@ -11,11 +11,11 @@ closing segment is therefore always explicit, whatever the coordinates are.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import Protocol
 
 from ..contracts import Op, PathOp, Point, Recording
+from ..geometry import Affine
+
 
 class Pen(Protocol):
     """What the face drawer draws into."""
@@ -49,51 +49,6 @@ class RecordingPen:
 
     def recording(self) -> Recording:
         return tuple(self._ops)
-
-
-@dataclass(frozen=True, slots=True)
-class Affine:
-    """x' = a*x + c*y + e, y' = b*x + d*y + f (the SVG matrix order)."""
-
-    a: float = 1.0
-    b: float = 0.0
-    c: float = 0.0
-    d: float = 1.0
-    e: float = 0.0
-    f: float = 0.0
-
-    @staticmethod
-    def scale(s: float) -> "Affine":
-        return Affine(s, 0.0, 0.0, s, 0.0, 0.0)
-
-    @staticmethod
-    def rotation(degrees: float, centre: Point = (0.0, 0.0)) -> "Affine":
-        """Clockwise on screen for positive angles (y points down)."""
-        r = math.radians(degrees)
-        cos, sin = math.cos(r), math.sin(r)
-        cx, cy = centre
-        return Affine(cos, sin, -sin, cos, cx - cos * cx + sin * cy, cy - sin * cx - cos * cy)
-
-    def then(self, other: "Affine") -> "Affine":
-        """This transform followed by ``other``."""
-        o = other
-        return Affine(
-            o.a * self.a + o.c * self.b,
-            o.b * self.a + o.d * self.b,
-            o.a * self.c + o.c * self.d,
-            o.b * self.c + o.d * self.d,
-            o.a * self.e + o.c * self.f + o.e,
-            o.b * self.e + o.d * self.f + o.f,
-        )
-
-    def apply(self, p: Point) -> Point:
-        x, y = p
-        return (self.a * x + self.c * y + self.e, self.b * x + self.d * y + self.f)
-
-    @property
-    def mean_scale(self) -> float:
-        """Scale factor for stroke widths (geometric mean of the axes)."""
-        return math.sqrt(abs(self.a * self.d - self.b * self.c))
 
 
 class TransformPen:

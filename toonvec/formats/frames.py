@@ -11,11 +11,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..atomic import atomic_dir, write_bytes_atomic
-from ..contracts import Drawing
+from ..contracts import Animation, Drawing, ExportReport, ProgressCallback
 from ..errors import ExportError
-from ..contracts import Animation
 from .raster import write_png
-from ..contracts import ExportReport, ProgressCallback
 from .svg import drawing_to_svg
 
 #: Frame file names: numbered from 0 in output order.

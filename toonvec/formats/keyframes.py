@@ -27,12 +27,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contracts import Drawing, Shape
+from ..contracts import (
+    Animation,
+    Drawing,
+    ExportReport,
+    Op,
+    ProgressCallback,
+    Recording,
+    Shape,
+)
 from ..draw.drawing import check_topology
-from ..contracts import Op, Recording
 from ..errors import ExportError, TopologyError
-from ..contracts import Animation
-from ..contracts import ExportReport, ProgressCallback
+from ..geometry import rotate_points
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
@@ -312,14 +318,6 @@ ANGLE_PLACES = 3
 ROTATION_SHARE = 0.05
 
 
-def rotate(points: np.ndarray, degrees: np.ndarray, pivot: tuple[float, float]) -> np.ndarray:
-    """``points`` (frames, n, 2) turned by each frame's angle about ``pivot`` (clockwise on screen)."""
-    r = np.radians(np.asarray(degrees, dtype=float))[:, None]
-    cos, sin = np.cos(r), np.sin(r)
-    x, y = points[..., 0] - pivot[0], points[..., 1] - pivot[1]
-    return np.stack([cos * x - sin * y + pivot[0], sin * x + cos * y + pivot[1]], axis=-1)
-
-
 def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     """Keyframes of the roll, so that no point moves more than ``budget`` px from where it should be."""
     if not np.any(tracks.rotation):
@@ -348,7 +346,7 @@ def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
         values = np.round(track.points[list(frames)], places) + 0.0
         shown = interpolate(frames, values, tracks.frame_count)
         if rolled:
-            error = rotate(shown, shown_angle, tracks.pivot) - rotate(track.points, tracks.rotation, tracks.pivot)
+            error = rotate_points(shown, radians(shown_angle), tracks.pivot) - rotate_points(track.points, radians(tracks.rotation), tracks.pivot)
         else:
             error = shown - track.points
         worst = max(worst, _deviation(error))
@@ -371,3 +369,8 @@ def plan_report(format: str, path: str | os.PathLike[str], plan: KeyframePlan, s
         max_error=plan.max_error,
         tolerance=plan.tolerance,
     )
+
+
+def radians(degrees: np.ndarray) -> np.ndarray:
+    """Per-frame angles in degrees as radians, shaped to broadcast over a frame's points."""
+    return np.radians(np.asarray(degrees, dtype=float))[:, None]

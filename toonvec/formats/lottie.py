@@ -23,9 +23,15 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..atomic import write_bytes_atomic
-from ..contracts import Animation
-from .keyframes import KeyframePlan, ShapeKeys, plan_keyframes, plan_report, read_tracks, split_contours
-from ..contracts import ExportReport, ProgressCallback
+from ..contracts import Animation, ExportReport, ProgressCallback
+from .keyframes import (
+    KeyframePlan,
+    ShapeKeys,
+    plan_keyframes,
+    plan_report,
+    read_tracks,
+    split_contours,
+)
 
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
 BODYMOVIN_VERSION = "5.7.0"

@@ -16,9 +16,9 @@ import cv2
 import numpy as np
 
 from ..atomic import atomic_path
+from ..contracts import Drawing, Op, Recording, Shape
 from ..draw.curves import flatten_cubic
 from ..draw.drawing import baked
-from ..contracts import Drawing, Op, Recording, Shape
 from ..errors import ExportError
 
 SUPERSAMPLE = 8

@@ -11,11 +11,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 
-from ..contracts import Drawing, Shape
+from ..contracts import Animation, Drawing, PathOp, Shape
 from ..draw.drawing import check_topology
-from ..draw.pens import Affine, PathOp, RecordingPen, TransformPen, replay
+from ..draw.pens import RecordingPen, TransformPen, replay
 from ..errors import ExportError
-from ..contracts import Animation
+from ..geometry import Affine
 
 
 def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:

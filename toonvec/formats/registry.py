@@ -13,9 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
+from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import UsageError
-from ..contracts import Animation
-from ..contracts import ExportReport, ProgressCallback
 
 ExportFunction = Callable[..., ExportReport]
 

@@ -17,12 +17,27 @@ from pathlib import Path
 
 from lxml import etree
 
-from ..contracts import Drawing, Op, PathOp, Recording
-from ..contracts import Animation
+from ..contracts import (
+    Animation,
+    Drawing,
+    ExportReport,
+    Op,
+    PathOp,
+    ProgressCallback,
+    Recording,
+)
 from .keyframes import KeyframePlan, ShapeKeys, split_contours
 from .lottie import export_plan, part_runs
-from ..contracts import ExportReport, ProgressCallback
-from .svg import SVG_NS, fmt, head_group, part_group, path_data, rotate_value, shape_attributes, svg_root
+from .svg import (
+    SVG_NS,
+    fmt,
+    head_group,
+    part_group,
+    path_data,
+    rotate_value,
+    shape_attributes,
+    svg_root,
+)
 
 #: Decimal places of keyTimes and dur: finer than a millisecond in any clip.
 TIME_PLACES = 6

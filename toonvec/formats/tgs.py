@@ -14,12 +14,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..atomic import write_bytes_atomic
+from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
-from ..contracts import Animation
 from .keyframes import plan_keyframes, plan_report, read_tracks
 from .lottie import gzip_bytes, lottie_bytes
 from .reframe import fit_canvas, resample
-from ..contracts import ExportReport, ProgressCallback
 
 SIZE = 512
 MAX_SECONDS = 3.0

@@ -15,10 +15,9 @@ import cv2
 import numpy as np
 
 from ..atomic import atomic_path
+from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
-from ..contracts import Animation
 from .raster import render_bgr
-from ..contracts import ExportReport, ProgressCallback
 
 FOURCC = "mp4v"
 BACKGROUND = "#ffffff"

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
-Point = tuple[float, float]
+from ..contracts import Point
 
 HAIR_POINTS: tuple[str, ...] = tuple(f"hair.{i}" for i in range(1, 24))
 CONTOUR_POINTS = ("11.1", "11.2", "11.3", "11.2a", "11.3a", "10.9", "10.10", "2.13", "2.14", "2.1")

@@ -3,11 +3,11 @@
 ``track_clip`` runs the whole stage; ``save_track``/``load_track`` keep its result on disk.
 """
 
+from toonvec.contracts import Observation, Point, Track
 from toonvec.track.backend import FaceFix, Tracker
 from toonvec.track.smoothing import OneEuroSettings, Smoothing
 from toonvec.track.trackfile import load_track, save_track
 from toonvec.track.tracking import track_clip
-from toonvec.contracts import Observation, Point, Track
 
 __all__ = [
     "FaceFix",

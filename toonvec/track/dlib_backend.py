@@ -49,7 +49,6 @@ from toonvec.track.backend import Box, FaceFix
 from toonvec.track.landmarks import LANDMARK_COUNT, RIGID, inter_ocular
 
 
-
 @dataclass(frozen=True, slots=True)
 class _Calibration:
     """Detector box relative to the rigid landmarks: centre offset and size, in landmark-spread units."""

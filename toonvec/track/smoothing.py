@@ -28,9 +28,16 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from toonvec.errors import UsageError
-from toonvec.track.landmarks import EYE_NAMES, MOUTH_NAMES, POINT_NAMES, RIGID, inter_ocular
 from toonvec.contracts import Observation, Point
+from toonvec.errors import UsageError
+from toonvec.geometry import as_complex, similarity_gain
+from toonvec.track.landmarks import (
+    EYE_NAMES,
+    MOUTH_NAMES,
+    POINT_NAMES,
+    RIGID,
+    inter_ocular,
+)
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
 _ROWS = {
@@ -161,9 +168,7 @@ class TrackSmoother:
                                  pose=OneEuroFilter(s.pose, 1.0))
         f = self._filters
         # Similarity (complex gain a, translation centre) taking the template onto this frame.
-        ref = self._template[:, 0] + 1j * self._template[:, 1]
-        cur = (rigid[:, 0] - centre[0]) + 1j * (rigid[:, 1] - centre[1])
-        gain = complex(np.vdot(ref, cur) / np.vdot(ref, ref).real)
+        gain = similarity_gain(as_complex(self._template), as_complex(rigid - centre))
         table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
         z = ((table[:, 0] - centre[0]) + 1j * (table[:, 1] - centre[1])) / gain  # head frame
         local = np.column_stack((z.real, z.imag))

@@ -21,10 +21,10 @@ from typing import Any
 
 from toonvec.atomic import atomic_path
 from toonvec.clip import ClipInfo
+from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import read_json, validate
 from toonvec.track.landmarks import POINT_NAMES
-from toonvec.contracts import Observation, Track
 
 SCHEMA = "track.schema.json"
 FORMAT = "toonvec-track"

@@ -26,6 +26,7 @@ from dataclasses import replace
 import numpy as np
 
 from toonvec.clip import Frame, open_clip
+from toonvec.contracts import Observation, Track
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
 from toonvec.track.backend import FaceFix, Tracker
@@ -33,7 +34,6 @@ from toonvec.track.landmarks import named_points
 from toonvec.track.pose import head_pose
 from toonvec.track.pupils import locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
-from toonvec.contracts import Observation, Track
 
 _PREFETCH = 4
 

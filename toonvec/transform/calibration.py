@@ -22,11 +22,9 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..contracts import Observation, Point, Track
 from ..errors import NoFaceError, UsageError
-from ..contracts import Observation, Track
 from .headframe import stable_array
-
-Point = tuple[float, float]
 
 #: A face at least this share of the clip's median face exposure counts as well exposed.
 EXPOSED_SHARE = 0.9

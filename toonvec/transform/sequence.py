@@ -10,9 +10,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..contracts import Pose
+from ..contracts import Pose, Track
 from ..model.facemodel import FaceModel
-from ..contracts import Track
 from .calibration import calibrate
 from .transformer import FaceTransformer, TransformSettings, blend
 

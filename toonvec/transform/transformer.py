@@ -30,12 +30,10 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from ..contracts import Observation, Point, Pose
 from ..model.facemodel import FaceModel
-from ..contracts import Observation, Pose
 from .calibration import Calibration
 from .headframe import to_head_frame
-
-Point = tuple[float, float]
 
 MOUTH_OUTER = ("8.1", "8.2", "8.3", "8.4", "8.9", "8.10")
 BROWS = ("4.1", "4.2", "4.3", "4.4", "4.3a", "4.4a", "4.5", "4.6")
