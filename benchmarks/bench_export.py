@@ -70,7 +70,7 @@ def bench(name: str, animation: Animation, tolerances: list[float], folder: Path
             target = folder / f"{name}-{tol}.{fmt}"
             start = time.perf_counter()
             try:
-                report = table[fmt].export(anim, target, tolerance=tol, progress=None)
+                report = table[fmt].export(anim, target, table[fmt].options_from({"tolerance": tol}))
             except Exception as exc:  # a TGS that cannot fit: report it, keep going
                 print(f"| {fmt} | {tol} | - | - | - | - | - | - | - | {exc} |")
                 continue

@@ -9,17 +9,16 @@ from collections.abc import Iterator
 import cv2
 import numpy as np
 import pytest
-from lxml import etree
-
 from imaging import png_to_rgba
+from lxml import etree
 from synthetic import drawing_at, talking_animation
+
+from toonvec.contracts import Animation, ExportReport
 from toonvec.errors import ExportError, UsageError
-from toonvec.contracts import Animation
 from toonvec.formats.frames import export_png_frames, export_svg_frames
 from toonvec.formats.raster import render_bgr, render_rgba
 from toonvec.formats.registry import export, exporters, find_exporter
-from toonvec.contracts import ExportReport
-from toonvec.formats.video import export_mp4
+from toonvec.formats.video import PreviewOptions, export_mp4
 
 
 def _failing(after: int) -> Animation:
@@ -116,13 +115,13 @@ def test_mp4_side_by_side(tmp_path):
     anim = talking_animation(6)
     sources = lambda: (np.full((240, 320, 3), 40 * k, np.uint8) for k in range(6))  # noqa: E731
     anim = dataclasses.replace(anim, source_frames=sources)
-    export_mp4(anim, tmp_path / "b.mp4", side_by_side=True)
+    export_mp4(anim, tmp_path / "b.mp4", PreviewOptions(side_by_side=True))
     cap = cv2.VideoCapture(str(tmp_path / "b.mp4"))
     ok, image = cap.read()
     cap.release()
     assert ok and image.shape == (512, 512 + 683 + 1, 3)
     with pytest.raises(ExportError, match="input frames"):
-        export_mp4(talking_animation(3), tmp_path / "c.mp4", side_by_side=True)
+        export_mp4(talking_animation(3), tmp_path / "c.mp4", PreviewOptions(side_by_side=True))
 
 
 def test_failed_mp4_leaves_nothing(tmp_path):
@@ -152,7 +151,7 @@ def test_every_exporter_reports(tmp_path):
     anim = talking_animation(10)
     for name, exporter in exporters().items():
         target = tmp_path / (name if exporter.directory else f"out{exporter.extensions[0]}")
-        report = export(anim, target, format=name, tolerance=0.25, progress=None)
+        report = export(anim, target, format=name, progress=None)
         assert isinstance(report, ExportReport) and report.format == name
         assert report.frames == 10 and report.duration == pytest.approx(10 / 30) and report.bytes > 0
         assert target.exists()
@@ -161,6 +160,15 @@ def test_every_exporter_reports(tmp_path):
         if name in ("lottie", "svg", "tgs"):
             assert report.keyframes_kept <= report.keyframes_total and report.max_error <= 0.25
             assert report.gzipped_bytes > 0
+
+
+def test_an_option_reaches_only_the_formats_it_means_something_to(tmp_path):
+    anim = talking_animation(4)
+    assert export(anim, tmp_path / "a.json", tolerance=0.5).tolerance == 0.5
+    for name, option in (("mp4", {"tolerance": 0.5}), ("svg-frames", {"tolerance": 0.5}), ("lottie", {"side_by_side": True})):
+        with pytest.raises(UsageError, match=f"{next(iter(option))} does not apply to the {name} format"):
+            export(anim, tmp_path / "b", format=name, **option)
+    assert not (tmp_path / "b").exists()
 
 
 def test_progress_counts_frames(tmp_path):

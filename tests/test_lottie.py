@@ -18,14 +18,20 @@ import json
 
 import numpy as np
 import pytest
-
 from players import check_capture, rlottie_frame, schema_errors
 from readers import lottie_drawing
-from synthetic import CHECK_FRAMES, drawing_at, linear_turn, mouth_only, talking_animation
+from synthetic import (
+    CHECK_FRAMES,
+    drawing_at,
+    linear_turn,
+    mouth_only,
+    talking_animation,
+)
+
 from toonvec.contracts import Animation, Drawing, Op, PathOp, Shape
 from toonvec.draw.drawing import baked
 from toonvec.errors import ExportError, TopologyError
-from toonvec.formats.keyframes import contour_points
+from toonvec.formats.keyframes import KeyframeOptions, contour_points
 from toonvec.formats.lottie import export_lottie
 
 FRAMES = 60
@@ -39,7 +45,7 @@ def exported(tmp_path_factory) -> dict:
     out = {}
     for name, tol in (("default", 0.25), ("tight", TIGHT)):
         path = folder / f"{name}.json"
-        report = export_lottie(anim, path, tolerance=tol)
+        report = export_lottie(anim, path, KeyframeOptions(tolerance=tol))
         out[name] = (report, json.loads(path.read_text()), path)
     return out
 
@@ -253,7 +259,7 @@ def test_style_change_and_bad_tolerance_are_refused(tmp_path):
     with pytest.raises(ExportError, match="colour"):
         export_lottie(_animation([a, b]), tmp_path / "x.json")
     with pytest.raises(ExportError, match="tolerance"):
-        export_lottie(_animation([a]), tmp_path / "x.json", tolerance=0)
+        export_lottie(_animation([a]), tmp_path / "x.json", KeyframeOptions(tolerance=0))
 
 
 # ---- rlottie ---------------------------------------------------------------------------

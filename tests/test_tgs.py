@@ -8,13 +8,13 @@ import os
 
 import numpy as np
 import pytest
-
 from players import MIN_IOU, agreement, rlottie_frame, schema_errors
 from readers import lottie_drawing
 from synthetic import custom_animation, pose_at, talking_animation
+
 from toonvec.errors import ExportError
 from toonvec.formats.raster import render_rgba
-from toonvec.formats.tgs import MAX_BYTES, export_tgs
+from toonvec.formats.tgs import MAX_BYTES, StickerOptions, export_tgs
 
 #: Keys behind Telegram's forbidden features (FORMATS.md §2).
 FORBIDDEN_KEYS = {"masksProperties", "ef", "tt", "mm", "tm"}
@@ -134,7 +134,7 @@ def test_longer_than_3_s_is_refused(tmp_path):
 
 def test_tolerance_is_raised_to_fit(tmp_path):
     full = export_tgs(talking_animation(90), tmp_path / "a.tgs")
-    small = export_tgs(talking_animation(90), tmp_path / "b.tgs", limit=full.bytes * 2 // 3)
+    small = export_tgs(talking_animation(90), tmp_path / "b.tgs", StickerOptions(limit=full.bytes * 2 // 3))
     assert small.bytes <= full.bytes * 2 // 3
     assert small.tolerance > full.tolerance and small.max_error <= small.tolerance
     assert tgs_validator_errors(tmp_path / "b.tgs") == []
@@ -142,7 +142,7 @@ def test_tolerance_is_raised_to_fit(tmp_path):
 
 def test_impossible_size_fails_clearly(tmp_path):
     with pytest.raises(ExportError, match="KB"):
-        export_tgs(talking_animation(90), tmp_path / "c.tgs", limit=1024)
+        export_tgs(talking_animation(90), tmp_path / "c.tgs", StickerOptions(limit=1024))
     assert not (tmp_path / "c.tgs").exists()
 
 

@@ -35,7 +35,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=None, metavar="F", help="output frame rate (default: the clip's)")
     parser.add_argument("--start", type=float, default=None, metavar="S", help="first second of the clip to use")
     parser.add_argument("--end", type=float, default=None, metavar="E", help="last second of the clip to use")
-    parser.add_argument("--tolerance", type=float, default=0.25, metavar="PX",
+    parser.add_argument("--tolerance", type=float, default=None, metavar="PX",
                         help="largest vertex error, in canvas pixels, that keyframe reduction may leave (default 0.25)")
     parser.add_argument("--face", type=int, default=0, metavar="N", help="which face to follow (0 = the largest)")
     parser.add_argument("--neutral-frame", type=int, default=None, metavar="N",
@@ -66,7 +66,7 @@ def default_output(source: Path, extensions: tuple[str, ...], directory: bool) -
 def _check_numbers(args: argparse.Namespace) -> None:
     if args.size is not None and not 16 <= args.size <= 4096:
         raise UsageError(f"--size must be between 16 and 4096 pixels, not {args.size}")
-    if not (math.isfinite(args.tolerance) and 0 < args.tolerance <= 50):
+    if args.tolerance is not None and not (math.isfinite(args.tolerance) and 0 < args.tolerance <= 50):
         raise UsageError(f"--tolerance must be more than 0 and at most 50 pixels, not {args.tolerance}")
     if args.face < 0:
         raise UsageError(f"--face must be 0 or more, not {args.face}")
@@ -147,10 +147,8 @@ def run_export(args: argparse.Namespace) -> int:
     animation = animation_from_track(track, model, size=args.size, fps=args.fps,
                                      neutral_frame=args.neutral_frame, with_source=args.side_by_side)
     with Progress(animation.frame_count, not args.quiet, exporter.name) as bar:
-        kwargs = {"tolerance": args.tolerance, "progress": bar.update}
-        if args.side_by_side:
-            kwargs["side_by_side"] = True
-        report = exporter.export(animation, output, **kwargs)
+        options = exporter.options_from({"tolerance": args.tolerance, "side_by_side": args.side_by_side})
+        report = exporter.export(animation, output, options, bar.update)
     for message in track.warnings:
         print(f"toonvec: warning: {message}", file=sys.stderr)
     if not args.quiet:

@@ -8,6 +8,7 @@ length of the clip, and into a temporary folder renamed into place at the end
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..atomic import atomic_dir, write_bytes_atomic
@@ -57,22 +58,25 @@ def _export_frames(
     return ExportReport(format=fmt, path=str(path), frames=count, duration=count / animation.fps, bytes=total)
 
 
+@dataclass(frozen=True, slots=True)
+class FrameOptions:
+    """Frame sequences are exact: every frame is written as drawn, so there is nothing to tune."""
+
+
 def export_svg_frames(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: FrameOptions = FrameOptions(),
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
-    """One static SVG per frame (exact: ``tolerance`` does not apply)."""
+    """One static SVG per frame."""
     return _export_frames(animation, path, "svg-frames", ".svg", _write_svg, progress)
 
 
 def export_png_frames(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: FrameOptions = FrameOptions(),
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """One transparent PNG per frame, from the OpenCV reference raster."""

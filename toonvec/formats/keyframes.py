@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contracts import (
+    DEFAULT_TOLERANCE,
     Animation,
     Drawing,
     ExportReport,
@@ -44,6 +45,14 @@ from ..geometry import rotate_points
 MAX_PLACES = 4
 #: Smallest tolerance accepted, in pixels (below it rounding alone would use it up).
 MIN_TOLERANCE = 0.001
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframeOptions:
+    """Options of the keyframed formats (Lottie, animated SVG): the error keyframe reduction may leave."""
+
+    #: Largest distance, in canvas pixels, between any control point shown and the exact drawing.
+    tolerance: float = DEFAULT_TOLERANCE
 
 
 @dataclass(frozen=True, slots=True)
@@ -329,7 +338,7 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     return Keys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
 
 
-def plan_keyframes(tracks: Tracks, tolerance: float = 0.25) -> KeyframePlan:
+def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE) -> KeyframePlan:
     """Choose keyframes and rounding for every shape and the roll; measure the error actually left."""
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")

@@ -25,6 +25,7 @@ import numpy as np
 from ..atomic import write_bytes_atomic
 from ..contracts import Animation, ExportReport, ProgressCallback
 from .keyframes import (
+    KeyframeOptions,
     KeyframePlan,
     ShapeKeys,
     plan_keyframes,
@@ -332,9 +333,8 @@ def export_plan(
 def export_lottie(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: KeyframeOptions = KeyframeOptions(),
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
-    """Write ``animation`` as Lottie JSON; keyframes within ``tolerance`` px are dropped."""
-    return export_plan(animation, path, format="lottie", encode=lottie_bytes, tolerance=tolerance, progress=progress)
+    """Write ``animation`` as Lottie JSON; keyframes within ``options.tolerance`` px are dropped."""
+    return export_plan(animation, path, format="lottie", encode=lottie_bytes, tolerance=options.tolerance, progress=progress)

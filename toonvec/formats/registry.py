@@ -1,50 +1,78 @@
 """Exporters by format name, found by name or by the output's extension.
 
+Every exporter declares its own options as a frozen dataclass, so an option
+reaches only the formats it means something to (``tolerance`` the keyframed
+ones, ``side_by_side`` the preview) and :meth:`Exporter.options_from` names the
+one that does not apply. Every exporter has the same call:
+``write(animation, path, options, progress) -> ExportReport``.
+
 The table is built by a function on each call (no module state), so the CLI
 can list it and tests can read it without anything being registered at
-import time. Every exporter has the same signature:
-``export(animation, path, *, tolerance, progress) -> ExportReport``.
+import time.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import UsageError
 
-ExportFunction = Callable[..., ExportReport]
+ExportFunction = Callable[[Animation, Path, Any, ProgressCallback | None], ExportReport]
 
 
 @dataclass(frozen=True, slots=True)
 class Exporter:
-    """One output format: its name, the extensions that pick it, and the function that writes it."""
+    """One output format: its name, the extensions that pick it, its options and the function that writes it."""
 
     name: str
     extensions: tuple[str, ...]
-    export: ExportFunction
+    write: ExportFunction
+    options: type
     description: str
     directory: bool = False
+
+    def option_names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(self.options))
+
+    def options_from(self, given: Mapping[str, Any]) -> Any:
+        """This format's options from ``given`` (name -> value; ``None`` means the default).
+
+        An option this format does not take is a UsageError naming it, unless it is ``None``.
+        """
+        known = self.option_names()
+        for name, value in given.items():
+            if value is not None and value is not False and name not in known:
+                raise UsageError(f"option {name} does not apply to the {self.name} format")
+        return self.options(**{k: v for k, v in given.items() if k in known and v is not None})
+
+    def export(self, animation: Animation, path: str | Path, options: Any = None,
+               progress: ProgressCallback | None = None) -> ExportReport:
+        """Write ``animation`` to ``path`` with ``options`` (default: this format's defaults)."""
+        return self.write(animation, Path(path), self.options() if options is None else options, progress)
 
 
 def exporters() -> Mapping[str, Exporter]:
     """Every format, by name, in the order the CLI lists them."""
-    from .frames import export_png_frames, export_svg_frames
+    from .frames import FrameOptions, export_png_frames, export_svg_frames
+    from .keyframes import KeyframeOptions
     from .lottie import export_lottie
     from .svg_anim import export_svg_anim
-    from .tgs import export_tgs
-    from .video import export_mp4
+    from .tgs import StickerOptions, export_tgs
+    from .video import PreviewOptions, export_mp4
 
     table = (
-        Exporter("lottie", (".json",), export_lottie, "Lottie JSON (lottie-web, rlottie, LottieFiles)"),
-        Exporter("svg", (".svg",), export_svg_anim, "one SVG animated with SMIL (browsers, <img>)"),
-        Exporter("tgs", (".tgs",), export_tgs, "Telegram animated sticker (512x512, <= 3 s, <= 64 KB)"),
-        Exporter("mp4", (".mp4",), export_mp4, "MP4 preview of the reference raster"),
-        Exporter("svg-frames", (), export_svg_frames, "a folder of frame_00000.svg ...", directory=True),
-        Exporter("png-frames", (), export_png_frames, "a folder of frame_00000.png ...", directory=True),
+        Exporter("lottie", (".json",), export_lottie, KeyframeOptions, "Lottie JSON (lottie-web, rlottie, LottieFiles)"),
+        Exporter("svg", (".svg",), export_svg_anim, KeyframeOptions, "one SVG animated with SMIL (browsers, <img>)"),
+        Exporter("tgs", (".tgs",), export_tgs, StickerOptions, "Telegram animated sticker (512x512, <= 3 s, <= 64 KB)"),
+        Exporter("mp4", (".mp4",), export_mp4, PreviewOptions, "MP4 preview of the reference raster"),
+        Exporter("svg-frames", (), export_svg_frames, FrameOptions, "a folder of frame_00000.svg ...", directory=True),
+        Exporter("png-frames", (), export_png_frames, FrameOptions, "a folder of frame_00000.png ...", directory=True),
     )
     return MappingProxyType({e.name: e for e in table})
 
@@ -77,8 +105,9 @@ def export(
     path: str | Path,
     *,
     format: str | None = None,
-    tolerance: float = 0.25,
     progress: ProgressCallback | None = None,
+    **options: Any,
 ) -> ExportReport:
-    """Export ``animation`` to ``path`` in the format named or implied by ``path``."""
-    return find_exporter(path, format).export(animation, path, tolerance=tolerance, progress=progress)
+    """Export ``animation`` to ``path`` in the format named or implied by ``path``, with its ``options``."""
+    exporter = find_exporter(path, format)
+    return exporter.export(animation, path, exporter.options_from(options), progress)

@@ -26,7 +26,7 @@ from ..contracts import (
     ProgressCallback,
     Recording,
 )
-from .keyframes import KeyframePlan, ShapeKeys, split_contours
+from .keyframes import KeyframeOptions, KeyframePlan, ShapeKeys, split_contours
 from .lottie import export_plan, part_runs
 from .svg import (
     SVG_NS,
@@ -119,9 +119,8 @@ def animated_svg(plan: KeyframePlan) -> bytes:
 def export_svg_anim(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: KeyframeOptions = KeyframeOptions(),
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
-    """Write ``animation`` as one SMIL-animated SVG."""
-    return export_plan(animation, path, format="svg", encode=animated_svg, tolerance=tolerance, progress=progress)
+    """Write ``animation`` as one SMIL-animated SVG; keyframes within ``options.tolerance`` px are dropped."""
+    return export_plan(animation, path, format="svg", encode=animated_svg, tolerance=options.tolerance, progress=progress)

@@ -11,10 +11,11 @@ fits; if it never does, the export fails and nothing is written.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..atomic import write_bytes_atomic
-from ..contracts import Animation, ExportReport, ProgressCallback
+from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from .keyframes import plan_keyframes, plan_report, read_tracks
 from .lottie import gzip_bytes, lottie_bytes
@@ -35,18 +36,24 @@ def sticker_rate(fps: float) -> int:
     return 60 if fps > 45 else 30
 
 
+@dataclass(frozen=True, slots=True)
+class StickerOptions:
+    """Options of a Telegram sticker: the starting tolerance, and the largest file in bytes."""
+
+    #: Where the tolerance starts; it is raised step by step until the sticker fits.
+    tolerance: float = DEFAULT_TOLERANCE
+    #: Telegram's 64 KB unless a smaller file is wanted.
+    limit: int = MAX_BYTES
+
+
 def export_tgs(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: StickerOptions = StickerOptions(),
     progress: ProgressCallback | None = None,
-    limit: int = MAX_BYTES,
 ) -> ExportReport:
-    """Write ``animation`` as a ``.tgs`` sticker, or raise ExportError saying which limit it breaks.
-
-    ``limit`` is the largest file in bytes (Telegram's 64 KB unless a smaller one is wanted).
-    """
+    """Write ``animation`` as a ``.tgs`` sticker, or raise ExportError saying which limit it breaks."""
+    tolerance, limit = options.tolerance, options.limit
     if animation.duration > MAX_SECONDS + 1e-6:
         raise ExportError(
             f"a Telegram sticker lasts at most {MAX_SECONDS:g} s and this animation lasts "

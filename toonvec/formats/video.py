@@ -9,6 +9,7 @@ renamed into place only when complete.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -46,17 +47,23 @@ def _pad(image: np.ndarray, width: int, height: int) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True, slots=True)
+class PreviewOptions:
+    """Options of the MP4 preview."""
+
+    #: Show the input frame on the left of the cartoon.
+    side_by_side: bool = False
+
+
 def export_mp4(
     animation: Animation,
     path: str | Path,
-    *,
-    tolerance: float = 0.25,
+    options: PreviewOptions = PreviewOptions(),
     progress: ProgressCallback | None = None,
-    side_by_side: bool = False,
 ) -> ExportReport:
-    """Write the preview; with ``side_by_side`` the input frame is shown on the left."""
+    """Write the preview; with ``options.side_by_side`` the input frame is shown on the left."""
     sources: Iterator[object] | None = None
-    if side_by_side:
+    if options.side_by_side:
         if animation.source_frames is None:
             raise ExportError("this animation carries no input frames to show side by side", path=path)
         sources = animation.source_frames()
