@@ -1,5 +1,12 @@
-"""toonvec: a video of a talking face in, a vector cartoon animation out."""
+"""toonvec: a video of a talking face in, a vector cartoon animation out.
 
+The front door is three functions: :func:`export` (a clip, image or track
+file to Lottie, SVG, TGS, frames or MP4), :func:`track` and :func:`load_model`.
+Importing toonvec loads no model and touches no file.
+"""
+
+from .api import export, load_model
+from .contracts import Animation, ExportReport, Observation, Track
 from .draw import Drawing, Pose, draw_face, neutral_pose
 from .errors import (
     ClipError,
@@ -11,24 +18,29 @@ from .errors import (
     TrackError,
     UsageError,
 )
-from .model import FaceModel, builtin_names, load_model
+from .model import FaceModel, builtin_names
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Animation",
     "ClipError",
     "Drawing",
     "ExportError",
+    "ExportReport",
     "FaceModel",
     "ModelError",
     "NoFaceError",
+    "Observation",
     "Pose",
     "TopologyError",
     "ToonvecError",
+    "Track",
     "TrackError",
     "UsageError",
     "builtin_names",
     "draw_face",
+    "export",
     "load_model",
     "neutral_pose",
 ]

@@ -38,6 +38,30 @@ class UsageError(ToonvecError):
     exit_code = 2
 
 
+class OptionError(UsageError):
+    """An option with a value it cannot take, or one that does not apply; names the option as the
+    library spells it.
+
+    The command line shows ``option`` as its flag (``neutral_frame`` as
+    ``--neutral-frame``), so library and CLI share one message.
+    """
+
+    def __init__(self, option: str, requirement: str, value: object = None, *,
+                 path: str | os.PathLike[str] | None = None, applies: bool = True) -> None:
+        self.option = option
+        self.requirement = requirement
+        self.value = value
+        self.applies = applies
+        super().__init__("", path=path)
+
+    def __str__(self) -> str:
+        if self.applies:
+            self.message = f"{self.option} must be {self.requirement}, not {self.value!r}"
+        else:
+            self.message = f"{self.option} {self.requirement}"
+        return ToonvecError.__str__(self)
+
+
 class ClipError(ToonvecError):
     """A clip cannot be opened or decoded."""
 

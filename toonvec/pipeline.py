@@ -1,26 +1,35 @@
-"""The stages tied together: clip or track file -> track -> poses -> drawings -> Animation.
+"""The stages tied together: a job in, reports out.
+
+    source -> Track (tracked now, or replayed from a track file)
+           -> Pose per frame -> Drawing per output frame (an Animation)
+           -> one ExportReport per output
 
 Data flows one way. The track is the only thing held for the whole clip
 (small: a few dozen points per frame); drawings are made on demand each time
-an exporter starts a pass, so frame-sequence outputs stream.
+an exporter starts a pass, so frame-sequence outputs stream. The job was
+checked when it was made (:func:`toonvec.job.make_job`); what can only be known
+once the clip is decoded (its real timeline) is checked here, before drawing.
 """
 
 from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Iterator
+import os
+import warnings
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
-from pathlib import Path
+from typing import Any
 
-from .contracts import Animation, Drawing, Pose, Track
+import numpy as np
+
+from .contracts import Animation, Drawing, ExportReport, Pose, Track
 from .draw.face import draw_face
-from .errors import UsageError
+from .errors import OptionError, UsageError
+from .job import MAX_FPS, MIN_FPS, STILL_FPS, Job, Source, Window, open_source, refuse_beyond_limit
 from .model.facemodel import FaceModel
+from .progress import Progress
 from .transform import TimedPose, TransformSettings, track_poses
-
-#: Output frame rates toonvec accepts.
-MIN_FPS, MAX_FPS = 1.0, 120.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,40 +44,46 @@ class Timeline:
         return self.start + k / self.fps
 
 
-def is_track_file(path: str | Path) -> bool:
-    return str(path).lower().endswith(".json")
+def track_source(source: Source, window: Window = Window(), *, face: int = 0, partial: bool = False,
+                 progress: bool = False, smoothing: Mapping[str, float] | bool | None = None) -> Track:
+    """The source's track within ``window``: a track file's frames, or the clip tracked now.
 
-
-def load_source(path: str | Path, *, face: int = 0, progress: bool = False, partial: bool = False,
-                start: float | None = None, end: float | None = None) -> Track:
-    """A clip is tracked; a ``.json`` file is read as a saved track."""
-    if is_track_file(path):
-        from .track.trackfile import load_track
-
-        track = load_track(path)
-        if start is not None or end is not None:
-            track = _window(track, start, end)
-        return track
+    ``smoothing`` (see :func:`toonvec.track.track_clip`) applies to a clip; a track file keeps its own.
+    """
+    if source.track is not None:
+        return _window(source, window)
     from .track import track_clip
 
-    return track_clip(path, face=face, progress=progress, partial=partial, start=start, end=end)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a partial clip's warning travels in Track.warnings
+        return track_clip(source.path, face=face, smoothing=smoothing, progress=progress, partial=partial,
+                          start=window.start, end=window.end)
 
 
-def _window(track: Track, start: float | None, end: float | None) -> Track:
-    lo = -math.inf if start is None else start - 1e-9
-    hi = math.inf if end is None else end + 1e-9
+def load_source(path: str | os.PathLike[str], **options: Any) -> Track:
+    """The track of a clip or track file (``options`` as for :func:`track_source`)."""
+    return track_source(open_source(path), **options)
+
+
+def _window(source: Source, window: Window) -> Track:
+    track = source.track
+    assert track is not None
+    if window.start is None and window.end is None:
+        return track
+    lo = -math.inf if window.start is None else window.start - 1e-9
+    hi = math.inf if window.end is None else window.end + 1e-9
     frames = tuple(o for o in track.frames if lo <= o.time <= hi)
     if not frames:
-        raise UsageError(f"no frame of the track lies between {start} s and {end} s", path=track.clip.path)
+        raise UsageError(f"no frame of the track lies between {window.start} s and {window.end} s", path=source.path)
     return replace(track, frames=frames)
 
 
 def timeline_for(track: Track, fps: float | None) -> Timeline:
     """Output timing: the clip's rate (or ``fps``), covering the track from its first frame to its last."""
-    source_fps = track.clip.fps if track.clip.fps > 0 else 30.0
+    source_fps = track.clip.fps if track.clip.fps > 0 else STILL_FPS
     rate = source_fps if fps is None else fps
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and MIN_FPS <= rate <= MAX_FPS):
-        raise UsageError(f"--fps must be between {MIN_FPS:g} and {MAX_FPS:g}, not {fps}")
+        raise OptionError("fps", f"between {MIN_FPS:g} and {MAX_FPS:g} frames per second", rate)
     first, last = track.frames[0].time, track.frames[-1].time
     duration = last - first + 1.0 / source_fps
     return Timeline(fps=float(rate), start=first, frame_count=max(1, round(duration * rate)))
@@ -97,9 +112,13 @@ def animation_from_track(
     neutral_frame: int | None = None,
     with_source: bool = False,
 ) -> Animation:
-    """The cartoon animation of ``track`` drawn with ``model``."""
-    timed = list(track_poses(track, model, settings, neutral_frame=neutral_frame))
+    """The cartoon animation of ``track`` drawn with ``model``.
+
+    ``with_source`` lets the animation read the input frames again (for a
+    side-by-side preview) from the clip the track names.
+    """
     timeline = timeline_for(track, fps)
+    timed = list(track_poses(track, model, settings, neutral_frame=neutral_frame))
     poses = resample(timed, timeline)
     first = draw_face(model, poses[0], size=size)
 
@@ -109,9 +128,9 @@ def animation_from_track(
         for k, pose in enumerate(poses):
             yield first if k == 0 else draw_face(model, pose, size=size)
 
-    source = None
-    if with_source and not is_track_file(track.clip.path):
-        source = lambda: _source_frames(track, timeline)  # noqa: E731
+    def source_frames() -> Iterator[np.ndarray]:
+        return _source_frames(track, timeline)
+
     return Animation(
         width=first.width,
         height=first.height,
@@ -119,11 +138,11 @@ def animation_from_track(
         frame_count=timeline.frame_count,
         frames=frames,
         title=model.name,
-        source_frames=source,
+        source_frames=source_frames if with_source else None,
     )
 
 
-def _source_frames(track: Track, timeline: Timeline) -> Iterator[object]:
+def _source_frames(track: Track, timeline: Timeline) -> Iterator[np.ndarray]:
     """The input frame nearest each output frame's time, read again from the clip."""
     from .clip import open_clip
 
@@ -138,3 +157,19 @@ def _source_frames(track: Track, timeline: Timeline) -> Iterator[object]:
             while upcoming is not None and abs(upcoming.time - t) <= abs(current.time - t):
                 current, upcoming = upcoming, next(frames, None)
             yield current.image
+
+
+def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
+    """Track (or replay), transform, draw and write every output of ``job``; one report per output."""
+    track = track_source(job.source, job.window, face=job.face, partial=job.partial, progress=progress)
+    # A clip's timestamps may stretch its timeline far beyond its frame count: count again.
+    refuse_beyond_limit(timeline_for(track, job.fps).frame_count, job.source.path)
+    with_source = any(getattr(o.options, "side_by_side", False) for o in job.outputs)
+    animation = animation_from_track(track, job.model, size=job.size, fps=job.fps,
+                                     neutral_frame=job.neutral_frame, with_source=with_source)
+    reports = []
+    for output in job.outputs:
+        with Progress(animation.frame_count, progress, output.exporter.name) as bar:
+            report = output.exporter.export(animation, output.path, output.options, bar.update)
+        reports.append(replace(report, warnings=track.warnings))
+    return tuple(reports)

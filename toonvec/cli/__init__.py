@@ -1,8 +1,9 @@
-"""The command line: parse arguments, call the library, report errors in one line.
+"""The command line: parse arguments, build a job, run it, report errors in one line.
 
 Every failure a user can cause is a :class:`~toonvec.errors.ToonvecError`;
 it becomes one line on stderr and that class's exit code. A traceback is
-shown only with ``--verbose``.
+shown only with ``--verbose``. The library names options as Python does
+(``neutral_frame``); this layer shows them as flags (``--neutral-frame``).
 """
 
 from __future__ import annotations
@@ -11,18 +12,17 @@ import argparse
 import sys
 import traceback
 from collections.abc import Sequence
-from pathlib import Path
 
 from .. import __version__
-from ..atomic import check_output_path
 from ..errors import (
     ClipError,
     ExportError,
     Interrupted,
     ModelError,
     NoFaceError,
-    ToonvecError,
+    OptionError,
     TopologyError,
+    ToonvecError,
     TrackError,
     UsageError,
 )
@@ -44,44 +44,49 @@ def _epilog() -> str:
     return "\n".join(lines)
 
 
+def flag(option: str) -> str:
+    """The command-line spelling of a library option name."""
+    return "--" + option.replace("_", "-")
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from .draw import add_draw_arguments, run_draw, run_models
+    from .export import add_export_arguments, run_export
+    from .track import add_track_arguments, run_track
+
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                        help="show a traceback on errors")
     parser = _Parser(
         prog="toonvec",
         description="Turn a video of a talking face into a vector cartoon animation.",
         epilog=_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
+        parents=[common],
     )
     parser.add_argument("--version", action="version", version=f"toonvec {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="show a traceback on errors")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    models = commands.add_parser("models", help="list the built-in face models")
-    models.set_defaults(run=_run_models)
+    models = commands.add_parser("models", help="list the built-in face models", parents=[common])
+    models.set_defaults(run=run_models)
 
     draw = commands.add_parser(
         "draw",
         help="draw a model's neutral face (frontal or turned) as SVG or PNG",
         description="Draw a face model's neutral pose. OUT's extension picks the format: .svg or .png.",
+        parents=[common],
     )
-    draw.add_argument("--model", default="male", help="built-in model name or a model JSON file (default: male)")
-    draw.add_argument("--turn", type=float, default=0.0, help="head turn t of Algorithm 2.4, in model units (default 0)")
-    draw.add_argument("--size", type=int, default=None, help="canvas width in pixels (default: the model's)")
-    draw.add_argument("--background", default=None, help="PNG background colour #rrggbb (default: transparent)")
-    draw.add_argument("-o", "--output", required=True, help="OUT.svg or OUT.png")
-    draw.add_argument("-f", "--force", action="store_true", help="overwrite OUT if it exists")
-    draw.set_defaults(run=_run_draw)
-
-    from .track import add_track_arguments, run_track
+    add_draw_arguments(draw)
+    draw.set_defaults(run=run_draw)
 
     track = commands.add_parser(
         "track",
         help="track the face in a clip and write a track file (points, head pose, confidence per frame)",
-        description="Track a talking face: dlib 68-point landmarks mapped to the face model's point names.",
+        description="Track a talking face: named feature points, head pose and confidence per frame.",
+        parents=[common],
     )
     add_track_arguments(track)
     track.set_defaults(run=run_track)
-
-    from .export import add_export_arguments, run_export
 
     export = commands.add_parser(
         "export",
@@ -89,50 +94,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Track the face in a clip, drive a face model with it, and write the animation. "
         "The format comes from --format, else from OUT's extension (.json lottie, .svg animated SVG, "
         ".tgs Telegram sticker, .mp4 preview, a folder for frame sequences), else lottie.",
+        parents=[common],
     )
     add_export_arguments(export)
     export.set_defaults(run=run_export)
     return parser
-
-
-def _check_size(size: int | None) -> None:
-    if size is not None and not 16 <= size <= 4096:
-        raise UsageError(f"--size must be between 16 and 4096 pixels, not {size}")
-
-
-def _run_models(args: argparse.Namespace) -> int:
-    from ..model import builtin_names, load_model
-
-    for name in builtin_names():
-        print(f"{name:10} {load_model(name).description}")
-    return 0
-
-
-def _run_draw(args: argparse.Namespace) -> int:
-    from ..draw import Pose, draw_face
-    from ..formats.raster import write_png
-    from ..formats.svg import write_svg
-    from ..model import load_model
-
-    _check_size(args.size)
-    output = Path(args.output)
-    suffix = output.suffix.lower()
-    if suffix not in (".svg", ".png"):
-        raise UsageError("the output must end in .svg or .png", path=output)
-    if args.background is not None and not _is_colour(args.background):
-        raise UsageError(f"--background must be a colour like #ffffff, not {args.background!r}")
-    model = load_model(args.model)
-    check_output_path(output, force=args.force, inputs=[Path(model.source)])
-    drawing = draw_face(model, Pose(model.points, turn=args.turn), size=args.size)
-    if suffix == ".svg":
-        write_svg(drawing, output)
-    else:
-        write_png(drawing, output, background=args.background)
-    return 0
-
-
-def _is_colour(text: str) -> bool:
-    return len(text) == 7 and text[0] == "#" and all(c in "0123456789abcdefABCDEF" for c in text[1:])
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -148,6 +114,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ToonvecError as exc:
         if verbose:
             traceback.print_exc()
+        if isinstance(exc, OptionError):
+            exc.option = flag(exc.option)
         print(f"toonvec: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:

@@ -9,10 +9,9 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import warnings
 from pathlib import Path
 
-from toonvec.errors import UsageError
+from ..errors import UsageError
 
 
 def _smoothing_pair(text: str) -> tuple[str, float]:
@@ -56,23 +55,21 @@ def default_output(clip: str) -> Path:
 
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
-    from toonvec.atomic import check_output_path, sequence_files
-    from toonvec.track import save_track, track_clip
+    from ..api import track
+    from ..atomic import check_output_path, sequence_files
+    from ..track import save_track
 
     if args.no_smoothing and args.smoothing:
         raise UsageError("--no-smoothing and --smoothing contradict each other")
     smoothing: dict[str, float] | bool | None = False if args.no_smoothing else (dict(args.smoothing) or None)
     output = Path(args.output) if args.output else default_output(args.clip)
-    clip_path = Path(args.clip)
-    check_output_path(output, force=args.force, inputs=[clip_path, *sequence_files(args.clip)])
-    with warnings.catch_warnings():
-        # A partial clip's warning is reported below as one line, not as a Python warning.
-        warnings.simplefilter("ignore")
-        track = track_clip(args.clip, face=args.face, smoothing=smoothing, progress=not args.quiet, partial=args.partial, start=args.start, end=args.end)
-    save_track(track, output)
-    for message in track.warnings:
-        print(f"toonvec: warning: {message}", file=sys.stderr)
+    check_output_path(output, force=args.force, inputs=[Path(args.clip), *sequence_files(args.clip)])
+    result = track(args.clip, face=args.face, smoothing=smoothing, progress=not args.quiet, partial=args.partial,
+                   start=args.start, end=args.end)
+    save_track(result, output)
     if not args.quiet:
-        found = sum(1 for obs in track.frames if obs.found)
-        print(f"toonvec: a face in {found} of {len(track.frames)} frames -> {output}", file=sys.stderr)
+        for message in result.warnings:
+            print(f"toonvec: warning: {message}", file=sys.stderr)
+        found = sum(1 for obs in result.frames if obs.found)
+        print(f"toonvec: a face in {found} of {len(result.frames)} frames -> {output}", file=sys.stderr)
     return 0

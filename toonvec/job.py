@@ -1,0 +1,269 @@
+"""A run described once: what to read, what to write, every option, checked in one place.
+
+:func:`make_job` turns what a user asked for (from Python or the command line)
+into a frozen :class:`Job`, or raises the first problem as a ToonvecError that
+names the value (``OptionError`` names the option as the library spells it;
+the command line shows it as its flag). Everything a run can refuse up front
+is refused here, before any decoding: bad numbers, an unreadable source or
+model, an output that would destroy an input, and more work than one run may
+do (counted on the timeline the run will produce, not on the frames decoded).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .atomic import check_output_path, is_toonvec_folder, sequence_files
+from .clip import is_sequence_pattern, open_clip
+from .contracts import ClipInfo, Track
+from .errors import ClipError, OptionError, TrackError, UsageError
+from .formats.registry import Exporter, exporters, find_exporter
+from .model import FaceModel, builtin_names, load_model
+
+#: Longest animation one run makes: 20 minutes at 30 fps. A longer one is refused before any
+#: work, so a runaway input cannot exhaust memory or disk; a window of it may still be exported.
+MAX_FRAMES = 36_000
+#: Output frame rates toonvec writes.
+MIN_FPS, MAX_FPS = 1.0, 120.0
+#: Rate used for a source that has none (a still image).
+STILL_FPS = 30.0
+#: Canvas widths toonvec draws.
+MIN_SIZE, MAX_SIZE = 16, 4096
+#: Largest keyframe tolerance, in pixels: past it a face visibly wobbles.
+MAX_TOLERANCE = 50.0
+
+
+@dataclass(frozen=True, slots=True)
+class Window:
+    """The part of the source to use, in seconds (``None``: from the start, to the end)."""
+
+    start: float | None = None
+    end: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Source:
+    """What a run reads: a clip to track, or a track file already read."""
+
+    path: Path
+    clip: ClipInfo
+    track: Track | None = None
+
+    @property
+    def fps(self) -> float:
+        """The source's own rate (a still image has none and plays at :data:`STILL_FPS`)."""
+        return self.clip.fps if self.clip.fps > 0 else STILL_FPS
+
+
+@dataclass(frozen=True, slots=True)
+class Output:
+    """One file (or folder) to write, in one format, with that format's options."""
+
+    path: Path
+    exporter: Exporter
+    options: Any
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """Everything one export run needs, already checked."""
+
+    source: Source
+    model: FaceModel
+    outputs: tuple[Output, ...]
+    window: Window = Window()
+    size: int | None = None
+    fps: float | None = None
+    face: int = 0
+    neutral_frame: int | None = None
+    partial: bool = False
+    #: Frames the animation will have, as far as can be known before tracking.
+    planned_frames: int = field(default=0, compare=False)
+
+
+def is_track_file(path: str | os.PathLike[str]) -> bool:
+    return os.fspath(path).lower().endswith(".json")
+
+
+def _number(option: str, value: Any, requirement: str, low: float, high: float, *, integer: bool = False) -> None:
+    if value is None:
+        return
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and integer and not float(value).is_integer():
+        ok = False
+    if not ok or not low <= value <= high:
+        raise OptionError(option, requirement, value)
+
+
+def check_window(start: float | None, end: float | None) -> Window:
+    """Times in seconds, finite, not negative, in order."""
+    for name, value in (("start", start), ("end", end)):
+        _number(name, value, "a time in seconds from 0 to 1e9", 0.0, 1e9)
+    if start is not None and end is not None and end < start:
+        raise OptionError("end", f"after start ({start:g} s)", end)
+    return Window(start, end)
+
+
+def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: Mapping[str, Any]) -> None:
+    _number("size", size, f"a whole number of pixels from {MIN_SIZE} to {MAX_SIZE}", MIN_SIZE, MAX_SIZE, integer=True)
+    _number("fps", fps, f"between {MIN_FPS:g} and {MAX_FPS:g} frames per second", MIN_FPS, MAX_FPS)
+    _number("face", face, "a face number, 0 or more", 0, 1000, integer=True)
+    _number("neutral_frame", neutral_frame, "a frame number, 0 or more", 0, 2**40, integer=True)
+    tolerance = options.get("tolerance")
+    if tolerance is not None and not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
+                                      and 0 < tolerance <= MAX_TOLERANCE):
+        raise OptionError("tolerance", f"more than 0 and at most {MAX_TOLERANCE:g} pixels", tolerance)
+
+
+def open_source(source: str | os.PathLike[str]) -> Source:
+    """Read what the source is: a track file (read whole, it is small) or a clip (its header only)."""
+    path = Path(source)
+    if is_track_file(path):
+        from .track import load_track
+
+        track = load_track(path)
+        return Source(path, track.clip, track)
+    with open_clip(path) as clip:
+        return Source(path, clip.info)
+
+
+def source_inputs(source: Source) -> list[Path]:
+    """Every file a run reads: the clip, an image sequence's frames, or a track file and the
+    clip it names (which a side-by-side preview reads again)."""
+    text = os.fspath(source.path)
+    if is_sequence_pattern(text):
+        return [source.path, *sequence_files(text)]
+    if source.track is None:
+        return [source.path]
+    clip = Path(source.track.clip.path)
+    return [source.path, clip, source.path.parent / clip, *sequence_files(os.fspath(clip))]
+
+
+def _source_span(source: Source, window: Window) -> tuple[float, float]:
+    """The first and last second of the source the window keeps."""
+    if source.track is not None:
+        first, last = source.track.frames[0].time, source.track.frames[-1].time
+    else:
+        first, last = 0.0, max(source.clip.frame_count - 1, 0) / source.fps
+    start = first if window.start is None else max(first, window.start)
+    end = last if window.end is None else min(last, window.end)
+    return start, end
+
+
+def _check_span(source: Source, window: Window) -> tuple[float, float]:
+    start, end = _source_span(source, window)
+    known = source.track is not None or source.clip.frame_count > 0
+    if known and end < start - 1e-9:
+        first, last = _source_span(source, Window())
+        if window.start is not None and window.start > last:
+            raise OptionError("start", f"within the source, which ends at {last:.3f} s", window.start, path=source.path)
+        raise OptionError("end", f"at or after the source's first frame ({first:.3f} s)", window.end, path=source.path)
+    return start, max(start, end)
+
+
+def planned_frames(source: Source, window: Window, fps: float | None) -> int:
+    """Frames the animation will have on its timeline, from what is known before tracking."""
+    start, end = _source_span(source, window)
+    rate = source.fps if fps is None else fps
+    return max(1, round((max(end - start, 0.0) + 1.0 / source.fps) * rate))
+
+
+def refuse_beyond_limit(count: int, path: Path | str, unit: str = "frames") -> None:
+    if count > MAX_FRAMES:
+        raise UsageError(
+            f"would make {count} {unit}; toonvec makes at most {MAX_FRAMES} in one run: pick a window with --start/--end",
+            path=path,
+        )
+
+
+def default_output(source: Path, extensions: tuple[str, ...], directory: bool) -> Path:
+    """Beside the clip: ``talk.mp4`` -> ``talk.json``; a track ``talk.mp4.track.json`` -> ``talk.json``."""
+    name = source.name
+    for ending in (".track.json", ".json"):
+        if name.lower().endswith(ending):
+            name = name[: -len(ending)]
+            break
+    stem = Path(name).stem if Path(name).suffix else name
+    if directory:
+        return source.with_name(f"{stem}_frames")
+    extension = extensions[0]
+    candidate = source.with_name(stem + extension)
+    if os.path.realpath(candidate) == os.path.realpath(source):
+        candidate = source.with_name(f"{stem}.toon{extension}")
+    return candidate
+
+
+def choose_format(output: str | os.PathLike[str] | None, source: str | os.PathLike[str],
+                  format: str | None, options: Mapping[str, Any]) -> tuple[Path, Exporter, Any]:
+    """Where to write, in which format, with which of its options (nothing is opened yet)."""
+    if output is None:
+        exporter = exporters()[format or "lottie"]
+        path = default_output(Path(source), exporter.extensions, exporter.directory)
+    else:
+        path = Path(output)
+        exporter = find_exporter(path, format)
+    return path, exporter, exporter.options_from(options)
+
+
+def check_output(path: Path, exporter: Exporter, options: Any, *, source: Source, inputs: list[Path],
+                 force: bool) -> Output:
+    """An output that is safe to write: it destroys no input, and replaces only what ``force`` allows."""
+    check_output_path(path, force=force, inputs=inputs)
+    if os.path.lexists(path) and path.is_dir() != exporter.directory:
+        kind = "a folder" if exporter.directory else "a file"
+        raise UsageError(f"exists and is not {kind}; choose another output", path=path)
+    if exporter.directory and path.is_dir() and not is_toonvec_folder(path):
+        raise UsageError("is a folder toonvec did not write; it is never replaced, choose another output", path=path)
+    if getattr(options, "side_by_side", False) and source.track is not None:
+        clip = Path(source.track.clip.path)
+        if not (clip.exists() or is_sequence_pattern(os.fspath(clip))):
+            raise TrackError("names a clip that is not there; a side-by-side preview needs it", path=source.path)
+    return Output(path, exporter, options)
+
+
+def make_job(
+    source: str | os.PathLike[str],
+    output: str | os.PathLike[str] | None = None,
+    *,
+    format: str | None = None,
+    model: str | os.PathLike[str] | FaceModel = "male",
+    size: int | None = None,
+    fps: float | None = None,
+    start: float | None = None,
+    end: float | None = None,
+    face: int = 0,
+    neutral_frame: int | None = None,
+    partial: bool = False,
+    force: bool = False,
+    **options: Any,
+) -> Job:
+    """Check everything a run will need and describe it; raises the first problem found.
+
+    ``options`` are the format's own (``tolerance`` for Lottie, SVG and TGS,
+    ``side_by_side`` for the MP4 preview, ``limit`` for TGS); one the format
+    does not take is refused. Cheap checks come first: numbers, the format and
+    its options, then the source's header, the model, and the output path.
+    """
+    _check_numbers(size, fps, face, neutral_frame, options)
+    window = check_window(start, end)
+    path, exporter, chosen = choose_format(output, source, format, options)
+    check_output_path(path, force=force)  # an existing output is refused before the source is read
+    opened = open_source(source)
+    if fps is None and opened.clip.fps > 0 and not MIN_FPS <= opened.clip.fps <= MAX_FPS:
+        error = TrackError if opened.track is not None else ClipError
+        raise error(f"plays at {opened.clip.fps:g} fps; toonvec writes {MIN_FPS:g}-{MAX_FPS:g} fps, so choose a rate "
+                    "with --fps", path=opened.path)
+    _check_span(opened, window)
+    count = planned_frames(opened, window, fps)
+    refuse_beyond_limit(count, opened.path)
+    face_model = model if isinstance(model, FaceModel) else load_model(model)
+    inputs = source_inputs(opened)
+    if face_model.source and face_model.source not in builtin_names():
+        inputs.append(Path(face_model.source))
+    written = check_output(path, exporter, chosen, source=opened, inputs=inputs, force=force)
+    return Job(opened, face_model, (written,), window, size, fps, face, neutral_frame, partial, count)
