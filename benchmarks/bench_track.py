@@ -18,7 +18,7 @@ from pathlib import Path
 
 from toonvec.clip import open_clip
 from toonvec.track import track_clip
-from toonvec.track.dlib_backend import DlibTracker
+from toonvec.track.dlib import DlibTracker
 
 DEFAULT_CLIP = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "obama2s.mp4"
 

@@ -7,10 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from toonvec.errors import UsageError
-from toonvec.track.landmarks import EYE_NAMES, POINT_NAMES, named_points
-from toonvec.track.smoothing import OneEuroFilter, OneEuroSettings, Smoothing, TrackSmoother
 from toonvec.contracts import Observation
+from toonvec.errors import UsageError
+from toonvec.track.dlib.layout import RIGID, inter_ocular, named_points
+from toonvec.track.names import EYE_NAMES, POINT_NAMES
+from toonvec.track.smoothing import (
+    OneEuroFilter,
+    OneEuroSettings,
+    Smoothing,
+    TrackSmoother,
+)
 
 FPS = 30.0
 
@@ -57,7 +63,9 @@ def _observation(i: int, landmarks: np.ndarray, lid_drop: float = 0.0, time: flo
         x, y = points[name]
         points[name] = (x, y + lid_drop)
     lm = tuple(map(tuple, landmarks))
-    return Observation(i, i / FPS if time is None else time, True, points, lm, 0.0, 0.0, 0.0, 1.0)
+    rigid = tuple(map(tuple, landmarks[list(RIGID)]))
+    return Observation(i, i / FPS if time is None else time, True, points, lm, 0.0, 0.0, 0.0, 1.0,
+                       rigid=rigid, eye_distance=inter_ocular(landmarks))
 
 
 def _noisy_still(frames: int, sigma: float, seed: int, blink_at: int | None = None, depth: float = 0.0) -> list[Observation]:

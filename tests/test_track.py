@@ -12,10 +12,11 @@ import pytest
 
 from toonvec.clip import open_clip
 from toonvec.errors import NoFaceError, UsageError
-from toonvec.track import Observation, Track, track_clip
-from toonvec.track.dlib_backend import DlibTracker
-from toonvec.track.landmarks import DLIB_TO_NAMES, POINT_NAMES, RIGHT_EYE
-from toonvec.track.pose import head_pose
+from toonvec.track import FaceFix, Observation, Track, track_clip
+from toonvec.track.dlib import DlibTracker, fix_from_landmarks
+from toonvec.track.dlib.layout import DLIB_TO_NAMES, LEFT_EYE, RIGHT_EYE
+from toonvec.track.dlib.pose import head_pose
+from toonvec.track.names import BACKEND_NAMES, POINT_NAMES
 from toonvec.track.pupils import locate_pupil, locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
 from toonvec.track.tracking import observe
@@ -138,13 +139,14 @@ def test_pupils_found_by_darkness_not_by_eye_centre(obama_raw: Track, obama_fram
     obs = obama_raw.frames[30]
     landmarks = np.array(obs.landmarks)
     centre_r = landmarks[list(RIGHT_EYE)].mean(axis=0)
-    (lx, ly), (rx, ry), confidence = locate_pupils(obama_frame, landmarks)
+    eyes = landmarks[list(LEFT_EYE)], landmarks[list(RIGHT_EYE)]
+    _, (rx, ry), confidence = locate_pupils(obama_frame, *eyes)
     assert confidence > 0.5
     # The speaker looks slightly to the image's left of his eye centres, by a pixel or three.
     assert 0.5 < math.hypot(rx - centre_r[0], ry - centre_r[1]) < 10
     started = time.perf_counter()
     for _ in range(100):
-        locate_pupils(obama_frame, landmarks)
+        locate_pupils(obama_frame, *eyes)
     per_eye = (time.perf_counter() - started) / 200
     assert per_eye < 1e-3, f"{per_eye * 1e3:.2f} ms per eye"
 
@@ -306,3 +308,64 @@ def test_partial_clip_keeps_its_frames_with_a_warning(tmp_path: Path, obama_fram
         track = track_clip(cut, partial=True)
     assert 0 < len(track.frames) < 20 and all(obs.found for obs in track.frames)
     assert len(track.warnings) == 1 and str(cut) in track.warnings[0]
+
+
+# --- the backend seam -----------------------------------------------------------------------
+
+def test_dlib_layout_names_every_backend_point() -> None:
+    assert tuple(DLIB_TO_NAMES) == BACKEND_NAMES
+    assert all(1 <= len(indices) <= 2 and all(0 <= i < 68 for i in indices) for indices in DLIB_TO_NAMES.values())
+
+
+def test_dlib_fix_is_named(obama_raw: Track) -> None:
+    landmarks = np.array(obama_raw.frames[30].landmarks)
+    fix = fix_from_landmarks(landmarks, (0.0, 0.0, 10.0, 10.0), 0.75, detected=True)
+    assert tuple(fix.points) == BACKEND_NAMES
+    assert fix.left_eye.shape == fix.right_eye.shape == (6, 2) and fix.rigid.shape == (31, 2)
+    assert (fix.yaw, fix.pitch, fix.roll) == head_pose(landmarks)
+    assert fix.left_eye[:, 0].mean() > fix.right_eye[:, 0].mean()  # the subject's left is the image's right
+
+
+def test_pupil_finder_wants_a_corner_to_corner_contour() -> None:
+    image, eye = _synthetic_eye((50, 30))
+    with pytest.raises(ValueError, match="even number"):
+        locate_pupil(image, eye[:5])
+    (x, y), confidence = locate_pupil(image, eye[[0, 1, 3, 5]])  # 4 points: corner, lid, corner, lid
+    assert confidence > 0.5 and math.hypot(x - 50, y - 30) < 2.0
+
+
+class _StillBackend:
+    """Another backend: a fixed face on every frame, in its own 4-point eye layout."""
+
+    history = 0
+
+    def __init__(self) -> None:
+        self.points = {name: (100.0 + 3.0 * k, 80.0 + 2.0 * (k % 5)) for k, name in enumerate(BACKEND_NAMES)}
+        self.eyes = (np.array([(150.0, 60.0), (160.0, 55.0), (170.0, 60.0), (160.0, 65.0)]),
+                     np.array([(110.0, 60.0), (120.0, 55.0), (130.0, 60.0), (120.0, 65.0)]))
+        self.resets = 0
+
+    def observe(self, image: np.ndarray) -> FaceFix:
+        rigid = np.array([self.points[name] for name in BACKEND_NAMES[:8]])
+        return FaceFix(self.points, *self.eyes, rigid, 1.0, 2.0, 3.0, 0.5, (90.0, 40.0, 220.0, 200.0),
+                       np.zeros((3, 2)))
+
+    def track_back(self, images: list[np.ndarray]) -> list[FaceFix]:
+        return []
+
+    def reset(self) -> None:
+        self.resets += 1
+
+
+def test_any_backend_that_names_its_points_can_track(tmp_path: Path) -> None:
+    backend = _StillBackend()
+    pattern = _write_sequence(tmp_path / "flat", [np.full((240, 320, 3), 128, np.uint8)] * 3)
+    track = track_clip(pattern, tracker=backend)
+    assert backend.resets == 1 and [obs.found for obs in track.frames] == [True] * 3
+    for obs in track.frames:
+        assert set(obs.points) == set(POINT_NAMES) and len(obs.landmarks) == 3 and len(obs.rigid) == 8
+        assert obs.points["3.8"] == pytest.approx(backend.points["3.8"])
+        # A flat picture has no dark pupil: each falls back to its eye's centre.
+        assert obs.points["3.5"] == pytest.approx((160.0, 60.0)) and obs.points["3.6"] == pytest.approx((120.0, 60.0))
+        assert obs.eye_distance == pytest.approx(40.0)
+        assert (obs.yaw, obs.pitch, obs.roll, obs.confidence) == pytest.approx((1.0, 2.0, 3.0, 0.5))

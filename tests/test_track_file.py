@@ -12,9 +12,8 @@ import pytest
 
 from toonvec.clip import ClipInfo
 from toonvec.errors import ExportError, TrackError
-from toonvec.track import Observation, Track, load_track, save_track
-from toonvec.track import trackfile
-from toonvec.track.landmarks import POINT_NAMES
+from toonvec.track import Observation, Track, load_track, save_track, trackfile
+from toonvec.track.names import POINT_NAMES
 from toonvec.track.smoothing import Smoothing
 
 

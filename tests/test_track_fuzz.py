@@ -10,11 +10,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from toonvec.clip import ClipInfo
+from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import parse_json
-from toonvec.track.landmarks import POINT_NAMES
+from toonvec.track.names import POINT_NAMES
 from toonvec.track.trackfile import track_from_json, track_to_json
-from toonvec.contracts import Observation, Track
 
 
 def _good_document() -> dict:

@@ -67,6 +67,10 @@ class Observation:
     backend's own raw record (its layout is the backend's business; dlib's is
     iBUG 300-W's 68 points) and ``rigid`` the points that move with the skull
     and not with expressions, used to separate head motion from expression.
+    ``eye_distance`` (pixels) is between the eye contours' centres: the face's
+    unit of length, in which the smoother measures speed. ``rigid`` and
+    ``eye_distance`` are the tracker's raw measures, for smoothing; a track
+    file does not keep them (they are empty and 0 when read back).
     ``exposure`` is the mean grey level (0..1) inside the face's box: low while
     a shot fades in from black.
     """
@@ -81,6 +85,8 @@ class Observation:
     roll: float
     confidence: float
     exposure: float = 0.0
+    rigid: tuple[Point, ...] = ()
+    eye_distance: float = 0.0
 
     @classmethod
     def missing(cls, index: int, time: float) -> Observation:

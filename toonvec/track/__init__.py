@@ -1,10 +1,13 @@
 """The facial feature tracker: a clip in, per-frame named feature points and head pose out.
 
-``track_clip`` runs the whole stage; ``save_track``/``load_track`` keep its result on disk.
+``track_clip`` runs the whole stage with a landmark backend (:class:`Tracker`; dlib's by
+default, loaded only when a clip is tracked); ``replay_track`` reads a saved track back
+instead; ``save_track``/``load_track`` keep a track on disk.
 """
 
 from toonvec.contracts import Observation, Point, Track
 from toonvec.track.backend import FaceFix, Tracker
+from toonvec.track.replay import replay_track
 from toonvec.track.smoothing import OneEuroSettings, Smoothing
 from toonvec.track.trackfile import load_track, save_track
 from toonvec.track.tracking import track_clip
@@ -18,6 +21,7 @@ __all__ = [
     "Track",
     "Tracker",
     "load_track",
+    "replay_track",
     "save_track",
     "track_clip",
 ]

@@ -1,29 +1,56 @@
 """The seam between toonvec and a landmark backend (dlib today; another can be added later).
 
-A backend follows one face through a stream of frames and reports, per frame, the 68 points
-of the iBUG 300-W layout (the layout dlib uses; other landmark sets can be mapped onto it), or
-None when the face is not there. Everything after that (named points, pupils, head pose,
-smoothing) is shared, so a new backend only has to produce a :class:`FaceFix`.
+A backend follows one face through a stream of frames and reports, per frame, a
+:class:`FaceFix` in the face model's terms, or None when the face is not there. Its own
+landmark layout stays inside it: what leaves it is named points, eye contours and the
+points that move with the skull, so everything after it (pupils, smoothing, the track
+file) is shared and a new backend only has to fill a :class:`FaceFix`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+
+from toonvec.contracts import Point
 
 Box = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
 
 
 @dataclass(frozen=True, slots=True)
 class FaceFix:
-    """One frame's raw result from a backend: 68 landmarks (float pixels) and how sure it is."""
+    """One frame's face as a backend sees it, in float pixels (x right, y down).
 
-    landmarks: np.ndarray  # (68, 2), x right, y down
+    * ``points``: the face model's image points by name, every one of
+      :data:`toonvec.track.names.BACKEND_NAMES` (the pupils are found later, in the eyes).
+    * ``left_eye``, ``right_eye`` (the subject's): each eye's contour, an (n, 2) polygon
+      with n even, starting at one corner, along the upper lid to the other corner at
+      n / 2, and back along the lower lid. The pupil finder searches inside it; the
+      distance between the contours' centres is the face's unit of length.
+    * ``rigid``: (k, 2) points that move with the skull and not with expressions (brows,
+      eyes, nose), so the smoother can tell head motion from expression.
+    * ``yaw``, ``pitch``, ``roll``: head angles in degrees (see ``Observation``); the
+      backend knows its own geometry best.
+    * ``confidence`` (0..1) and ``box``, the face's box.
+    * ``landmarks``: the backend's own (m, 2) points, opaque to everything else; the
+      track file keeps them as a raw record.
+    * ``detected``: a detector (not the tracker's prediction) framed this frame.
+    """
+
+    points: Mapping[str, Point]
+    left_eye: np.ndarray
+    right_eye: np.ndarray
+    rigid: np.ndarray
+    yaw: float
+    pitch: float
+    roll: float
+    confidence: float
     box: Box
-    confidence: float  # 0..1
-    detected: bool  # True when a detector box (not a tracked one) framed this frame
+    landmarks: np.ndarray
+    detected: bool = False
 
 
 class Tracker(Protocol):

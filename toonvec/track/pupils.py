@@ -1,6 +1,7 @@
-"""Pupils from the darkest region inside each eye (dlib gives no pupil landmark).
+"""Pupils from the darkest region inside each eye contour (landmark models give no pupil).
 
-Inside the eye polygon the iris and pupil are the darkest area. The eye patch is blurred with
+The eye contours come from the backend (:class:`toonvec.track.backend.FaceFix`), so this works
+for any backend whose contour goes corner, upper lid, corner, lower lid. Inside the eye polygon the iris and pupil are the darkest area. The eye patch is blurred with
 a kernel about the size of the iris, the darkest blurred pixel inside the (shrunken) polygon
 is taken, and a darkness-weighted centroid around it gives a sub-pixel position. This costs
 well under a millisecond per eye because the patch is tiny.
@@ -14,11 +15,13 @@ methods from one frame to the next.
 from __future__ import annotations
 
 import math
+import operator
+from functools import reduce
 
 import cv2
 import numpy as np
 
-from toonvec.track.landmarks import LEFT_EYE, RIGHT_EYE
+from toonvec.contracts import Point
 
 #: Below this eye width (pixels) the patch has too few pixels to find a pupil.
 MIN_EYE_WIDTH = 12.0
@@ -34,16 +37,32 @@ def _ramp(value: float, low: float, high: float) -> float:
     return min(max((value - low) / (high - low), 0.0), 1.0)
 
 
-def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float], float]:
-    """Pupil (x, y) in ``gray``'s coordinates for a (6, 2) dlib eye, and a confidence in 0..1.
+def _total(values: list[float]) -> float:
+    """Left-to-right sum (no compensation): the same rounding whatever the Python version."""
+    return reduce(operator.add, values)
 
-    The result is a blend of the darkest-region estimate and the eye centre, weighted by the
-    confidence; confidence 0 means the eye centre was returned.
+
+def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[Point, float]:
+    """Pupil (x, y) in ``gray``'s coordinates for an eye contour, and a confidence in 0..1.
+
+    ``eye`` is an (n, 2) polygon, n even and at least 4: one corner, the upper lid, the
+    other corner at n / 2, the lower lid back (as :class:`~toonvec.track.backend.FaceFix`
+    gives it). The result is a blend of the darkest-region estimate and the eye centre,
+    weighted by the confidence; confidence 0 means the eye centre was returned.
     """
-    (ax, ay), (bx, by), (cx, cy), (dx, dy), (ex, ey), (fx, fy) = eye.tolist()
-    centre = ((ax + bx + cx + dx + ex + fx) / 6.0, (ay + by + cy + dy + ey + fy) / 6.0)
+    points = eye.tolist()
+    count = len(points)
+    if count < 4 or count % 2:
+        raise ValueError(f"an eye contour needs an even number of points (4 or more), not {count}")
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    centre = (_total(xs) / count, _total(ys) / count)
+    half = count // 2
+    (ax, ay), (dx, dy) = points[0], points[half]
     width = math.hypot(dx - ax, dy - ay)
-    opening = (math.hypot(bx - fx, by - fy) + math.hypot(cx - ex, cy - ey)) / 2.0
+    # Lid to lid across the eye: each upper-lid point against the lower-lid point facing it.
+    gaps = [math.hypot(points[i][0] - points[count - i][0], points[i][1] - points[count - i][1])
+            for i in range(1, half)]
+    opening = _total(gaps) / (half - 1)
     if width < MIN_EYE_WIDTH:
         return centre, 0.0
     open_weight = _ramp(opening / width, CLOSED_OPENING, FULL_OPENING)
@@ -52,10 +71,10 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float]
 
     height, img_width = gray.shape[:2]
     margin = 2
-    x0 = max(math.floor(min(ax, bx, cx, dx, ex, fx)) - margin, 0)
-    y0 = max(math.floor(min(ay, by, cy, dy, ey, fy)) - margin, 0)
-    x1 = min(math.ceil(max(ax, bx, cx, dx, ex, fx)) + margin + 1, img_width)
-    y1 = min(math.ceil(max(ay, by, cy, dy, ey, fy)) + margin + 1, height)
+    x0 = max(math.floor(min(xs)) - margin, 0)
+    y0 = max(math.floor(min(ys)) - margin, 0)
+    x1 = min(math.ceil(max(xs)) + margin + 1, img_width)
+    y1 = min(math.ceil(max(ys)) + margin + 1, height)
     if x1 - x0 < 4 or y1 - y0 < 3:
         return centre, 0.0
     patch = gray[y0:y1, x0:x1].astype(np.float32)
@@ -92,15 +111,14 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[tuple[float, float]
             (weight * (py + y0) + (1.0 - weight) * centre[1])), weight
 
 
-def locate_pupils(image: np.ndarray, landmarks: np.ndarray) -> tuple[tuple[float, float], tuple[float, float], float]:
-    """(left pupil 3.5, right pupil 3.6, mean confidence) from a BGR frame and its 68 landmarks.
+def locate_pupils(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray) -> tuple[Point, Point, float]:
+    """(left pupil 3.5, right pupil 3.6, mean confidence) from a BGR frame and the eye contours.
 
     Only the two small eye patches are converted to grey.
     """
     results = []
     height, width = image.shape[:2]
-    for indices in (LEFT_EYE, RIGHT_EYE):
-        eye = landmarks[list(indices)]
+    for eye in (left_eye, right_eye):
         x0 = int(max(0, np.floor(eye[:, 0].min()) - 4))
         y0 = int(max(0, np.floor(eye[:, 1].min()) - 4))
         x1 = int(min(width, np.ceil(eye[:, 0].max()) + 5))

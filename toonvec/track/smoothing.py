@@ -3,14 +3,14 @@
 The One Euro filter is a first-order low-pass filter whose cutoff rises with the signal's
 speed: ``cutoff = min_cutoff + beta * |speed|``. A still face is smoothed hard (jitter drops),
 while a fast, real motion opens the filter so it passes with little lag. Speeds are measured
-in face units per second (inter-ocular distances for points, degrees for angles), so one set
-of parameters works at any resolution.
+in face units per second (the distance between the eye centres for points, degrees for angles),
+so one set of parameters works at any resolution.
 
-Points are smoothed in the head's own frame. Each frame's landmarks are split into the head's
-rigid motion (a similarity transform fitted to brows, eyes and nose against the first frame
-of the run) and the points' shape in that frame. The motion is estimated from many points, so
-it is already steady and is filtered lightly (``head``); the shape, where dlib's jitter lives,
-is filtered hard (``points``). A moving head therefore does not drag its features behind it.
+Points are smoothed in the head's own frame. Each frame's points are split into the head's
+rigid motion (a similarity transform fitted to the backend's rigid points, ``Observation.rigid``:
+brows, eyes and nose, against the first frame of the run) and the points' shape in that frame.
+The motion is estimated from many points, so it is already steady and is filtered lightly
+(``head``); the shape, where the landmark model's jitter lives, is filtered hard (``points``). A moving head therefore does not drag its features behind it.
 
 Eyelids and pupils get settings of their own (``eyes``): a blink lasts three or four frames,
 and the general point settings would flatten it. The mouth (``mouth``) moves fast in speech
@@ -31,13 +31,7 @@ import numpy as np
 from toonvec.contracts import Observation, Point
 from toonvec.errors import UsageError
 from toonvec.geometry import as_complex, similarity_gain
-from toonvec.track.landmarks import (
-    EYE_NAMES,
-    MOUTH_NAMES,
-    POINT_NAMES,
-    RIGID,
-    inter_ocular,
-)
+from toonvec.track.names import EYE_NAMES, MOUTH_NAMES, POINT_NAMES
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
 _ROWS = {
@@ -156,12 +150,13 @@ class TrackSmoother:
             return obs
         if not self.settings.enabled:
             return obs
-        landmarks = np.asarray(obs.landmarks, dtype=np.float64)
-        rigid = landmarks[list(RIGID)]
+        if len(obs.rigid) < 2:
+            raise ValueError(f"frame {obs.index}: smoothing needs the tracker's rigid points (Observation.rigid)")
+        rigid = np.asarray(obs.rigid, dtype=np.float64)
         centre = rigid.mean(axis=0)
         if self._template is None:
             self._template = rigid - centre
-            unit = max(inter_ocular(landmarks), 1.0)  # speeds in inter-ocular distances per second
+            unit = max(obs.eye_distance, 1.0)  # speeds in eye distances per second
             s = self.settings
             self._filters = {group: OneEuroFilter(getattr(s, group), unit) for group in _ROWS}
             self._filters.update(centre=OneEuroFilter(s.head, unit), turn=OneEuroFilter(s.head, 1.0),

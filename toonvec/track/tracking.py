@@ -1,10 +1,10 @@
-"""Track a whole clip: frames -> backend fixes -> named points, pupils, pose -> smoothed Track.
+"""Track a whole clip: frames -> backend fixes -> named points and pupils -> smoothed Track.
 
-The stages per frame are: the backend (:class:`~toonvec.track.backend.Tracker`) gives 68
-landmarks or nothing; :mod:`~toonvec.track.landmarks` names them; :mod:`~toonvec.track.pupils`
-adds the pupils; :mod:`~toonvec.track.pose` the head angles; :mod:`~toonvec.track.smoothing`
-filters points and angles within each run of consecutive face frames. Frames without a face
-stay marked missing; nothing is interpolated across them.
+The stages per frame are: the backend (:class:`~toonvec.track.backend.Tracker`, dlib's by
+default) gives a named fix (points, eye contours, rigid points, head angles) or nothing;
+:mod:`~toonvec.track.pupils` finds the pupils in the eye contours;
+:mod:`~toonvec.track.smoothing` filters points and angles within each run of consecutive
+face frames. Frames without a face stay marked missing; nothing is interpolated across them.
 
 Decoding runs in a helper thread a few frames ahead of tracking: OpenCV's decoder and dlib's
 detector both release the GIL, so on two cores tracking costs little more wall time than
@@ -14,7 +14,6 @@ decoder busy through a slow frame (a face search takes about two frames' decodin
 
 from __future__ import annotations
 
-import math
 import os
 import queue
 import threading
@@ -29,11 +28,11 @@ from toonvec.clip import Frame, open_clip
 from toonvec.contracts import Observation, Track
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
-from toonvec.track.backend import FaceFix, Tracker
-from toonvec.track.landmarks import named_points
-from toonvec.track.pose import head_pose
+from toonvec.track.backend import Box, FaceFix, Tracker
+from toonvec.track.names import LEFT_PUPIL, RIGHT_PUPIL
 from toonvec.track.pupils import locate_pupils
 from toonvec.track.smoothing import Smoothing, TrackSmoother
+from toonvec.track.window import SLACK, check_window
 
 _PREFETCH = 4
 
@@ -55,17 +54,21 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     """The unsmoothed observation for one frame from a backend's fix."""
     if fix is None:
         return Observation.missing(index, time)
-    landmarks = fix.landmarks
-    points = named_points(landmarks)
-    left, right, _ = locate_pupils(image, landmarks)
-    points["3.5"], points["3.6"] = left, right
-    yaw, pitch, roll = head_pose(landmarks)
-    lm = tuple(map(tuple, landmarks.tolist()))
+    points = dict(fix.points)
+    points[LEFT_PUPIL], points[RIGHT_PUPIL], _ = locate_pupils(image, fix.left_eye, fix.right_eye)
+    lm = tuple(map(tuple, fix.landmarks.tolist()))
+    rigid = tuple(map(tuple, fix.rigid.tolist()))
     confidence = float(np.clip(fix.confidence, 0.0, 1.0))
-    return Observation(index, time, True, points, lm, yaw, pitch, roll, confidence, face_exposure(image, fix.box))
+    return Observation(index, time, True, points, lm, fix.yaw, fix.pitch, fix.roll, confidence,
+                       face_exposure(image, fix.box), rigid, eye_distance(fix.left_eye, fix.right_eye))
 
 
-def face_exposure(image: np.ndarray, box: tuple[float, float, float, float]) -> float:
+def eye_distance(left_eye: np.ndarray, right_eye: np.ndarray) -> float:
+    """Distance between the centres (vertex means) of two eye contours: the face's unit of length."""
+    return float(np.hypot(*(left_eye.mean(axis=0) - right_eye.mean(axis=0))))
+
+
+def face_exposure(image: np.ndarray, box: Box) -> float:
     """Mean grey level (0..1) of the face's box, from a sparse grid of its pixels (cheap)."""
     height, width = image.shape[:2]
     x0, y0 = int(max(0, box[0])), int(max(0, box[1]))
@@ -94,7 +97,7 @@ def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Fr
                 if stop.is_set():
                     return
             slots.put(("end", None))
-        except BaseException as exc:  # handed to the consumer, which re-raises it
+        except BaseException as exc:  # noqa: BLE001 - handed to the consumer, which re-raises it
             slots.put(("error", exc))
 
     worker = threading.Thread(target=produce, name="toonvec-decode", daemon=True)
@@ -132,17 +135,13 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     :class:`ClipError` for a bad clip and :class:`NoFaceError` when no frame has a face.
     """
     settings = resolve_smoothing(smoothing)
-    for name, value in (("start", start), ("end", end)):
-        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise UsageError(f"{name} must be a time in seconds (0 or more), not {value!r}")
-    if start is not None and end is not None and end < start:
-        raise UsageError(f"end ({end} s) comes before start ({start} s)")
+    check_window(start, end)
     raw: list[Observation] = []
     decoded, reached_end = 0, True
     with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
         info = clip.info
         if tracker is None:
-            from toonvec.track.dlib_backend import DlibTracker
+            from toonvec.track.dlib import DlibTracker
 
             # A still image gets one search: make it the thorough one.
             tracker = DlibTracker(face=face, small_face_every=1 if info.frame_count <= 1 else 4)
@@ -154,9 +153,9 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
             for frame in frames:
                 decoded += 1
                 bar.update()
-                if start is not None and frame.time < start - 1e-9:
+                if start is not None and frame.time < start - SLACK:
                     continue
-                if end is not None and frame.time > end + 1e-9:
+                if end is not None and frame.time > end + SLACK:
                     reached_end = False
                     break
                 fix = tracker.observe(frame.image)

@@ -1,4 +1,7 @@
-"""The map from dlib's 68 landmarks (iBUG 300-W order) to FACE_MODEL point names.
+"""dlib's 68 landmarks (iBUG 300-W order): their FACE_MODEL names, eyes and rigid points.
+
+Only the dlib backend knows these numbers; it hands the rest of toonvec named points, eye
+contours and rigid points (:class:`toonvec.track.backend.FaceFix`).
 
 Left and right are the *subject's* (MPEG-4), so the subject's right eye is on the image's
 left. dlib numbers its points from the image's left. The map (a name from the mean of the
@@ -60,33 +63,23 @@ DLIB_TO_NAMES: Mapping[str, tuple[int, ...]] = {
     "2.1": (8,), "2.14": (3,), "2.13": (13,), "10.10": (0,), "10.9": (16,),
 }
 
-assert all(1 <= len(v) <= 2 for v in DLIB_TO_NAMES.values())
+#: Every FACE_MODEL name is the mean of one or two dlib points: a first and a last index.
 _FIRST = tuple(v[0] for v in DLIB_TO_NAMES.values())
 _LAST = tuple(v[-1] for v in DLIB_TO_NAMES.values())
 
-#: The six dlib points around each eye, in dlib's order (corner, two upper, corner, two lower).
+#: The six dlib points around each eye, in dlib's order (corner, two upper, corner, two lower):
+#: the eye contour the pupil finder expects.
 RIGHT_EYE = (36, 37, 38, 39, 40, 41)
 LEFT_EYE = (42, 43, 44, 45, 46, 47)
 
 #: Landmarks that move with the skull, not with the jaw or lips: brows, nose, eyes.
 RIGID = tuple(range(17, 48))
 
-PUPIL_NAMES = ("3.5", "3.6")  # left, right
-
-#: Every point name the tracker reports, in a fixed order (the track file keeps it).
-POINT_NAMES: tuple[str, ...] = tuple(DLIB_TO_NAMES) + PUPIL_NAMES
-
-#: Points whose quick motion is real (blinks, glances): smoothed with the eyelid settings.
-EYE_NAMES = frozenset({"3.1", "3.2", "3.3", "3.4", "3.5", "3.6"})
-#: The mouth's points, which move fast in speech: smoothed with the mouth settings.
-MOUTH_NAMES = frozenset({"8.1", "8.2", "8.3", "8.4", "8.9", "8.10", "2.2", "2.3"})
-
 
 def named_points(landmarks: np.ndarray) -> dict[str, Point]:
     """FACE_MODEL points from a (68, 2) landmark array (pupils are added elsewhere)."""
     if landmarks.shape != (LANDMARK_COUNT, 2):
         raise ValueError(f"expected (68, 2) landmarks, got {landmarks.shape}")
-    # Every name is the mean of one or two dlib points: average a first and a last index.
     table = ((landmarks[list(_FIRST)] + landmarks[list(_LAST)]) * 0.5).tolist()
     return {name: (xy[0], xy[1]) for name, xy in zip(DLIB_TO_NAMES, table)}
 

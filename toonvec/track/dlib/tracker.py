@@ -1,5 +1,8 @@
 """The dlib backend: HOG face detection plus the 68-point shape predictor, as a tracker.
 
+Its fixes are named (:func:`fix_from_landmarks`): nothing outside this package indexes the 68
+points, which the fix carries only as an opaque raw record.
+
 Per frame the cost is what matters (a clip should track at close to decoding speed), so:
 
 * **Search** (no face yet, or lost): the HOG detector runs on the whole frame downscaled to
@@ -38,7 +41,7 @@ non-commercial research only.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import cv2
@@ -46,50 +49,40 @@ import numpy as np
 
 from toonvec.errors import UsageError
 from toonvec.track.backend import Box, FaceFix
-from toonvec.track.landmarks import LANDMARK_COUNT, RIGID, inter_ocular
+from toonvec.track.dlib.framing import Calibration, GreyCrop, iou
+from toonvec.track.dlib.layout import (
+    LANDMARK_COUNT,
+    LEFT_EYE,
+    RIGHT_EYE,
+    RIGID,
+    inter_ocular,
+    named_points,
+)
+from toonvec.track.dlib.pose import head_pose
 
 
-@dataclass(frozen=True, slots=True)
-class _Calibration:
-    """Detector box relative to the rigid landmarks: centre offset and size, in landmark-spread units."""
+@dataclass(slots=True)
+class _Follow:
+    """What the tracker knows of the face it follows, as one value: :meth:`DlibTracker.track_back`
+    steps back on a copy and puts the original back whole."""
 
-    dx: float
-    dy: float
-    width: float
-    height: float
-
-    @staticmethod
-    def frame_of(landmarks: np.ndarray) -> tuple[np.ndarray, float]:
-        rigid = landmarks[list(RIGID)]
-        centre = rigid.mean(axis=0)
-        spread = float(np.sqrt(((rigid - centre) ** 2).sum(axis=1).mean()))
-        return centre, max(spread, 1e-6)
-
-    @classmethod
-    def measure(cls, box: Box, landmarks: np.ndarray) -> _Calibration:
-        centre, spread = cls.frame_of(landmarks)
-        x0, y0, x1, y1 = box
-        return cls(((x0 + x1) / 2 - centre[0]) / spread, ((y0 + y1) / 2 - centre[1]) / spread,
-                   (x1 - x0) / spread, (y1 - y0) / spread)
-
-    def blend(self, other: _Calibration, weight: float) -> _Calibration:
-        keep = 1.0 - weight
-        return _Calibration(self.dx * keep + other.dx * weight, self.dy * keep + other.dy * weight,
-                            self.width * keep + other.width * weight, self.height * keep + other.height * weight)
-
-    def box_for(self, landmarks: np.ndarray) -> Box:
-        centre, spread = self.frame_of(landmarks)
-        cx, cy = centre[0] + self.dx * spread, centre[1] + self.dy * spread
-        hw, hh = self.width * spread / 2, self.height * spread / 2
-        return (cx - hw, cy - hh, cx + hw, cy + hh)
+    landmarks: np.ndarray | None = None  # the last frame's 68 points; None while searching
+    last_box: Box | None = None
+    calibration: Calibration | None = None
+    since_detect: int = 0  # frames since the last detection confirmed the face
+    misses: int = 0  # re-detections in a row that found nothing
+    run_detections: int = 0  # detections since the face was (re)acquired
+    confidence: float = 0.0
+    thumb: np.ndarray | None = None  # the last frame's face patch, for the cut check
+    acquired: bool = False  # a face was followed at some point of this clip
+    since_search: int = 0  # frames since the last whole-frame search
+    fruitless_searches: int = 0  # searches in a row that found nothing
 
 
-def _iou(a: Box, b: Box) -> float:
-    ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
-    iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
-    inter = ix * iy
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
-    return inter / union if union > 0 else 0.0
+def fix_from_landmarks(landmarks: np.ndarray, box: Box, confidence: float, *, detected: bool) -> FaceFix:
+    """The named fix for 68 dlib landmarks: named points, eye contours, rigid points, pose."""
+    return FaceFix(named_points(landmarks), landmarks[list(LEFT_EYE)], landmarks[list(RIGHT_EYE)],
+                   landmarks[list(RIGID)], *head_pose(landmarks), confidence, box, landmarks, detected)
 
 
 def _score_to_confidence(score: float) -> float:
@@ -160,17 +153,7 @@ class DlibTracker:
 
     def reset(self) -> None:
         """Forget the face followed so far (a new clip)."""
-        self._landmarks: np.ndarray | None = None
-        self._last_box: Box | None = None
-        self._calibration: _Calibration | None = None
-        self._since_detect = 0
-        self._misses = 0
-        self._run_detections = 0
-        self._confidence = 0.0
-        self._thumb: np.ndarray | None = None
-        self._acquired = False
-        self._since_search = self.search_every  # search on the very first frame
-        self._fruitless_searches = 0
+        self._state = _Follow(since_search=self.search_every)  # search on the very first frame
 
     def _load(self) -> None:
         """Load the detector and the predictor model once, on first use."""
@@ -191,16 +174,16 @@ class DlibTracker:
     def observe(self, image: np.ndarray) -> FaceFix | None:
         """Landmarks of the followed face in this BGR frame, or None when there is none."""
         self._load()
-        if self._landmarks is not None and self._calibration is not None:
+        if self._state.landmarks is not None and self._state.calibration is not None:
             fix = self._track(image)
             if fix is not None:
                 return fix
-            self._landmarks = None  # lost: search this same frame
-            self._since_search = self.search_every
-        self._since_search += 1
-        if self._since_search < self.search_every:
+            self._state.landmarks = None  # lost: search this same frame
+            self._state.since_search = self.search_every
+        self._state.since_search += 1
+        if self._state.since_search < self.search_every:
             return None
-        self._since_search = 0
+        self._state.since_search = 0
         return self._search(image)
 
     def track_back(self, images: list[np.ndarray]) -> list[FaceFix]:
@@ -209,30 +192,21 @@ class DlibTracker:
         Returns the fixes for the leading images that show the face, and stops at the first
         that does not. The forward state (what :meth:`observe` continues from) is unchanged.
         """
-        if self._landmarks is None or not images:
+        if self._state.landmarks is None or not images:
             return []
-        saved = self._state()
+        saved = self._state
+        # Step back on a copy, re-detecting on every step; the forward state is put back whole.
+        self._state = replace(saved, since_detect=0, run_detections=1)
         fixes: list[FaceFix] = []
         try:
-            self._since_detect, self._run_detections = 0, 1  # re-detect on every step back
             for image in images:
                 fix = self._track(image)
                 if fix is None:
                     break
                 fixes.append(fix)
         finally:
-            self._restore(saved)
+            self._state = saved
         return fixes
-
-    _STATE = ("_landmarks", "_last_box", "_calibration", "_since_detect", "_misses", "_run_detections",
-              "_confidence", "_thumb", "_acquired", "_since_search")
-
-    def _state(self) -> dict[str, Any]:
-        return {name: getattr(self, name) for name in self._STATE}
-
-    def _restore(self, state: dict[str, Any]) -> None:
-        for name, value in state.items():
-            setattr(self, name, value)
 
     def _search(self, image: np.ndarray) -> FaceFix | None:
         """Look for faces in the whole frame at ``detect_width``; on every ``small_face_every``-th
@@ -243,9 +217,9 @@ class DlibTracker:
         full = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
         boxes: list[Box] = []
         scores: list[float] = []
-        self._fruitless_searches += 1
+        self._state.fruitless_searches += 1
         widths = [self.detect_width]
-        if self._fruitless_searches % self.small_face_every == 0:
+        if self._state.fruitless_searches % self.small_face_every == 0:
             widths.append(self.SMALL_FACE_FACTOR * self.detect_width)
         for detect_width in widths:
             scale = min(1.0, detect_width / width)
@@ -261,30 +235,30 @@ class DlibTracker:
                 break
         choice = self._choose(boxes)
         if choice is None:
-            self._thumb = None
+            self._state.thumb = None
             return None
         box = boxes[choice]
-        self._fruitless_searches = 0
-        crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
+        self._state.fruitless_searches = 0
+        crop = GreyCrop(image, box, self.PREDICT_MARGIN)
         landmarks = self._predict(crop, box)
-        self._calibration = _Calibration.measure(box, landmarks)
-        self._acquired = True
-        self._run_detections = 0
+        self._state.calibration = Calibration.measure(box, landmarks)
+        self._state.acquired = True
+        self._state.run_detections = 0
         return self._accept(crop, box, landmarks, scores[choice], detected=True)
 
     def _choose(self, boxes: list[Box]) -> int | None:
         """Which detection is our face: overlap with the last known one, else rank by size."""
         if not boxes:
             return None
-        if self._last_box is not None:
-            overlaps = [_iou(b, self._last_box) for b in boxes]
+        if self._state.last_box is not None:
+            overlaps = [iou(b, self._state.last_box) for b in boxes]
             best = int(np.argmax(overlaps))
             if overlaps[best] > 0.3:
                 return best
-        if self._acquired and self._last_box is not None:
+        if self._state.acquired and self._state.last_box is not None:
             # We followed a face before: take the one nearest to where it was, not a rank
             # that a new crowd would reshuffle.
-            cx, cy = (self._last_box[0] + self._last_box[2]) / 2, (self._last_box[1] + self._last_box[3]) / 2
+            cx, cy = (self._state.last_box[0] + self._state.last_box[2]) / 2, (self._state.last_box[1] + self._state.last_box[3]) / 2
             return min(range(len(boxes)), key=lambda i: math.hypot((boxes[i][0] + boxes[i][2]) / 2 - cx,
                                                                   (boxes[i][1] + boxes[i][3]) / 2 - cy))
         if self.face >= len(boxes):
@@ -294,19 +268,19 @@ class DlibTracker:
 
     def _track(self, image: np.ndarray) -> FaceFix | None:
         """One step from the previous landmarks; None when the face is gone."""
-        assert self._landmarks is not None and self._calibration is not None
-        box = self._calibration.box_for(self._landmarks)
-        crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
-        self._since_detect += 1
+        assert self._state.landmarks is not None and self._state.calibration is not None
+        box = self._state.calibration.box_for(self._state.landmarks)
+        crop = GreyCrop(image, box, self.PREDICT_MARGIN)
+        self._state.since_detect += 1
         cut = self._patch_changed(crop, box)
         # Right after acquiring a face, confirm it sooner (after 1, 2, 4 ... frames): the
         # first detection is often on a poor frame (a fade-in, motion blur).
-        due = min(self.redetect_every, 1 << min(max(self._run_detections - 1, 0), 16))
-        if cut or self._since_detect >= due:
+        due = min(self.redetect_every, 1 << min(max(self._state.run_detections - 1, 0), 16))
+        if cut or self._state.since_detect >= due:
             found = self._redetect(image, box)
             if found is None:
-                self._misses += 1
-                if cut or self._misses >= 2:
+                self._state.misses += 1
+                if cut or self._state.misses >= 2:
                     return None
             else:
                 detected_box, score = found
@@ -315,35 +289,35 @@ class DlibTracker:
                 # to its cells), slowly forgetting the oldest. The landmarks still come from
                 # the tracked box, so a re-detection does not make them jump.
                 landmarks = self._predict(crop, box)
-                weight = max(1.0 / (self._run_detections + 1), self.CALIBRATION_MEMORY)
-                self._calibration = self._calibration.blend(_Calibration.measure(detected_box, landmarks), weight)
+                weight = max(1.0 / (self._state.run_detections + 1), self.CALIBRATION_MEMORY)
+                self._state.calibration = self._state.calibration.blend(Calibration.measure(detected_box, landmarks), weight)
                 return self._accept(crop, box, landmarks, score, detected=True)
         landmarks = self._predict(crop, box)
-        previous = self._landmarks
+        previous = self._state.landmarks
         unit = max(inter_ocular(previous), 1.0)
         if float(np.abs(landmarks[list(RIGID)] - previous[list(RIGID)]).max()) > self.JUMP * unit:
             found = self._redetect(image, box)
             if found is None:
                 return None
             box, score = found
-            crop = _GreyCrop(image, box, self.PREDICT_MARGIN)
+            crop = GreyCrop(image, box, self.PREDICT_MARGIN)
             landmarks = self._predict(crop, box)
-            self._calibration = _Calibration.measure(box, landmarks)
+            self._state.calibration = Calibration.measure(box, landmarks)
             return self._accept(crop, box, landmarks, score, detected=True)
         return self._accept(crop, box, landmarks, None, detected=False)
 
-    def _accept(self, crop: _GreyCrop, box: Box, landmarks: np.ndarray, score: float | None,
+    def _accept(self, crop: GreyCrop, box: Box, landmarks: np.ndarray, score: float | None,
                 *, detected: bool) -> FaceFix:
         if detected:
-            self._since_detect = 0
-            self._misses = 0
-            self._run_detections += 1
+            self._state.since_detect = 0
+            self._state.misses = 0
+            self._state.run_detections += 1
         if score is not None:
-            self._confidence = _score_to_confidence(score)
-        self._landmarks = landmarks
-        self._last_box = box
-        self._thumb = crop.thumbnail(box)
-        return FaceFix(landmarks, box, self._confidence, detected)
+            self._state.confidence = _score_to_confidence(score)
+        self._state.landmarks = landmarks
+        self._state.last_box = box
+        self._state.thumb = crop.thumbnail(box)
+        return fix_from_landmarks(landmarks, box, self._state.confidence, detected=detected)
 
     # --- helpers ------------------------------------------------------------------------------
 
@@ -373,12 +347,12 @@ class DlibTracker:
         best, best_iou = None, 0.3
         for (bx0, by0, bx1, by1), score in zip(boxes, scores):
             candidate = (bx0 / scale + x0, by0 / scale + y0, bx1 / scale + x0, by1 / scale + y0)
-            overlap = _iou(candidate, box)
+            overlap = iou(candidate, box)
             if overlap > best_iou:
                 best, best_iou = (candidate, score), overlap
         return best
 
-    def _predict(self, crop: _GreyCrop, box: Box) -> np.ndarray:
+    def _predict(self, crop: GreyCrop, box: Box) -> np.ndarray:
         """68 landmarks for ``box``: the mean of the predictions for each of ``box_scales``.
 
         dlib's answer moves by about 1 % of the face when its box does; averaging two boxes a
@@ -404,39 +378,9 @@ class DlibTracker:
         total += (x0, y0)
         return total
 
-    def _patch_changed(self, crop: _GreyCrop, box: Box) -> bool:
+    def _patch_changed(self, crop: GreyCrop, box: Box) -> bool:
         """Whether the face's patch stopped looking like last frame's (a cut, or the face left)."""
-        if self._thumb is None:
+        if self._state.thumb is None:
             return False
         now = crop.thumbnail(box)
-        return now is None or float(now @ self._thumb) < self.CUT_CORRELATION
-
-
-class _GreyCrop:
-    """The grey full-resolution pixels around a box: converted once, used for the cut check and
-    the landmark prediction of the same frame."""
-
-    __slots__ = ("gray", "x0", "y0")
-
-    def __init__(self, image: np.ndarray, box: Box, margin: float) -> None:
-        height, width = image.shape[:2]
-        bw, bh = box[2] - box[0], box[3] - box[1]
-        self.x0 = int(min(max(0, math.floor(box[0] - margin * bw)), max(width - 1, 0)))
-        self.y0 = int(min(max(0, math.floor(box[1] - margin * bh)), max(height - 1, 0)))
-        x1 = int(max(min(width, math.ceil(box[2] + margin * bw)), self.x0 + 1))
-        y1 = int(max(min(height, math.ceil(box[3] + margin * bh)), self.y0 + 1))
-        self.gray = cv2.cvtColor(image[self.y0:y1, self.x0:x1], cv2.COLOR_BGR2GRAY)
-
-    def thumbnail(self, box: Box) -> np.ndarray | None:
-        """The box as a 16x16 patch, zero mean and unit norm; None when off the picture or flat."""
-        height, width = self.gray.shape
-        x0, y0 = int(max(0, box[0] - self.x0)), int(max(0, box[1] - self.y0))
-        x1, y1 = int(min(width, box[2] - self.x0)), int(min(height, box[3] - self.y0))
-        if x1 - x0 < 4 or y1 - y0 < 4:
-            return None
-        step = max(1, min(x1 - x0, y1 - y0) // 32)  # subsample first: 16x16 needs few pixels
-        patch = self.gray[y0:y1:step, x0:x1:step]
-        patch = cv2.resize(patch, (16, 16), interpolation=cv2.INTER_AREA).astype(np.float32).ravel()
-        patch -= patch.mean()
-        norm = float(np.linalg.norm(patch))
-        return None if norm < 16.0 else patch / norm
+        return now is None or float(now @ self._state.thumb) < self.CUT_CORRELATION
