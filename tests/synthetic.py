@@ -13,8 +13,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from toonvec.draw import Drawing, Pose, draw_face
 from toonvec.contracts import Animation
+from toonvec.draw import Drawing, Pose, draw_face
 from toonvec.model import load_model
 
 #: Frames of the 60-frame script worth comparing: neutral, mouth open, eyes shut, head turned.

@@ -70,7 +70,7 @@ def test_track_and_load_model(sample_track: Path) -> None:
 )
 def test_errors_name_the_option(sample_track: Path, tmp_path: Path, options: dict, option: str, words: str) -> None:
     with pytest.raises(OptionError) as caught:
-        toonvec.export(sample_track, tmp_path / "x.json", **options)
+        toonvec.export(sample_track, tmp_path / ("x.mp4" if options.get("format") == "mp4" else "x.json"), **options)
     message = caught.value.message if caught.value.path is None else str(caught.value).split(': ', 1)[1]
     assert caught.value.option == option and words in message and message.startswith(option)
     assert list(tmp_path.iterdir()) == []

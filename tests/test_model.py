@@ -10,7 +10,13 @@ import pytest
 
 from toonvec.errors import ModelError
 from toonvec.jsonio import load_schema
-from toonvec.model import POINT_NAMES, builtin_names, dump_model, load_model, model_to_dict
+from toonvec.model import (
+    POINT_NAMES,
+    builtin_names,
+    dump_model,
+    load_model,
+    model_to_dict,
+)
 
 
 def test_builtins_are_listed_and_validate_against_the_schema(repo_root: Path) -> None:

@@ -9,12 +9,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from test_clip import BAD_KINDS, _bad
 
 from toonvec.cli import main
 from toonvec.errors import ClipError, NoFaceError, UsageError
 from toonvec.track import load_track
-
-from test_clip import BAD_KINDS, _bad
 
 
 @pytest.mark.parametrize("kind", BAD_KINDS)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from toonvec.clip import ClipInfo
+from toonvec.contracts import Observation, Track
 from toonvec.draw import check_topology, draw_face
 from toonvec.model import load_model
-from toonvec.contracts import Observation, Track
 from toonvec.transform import FaceTransformer, TransformSettings, calibrate, track_poses
 
 

@@ -29,6 +29,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import ExportError, UsageError
+from .native import is_native
 
 #: The file that marks a folder as a toonvec frame sequence (and says what is in it).
 FOLDER_MARK = ".toonvec-frames"
@@ -61,6 +62,12 @@ def _fsync_dir(folder: Path) -> None:
         pass  # some file systems cannot sync a directory; the data itself is synced
     finally:
         os.close(fd)
+
+
+def _prefix(target: Path) -> str:
+    """Temporary names start like the target's (hidden), or plainly when the name is not UTF-8,
+    so the libraries that write through them (OpenCV) can take the path."""
+    return f".{target.name}." if is_native(target.name) else ".toonvec."
 
 
 def _parent(target: Path) -> Path:
@@ -99,7 +106,7 @@ def atomic_path(target: str | os.PathLike[str], *, suffix: str | None = None) ->
     folder = _parent(target)
     existed = os.path.lexists(target)
     try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix or target.suffix or ".tmp", dir=folder)
+        fd, tmp_name = tempfile.mkstemp(prefix=_prefix(target), suffix=suffix or target.suffix or ".tmp", dir=folder)
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
     os.close(fd)
@@ -146,7 +153,7 @@ def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None
     if existed and not (target.is_dir() and not target.is_symlink() and is_toonvec_folder(target)):
         raise ExportError("exists and is not a frame folder toonvec wrote; it was left alone", path=target)
     try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=folder))
+        tmp = Path(tempfile.mkdtemp(prefix=_prefix(target), dir=folder))
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
     old: Path | None = None
@@ -162,7 +169,7 @@ def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None
         if os.path.lexists(target):
             if not existed or not is_toonvec_folder(target):
                 raise ExportError("changed while toonvec was writing it; it was left alone", path=target)
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=folder))
+            old = Path(tempfile.mkdtemp(prefix=f"{_prefix(target)}old.", dir=folder))
             os.rmdir(old)
             os.replace(target, old)
         elif existed:

@@ -25,6 +25,7 @@ import math
 import os
 import warnings
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 from types import TracebackType
 
@@ -33,6 +34,7 @@ import numpy as np
 
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.errors import ClipError
+from toonvec.native import native_path, quiet_stderr
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
 #: Containers without an exact frame index (mkv, webm, avi without index) estimate the count
@@ -102,7 +104,8 @@ class Clip:
     """
 
     def __init__(self, path: str, info: ClipInfo, *, partial: bool, capture: cv2.VideoCapture | None,
-                 first: np.ndarray, first_time: float | None, sequence: bool = False) -> None:
+                 first: np.ndarray, first_time: float | None, sequence: bool = False,
+                 resources: ExitStack | None = None) -> None:
         self.path = path
         self.info = info
         self.partial = partial
@@ -113,6 +116,7 @@ class Clip:
         self._first_time = first_time
         self._started = False
         self._sequence = sequence
+        self._resources = resources  # e.g. the safe link OpenCV reads a non-UTF-8 path through
 
     def __enter__(self) -> Clip:
         return self
@@ -126,6 +130,9 @@ class Clip:
         if self._capture is not None:
             self._capture.release()
             self._capture = None
+        if self._resources is not None:
+            self._resources.close()
+            self._resources = None
         self._first = None
 
     def __iter__(self) -> Iterator[Frame]:
@@ -188,9 +195,15 @@ class Clip:
 
 def _open_still(path: Path) -> Clip | None:
     """A single image is a one-frame clip; None when OpenCV has no image reader for it."""
-    if path.suffix.lower() in _ANIMATED_SUFFIXES or not cv2.haveImageReader(str(path)):
-        return None
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    with native_path(path) as spelled:
+        if path.suffix.lower() in _ANIMATED_SUFFIXES or not cv2.haveImageReader(spelled):
+            return None
+    try:
+        data = np.fromfile(path, dtype=np.uint8)
+    except OSError as exc:
+        raise ClipError(f"cannot be read ({exc.strerror or exc})", path=path) from None
+    with quiet_stderr():  # libpng and libjpeg print their own complaint; ours is the one line
+        image = cv2.imdecode(data, cv2.IMREAD_COLOR)
     if image is None:
         raise ClipError("looks like an image but cannot be decoded (corrupt or truncated)", path=path)
     image = _as_bgr(image)
@@ -222,12 +235,16 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
             return still
     # FFmpeg writes its diagnostics straight to stderr; our errors say it in one line instead.
     os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+    resources = ExitStack()
+    spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
-        capture = cv2.VideoCapture(text, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
+        capture = cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
     except cv2.error as exc:
+        resources.close()
         raise ClipError(f"OpenCV cannot open it ({exc})", path=text) from exc
     if not capture.isOpened():
         capture.release()
+        resources.close()
         raise ClipError("is not a video or image OpenCV can read (unknown format, or truncated/corrupt)", path=text)
     try:
         ok, image = capture.read()
@@ -235,6 +252,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         ok, image = False, None
     if not ok or image is None:
         capture.release()
+        resources.close()
         raise ClipError("no frame could be decoded (empty, truncated or corrupt clip)", path=text, frame=0)
     image = _as_bgr(image)
     height, width = image.shape[:2]
@@ -248,4 +266,5 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         rate = float(fps) if fps is not None else SEQUENCE_FPS
     info = ClipInfo(path=text, width=width, height=height, fps=rate, frame_count=count)
     return Clip(text, info, partial=partial, capture=capture, first=image,
-                first_time=None if sequence else capture.get(cv2.CAP_PROP_POS_MSEC), sequence=sequence)
+                first_time=None if sequence else capture.get(cv2.CAP_PROP_POS_MSEC), sequence=sequence,
+                resources=resources)

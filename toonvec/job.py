@@ -24,6 +24,7 @@ from .contracts import ClipInfo, Track
 from .errors import ClipError, OptionError, TrackError, UsageError
 from .formats.registry import Exporter, exporters, find_exporter
 from .model import FaceModel, builtin_names, load_model
+from .track.window import check_window as validate_window
 
 #: Longest animation one run makes: 20 minutes at 30 fps. A longer one is refused before any
 #: work, so a runaway input cannot exhaust memory or disk; a window of it may still be exported.
@@ -34,6 +35,8 @@ MIN_FPS, MAX_FPS = 1.0, 120.0
 STILL_FPS = 30.0
 #: Canvas widths toonvec draws.
 MIN_SIZE, MAX_SIZE = 16, 4096
+#: Telegram stickers are this many pixels square.
+STICKER_SIZE = 512
 #: Largest keyframe tolerance, in pixels: past it a face visibly wobbles.
 MAX_TOLERANCE = 50.0
 
@@ -102,10 +105,7 @@ def _number(option: str, value: Any, requirement: str, low: float, high: float, 
 
 def check_window(start: float | None, end: float | None) -> Window:
     """Times in seconds, finite, not negative, in order."""
-    for name, value in (("start", start), ("end", end)):
-        _number(name, value, "a time in seconds from 0 to 1e9", 0.0, 1e9)
-    if start is not None and end is not None and end < start:
-        raise OptionError("end", f"after start ({start:g} s)", end)
+    validate_window(start, end)
     return Window(start, end)
 
 
@@ -207,6 +207,12 @@ def choose_format(output: str | os.PathLike[str] | None, source: str | os.PathLi
     else:
         path = Path(output)
         exporter = find_exporter(path, format)
+        exporter.options_from(options)  # an option the format does not take is the first thing to say
+        implied = path.suffix.lower()
+        owner = next((e for e in exporters().values() if implied in e.extensions), None)
+        if format is not None and owner is not None and owner.name != exporter.name:
+            raise UsageError(f"ends in {implied}, which is {owner.name}, but the format asked for is {exporter.name}; "
+                             "make them agree", path=path)
     return path, exporter, exporter.options_from(options)
 
 
@@ -251,9 +257,14 @@ def make_job(
     """
     _check_numbers(size, fps, face, neutral_frame, options)
     window = check_window(start, end)
+    # A named output that exists is refused before the source is read; a default one comes from the source.
+    opened = open_source(source) if output is None else None
     path, exporter, chosen = choose_format(output, source, format, options)
-    check_output_path(path, force=force)  # an existing output is refused before the source is read
-    opened = open_source(source)
+    if exporter.name == "tgs" and size not in (None, STICKER_SIZE):
+        raise OptionError("size", f"{STICKER_SIZE} for a Telegram sticker (or left out)", size)
+    if opened is None:
+        check_output_path(path, force=force)
+        opened = open_source(source)
     if fps is None and opened.clip.fps > 0 and not MIN_FPS <= opened.clip.fps <= MAX_FPS:
         error = TrackError if opened.track is not None else ClipError
         raise error(f"plays at {opened.clip.fps:g} fps; toonvec writes {MIN_FPS:g}-{MAX_FPS:g} fps, so choose a rate "

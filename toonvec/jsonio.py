@@ -8,6 +8,7 @@ nesting, and reports the first schema violation as the field it is about.
 from __future__ import annotations
 
 import json
+import stat
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -38,13 +39,18 @@ def read_json(path: str | Path, *, max_bytes: int, error: type[ToonvecError], wh
     """Read and parse a JSON file of at most ``max_bytes``."""
     p = Path(path)
     try:
-        if p.is_dir():
+        mode = p.stat().st_mode
+        if stat.S_ISDIR(mode):
             raise error(f"is a directory, not a {what}", path=p)
+        if not stat.S_ISREG(mode):  # a FIFO would block forever, /dev/zero never end
+            raise error(f"is not a regular file, so not a {what}", path=p)
         size = p.stat().st_size
         if size > max_bytes:
             raise error(f"is {size} bytes; a {what} is at most {max_bytes}", path=p)
         with p.open("rb") as fh:
             data = fh.read(max_bytes + 1)
+        if len(data) > max_bytes:
+            raise error(f"grew past {max_bytes} bytes while it was read; a {what} is at most that", path=p)
     except FileNotFoundError:
         raise error(f"no such {what}", path=p) from None
     except PermissionError:

@@ -25,10 +25,11 @@ import numpy as np
 
 from .contracts import Animation, Drawing, ExportReport, Pose, Track
 from .draw.face import draw_face
-from .errors import OptionError, UsageError
+from .errors import OptionError
 from .job import MAX_FPS, MIN_FPS, STILL_FPS, Job, Source, Window, open_source, refuse_beyond_limit
 from .model.facemodel import FaceModel
 from .progress import Progress
+from .track.window import window as limit_to
 from .transform import TimedPose, TransformSettings, track_poses
 
 
@@ -51,7 +52,7 @@ def track_source(source: Source, window: Window = Window(), *, face: int = 0, pa
     ``smoothing`` (see :func:`toonvec.track.track_clip`) applies to a clip; a track file keeps its own.
     """
     if source.track is not None:
-        return _window(source, window)
+        return limit_to(source.track, window.start, window.end, source=source.path)
     from .track import track_clip
 
     with warnings.catch_warnings():
@@ -63,19 +64,6 @@ def track_source(source: Source, window: Window = Window(), *, face: int = 0, pa
 def load_source(path: str | os.PathLike[str], **options: Any) -> Track:
     """The track of a clip or track file (``options`` as for :func:`track_source`)."""
     return track_source(open_source(path), **options)
-
-
-def _window(source: Source, window: Window) -> Track:
-    track = source.track
-    assert track is not None
-    if window.start is None and window.end is None:
-        return track
-    lo = -math.inf if window.start is None else window.start - 1e-9
-    hi = math.inf if window.end is None else window.end + 1e-9
-    frames = tuple(o for o in track.frames if lo <= o.time <= hi)
-    if not frames:
-        raise UsageError(f"no frame of the track lies between {window.start} s and {window.end} s", path=source.path)
-    return replace(track, frames=frames)
 
 
 def timeline_for(track: Track, fps: float | None) -> Timeline:

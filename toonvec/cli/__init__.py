@@ -9,9 +9,12 @@ shown only with ``--verbose``. The library names options as Python does
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import traceback
 from collections.abc import Sequence
+from typing import Any
 
 from .. import __version__
 from ..errors import (
@@ -101,30 +104,96 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def printable(text: str) -> str:
+    """``text`` safe for one terminal line: control characters, escapes and undecodable bytes
+    (file names, a file's own strings) shown as Python escapes, never acted on."""
+    out = []
+    for ch in text:
+        code = ord(ch)
+        if ch == "\\":
+            out.append("\\\\")
+        elif 0xDC80 <= code <= 0xDCFF:  # a byte of a file name that is not UTF-8
+            out.append(f"\\x{code - 0xDC00:02x}")
+        elif ch.isprintable() or ch == " ":
+            out.append(ch)
+        else:
+            out.append(ch.encode("unicode_escape").decode("ascii"))
+    return "".join(out)
+
+
+#: Longest line toonvec prints; a file's own text (a track's warnings) can be any size.
+MAX_LINE = 1000
+
+
+def say(kind: str, text: str) -> None:
+    """One line on stderr, escaped and bounded."""
+    line = printable(text)
+    if len(line) > MAX_LINE:
+        line = line[:MAX_LINE] + f"... ({len(line) - MAX_LINE} more characters)"
+    print(f"toonvec: {kind}{line}", file=sys.stderr)
+
+
+class _Signals:
+    """SIGINT, SIGTERM and SIGHUP all interrupt a run the same way, once.
+
+    The first signal raises KeyboardInterrupt where the program is, so every
+    ``finally`` removes its temporary files; later ones are ignored, so a
+    second Ctrl-C cannot cut that clean-up short.
+    """
+
+    NAMES = ("SIGINT", "SIGTERM", "SIGHUP")
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> _Signals:
+        for name in self.NAMES:
+            number = getattr(signal, name, None)
+            if number is not None and threading.current_thread() is threading.main_thread():
+                self._previous[number] = signal.signal(number, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+
+    def _handle(self, number: int, frame: object) -> None:
+        if self.received is None:
+            self.received = number
+            raise KeyboardInterrupt
+
+    @property
+    def exit_code(self) -> int:
+        """130 for Ctrl-C, and 128 + the signal's number for the others (the shell's convention)."""
+        return Interrupted.exit_code if self.received in (None, signal.SIGINT) else 128 + self.received
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``toonvec`` command; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     verbose = "-v" in argv or "--verbose" in argv
-    try:
-        args = build_parser().parse_args(argv)
-        if not getattr(args, "run", None):
-            build_parser().print_help(sys.stderr)
-            return UsageError.exit_code
-        return args.run(args)
-    except ToonvecError as exc:
-        if verbose:
-            traceback.print_exc()
-        if isinstance(exc, OptionError):
-            exc.option = flag(exc.option)
-        print(f"toonvec: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        if verbose:
-            traceback.print_exc()
-        print("toonvec: interrupted; no partial output was left", file=sys.stderr)
-        return Interrupted.exit_code
-    except BrokenPipeError:
-        return 1
+    with _Signals() as signals:
+        try:
+            args = build_parser().parse_args(argv)
+            if not getattr(args, "run", None):
+                build_parser().print_help(sys.stderr)
+                return UsageError.exit_code
+            return int(args.run(args))
+        except ToonvecError as exc:
+            if verbose:
+                traceback.print_exc()
+            if isinstance(exc, OptionError):
+                exc.option = flag(exc.option)
+            say("error: ", str(exc))
+            return exc.exit_code
+        except KeyboardInterrupt:
+            if verbose:
+                traceback.print_exc()
+            say("", "interrupted; no partial output was left")
+            return signals.exit_code
+        except BrokenPipeError:
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

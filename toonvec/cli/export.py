@@ -7,7 +7,6 @@ checked) and the pipeline runs it; this module only translates and reports.
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..contracts import ExportReport
 
@@ -43,6 +42,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
 def run_export(args: argparse.Namespace) -> int:
     """Export ``args.source`` as an animation; returns the exit code."""
     from ..job import make_job
+    from . import say
     from ..pipeline import run
 
     job = make_job(
@@ -53,8 +53,8 @@ def run_export(args: argparse.Namespace) -> int:
     for report in run(job, progress=not args.quiet):
         if not args.quiet:
             for message in report.warnings:
-                print(f"toonvec: warning: {message}", file=sys.stderr)
-            print(f"toonvec: {summary(report)}", file=sys.stderr)
+                say("warning: ", message)
+            say("", summary(report))
     return 0
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 from ..errors import UsageError
@@ -56,6 +55,7 @@ def default_output(clip: str) -> Path:
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
     from ..api import track
+    from . import say
     from ..atomic import check_output_path, sequence_files
     from ..track import save_track
 
@@ -69,7 +69,7 @@ def run_track(args: argparse.Namespace) -> int:
     save_track(result, output)
     if not args.quiet:
         for message in result.warnings:
-            print(f"toonvec: warning: {message}", file=sys.stderr)
+            say("warning: ", message)
         found = sum(1 for obs in result.frames if obs.found)
-        print(f"toonvec: a face in {found} of {len(result.frames)} frames -> {output}", file=sys.stderr)
+        say("", f"a face in {found} of {len(result.frames)} frames -> {output}")
     return 0

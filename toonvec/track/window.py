@@ -7,19 +7,22 @@ import os
 from dataclasses import replace
 
 from toonvec.contracts import Track
-from toonvec.errors import UsageError
+from toonvec.errors import OptionError, UsageError
 
 #: Frame times within this of a window's edge count as inside it (container times are rounded).
 SLACK = 1e-9
+#: Latest time a window may name (about 31 years): past it, a number is a typo, not a time.
+MAX_SECONDS = 1e9
 
 
 def check_window(start: float | None, end: float | None) -> None:
-    """Refuse a window that is not two times in seconds, 0 or more, in order."""
+    """Refuse a window that is not two times in seconds, 0 or more, in order (naming the option)."""
     for name, value in (("start", start), ("end", end)):
-        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise UsageError(f"{name} must be a time in seconds (0 or more), not {value!r}")
+        if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                                      and math.isfinite(value) and 0 <= value <= MAX_SECONDS):
+            raise OptionError(name, f"a time in seconds from 0 to {MAX_SECONDS:g}", value)
     if start is not None and end is not None and end < start:
-        raise UsageError(f"end ({end} s) comes before start ({start} s)")
+        raise OptionError("end", f"after start ({start:g} s)", end)
 
 
 def window(track: Track, start: float | None, end: float | None, *, source: str | os.PathLike[str]) -> Track:
