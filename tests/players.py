@@ -23,7 +23,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-
 from imaging import ink_mask, iou, png_to_rgba
 
 JS_DIR = Path(__file__).resolve().parent / "js"
@@ -168,6 +167,7 @@ def run_browser(items: dict[str, dict], workdir: Path, width: int, height: int, 
         capture_output=True,
         text=True,
         timeout=BROWSER_TIMEOUT,
+        check=False,
     )
     if result.returncode != 0:
         raise AssertionError(f"render.js failed ({result.returncode}):\n{result.stderr[-4000:]}")

@@ -9,13 +9,14 @@ geometry we claim, and render that geometry with the OpenCV reference.
 
 from __future__ import annotations
 
+import itertools
 import re
 
 import numpy as np
 from lxml import etree
 
-from toonvec.contracts import Drawing, Shape
-from toonvec.contracts import Op, PathOp
+from toonvec.contracts import Drawing, Op, PathOp, Shape
+from toonvec.draw.pens import RecordingPen
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -27,7 +28,7 @@ def _lerp_keyframes(prop: dict, frame: float):
     keys = prop["k"]
     if frame <= keys[0]["t"]:
         return keys[0]["s"][0]
-    for a, b in zip(keys, keys[1:]):
+    for a, b in itertools.pairwise(keys):
         if a["t"] <= frame < b["t"]:
             t = (frame - a["t"]) / (b["t"] - a["t"])
             return {
@@ -61,10 +62,10 @@ def _scalar_at(prop: dict, frame: float) -> float:
         value = prop["k"]
         return float(value[0] if isinstance(value, list) else value)
     keys = prop["k"]
-    first = lambda k: float(k["s"][0] if isinstance(k["s"], list) else k["s"])  # noqa: E731
+    first = lambda k: float(k["s"][0] if isinstance(k["s"], list) else k["s"])
     if frame <= keys[0]["t"]:
         return first(keys[0])
-    for a, b in zip(keys, keys[1:]):
+    for a, b in itertools.pairwise(keys):
         if a["t"] <= frame < b["t"]:
             t = (frame - a["t"]) / (b["t"] - a["t"])
             return (1 - t) * first(a) + t * first(b)
@@ -113,18 +114,12 @@ def parse_path(d: str) -> list[tuple[str, list[float]]]:
 
 
 def path_ops(d: str) -> list[PathOp]:
-    ops = []
+    """SVG path data (absolute M, L, C, Z) as the pen calls it stands for."""
+    pen = RecordingPen()
+    calls = {"M": pen.move_to, "L": pen.line_to, "C": pen.curve_to, "Z": pen.close_path}
     for cmd, nums in parse_path(d):
-        pts = [tuple(nums[k : k + 2]) for k in range(0, len(nums), 2)]
-        if cmd == "M":
-            ops.append(PathOp(Op.MOVE_TO, (pts[0],)))
-        elif cmd == "L":
-            ops.append(PathOp(Op.LINE_TO, (pts[0],)))
-        elif cmd == "C":
-            ops.append(PathOp(Op.CURVE_TO, tuple(pts)))
-        else:
-            ops.append(PathOp(Op.CLOSE_PATH))
-    return ops
+        calls[cmd](*(tuple(nums[k : k + 2]) for k in range(0, len(nums), 2)))
+    return list(pen.recording())
 
 
 def _smil_value(path: etree._Element, time: float) -> str:

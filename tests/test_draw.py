@@ -7,11 +7,10 @@ import pytest
 from lxml import etree
 from poses import eyes_closed_mouth_open
 
+from toonvec.contracts import Drawing, Op
 from toonvec.draw import Pose, check_topology, draw_face
-from toonvec.contracts import Drawing
 from toonvec.draw.drawing import baked
 from toonvec.draw.face import ROUND_VERTICES
-from toonvec.contracts import Op
 from toonvec.errors import TopologyError
 from toonvec.formats.raster import contours, render_rgba
 from toonvec.formats.svg import drawing_to_svg
@@ -41,7 +40,7 @@ def test_every_pose_has_the_same_operations(name: str) -> None:
 def test_the_two_models_share_topology_except_hair_smoothing() -> None:
     male, female = (draw_face(load_model(n)) for n in ("male", "female"))
     assert [s[:2] for s in male.signature()] == [s[:2] for s in female.signature()]
-    rest = lambda d: [s for s in d.signature() if s[0] != "hair"]  # noqa: E731
+    rest = lambda d: [s for s in d.signature() if s[0] != "hair"]
     assert rest(male) == rest(female)
 
 
@@ -137,7 +136,7 @@ def test_roll_is_a_rotation_about_the_pivot() -> None:
     assert [s.path for s in rolled.shapes] == [s.path for s in flat.shapes]  # paths stay upright
     flat_paths = baked(rolled)
     assert flat_paths.rotation == 0.0
-    chin = lambda d: max(p[1] for op in next(s for s in d.shapes if s.name == "face-contour").path for p in op.points)  # noqa: E731
+    chin = lambda d: max(p[1] for op in next(s for s in d.shapes if s.name == "face-contour").path for p in op.points)
     px, py = flat.pivot
     start = next(s for s in flat.shapes if s.name == "nose-bottom").path[0].points[0]
     moved = next(s for s in flat_paths.shapes if s.name == "nose-bottom").path[0].points[0]

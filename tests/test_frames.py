@@ -49,7 +49,7 @@ def test_png_frames_show_their_frame(tmp_path):
     assert names[0] == "frame_00000.png" and names[-1] == "frame_00059.png" and len(names) == 60
     shown = png_to_rgba((tmp_path / "png" / "frame_00040.png").read_bytes())
     assert shown.shape == (512, 512, 4)
-    differs = lambda f: np.abs(shown - render_rgba(drawing_at(f))).max(-1) > 0.1  # noqa: E731
+    differs = lambda f: np.abs(shown - render_rgba(drawing_at(f))).max(-1) > 0.1
     # frame 40 has the eyes shut: the PNG is that frame (to 8-bit rounding), not frame 0
     assert differs(40).sum() == 0 and differs(0).sum() > 500
 
@@ -113,7 +113,7 @@ def test_mp4_preview(tmp_path):
 
 def test_mp4_side_by_side(tmp_path):
     anim = talking_animation(6)
-    sources = lambda: (np.full((240, 320, 3), 40 * k, np.uint8) for k in range(6))  # noqa: E731
+    sources = lambda: (np.full((240, 320, 3), 40 * k, np.uint8) for k in range(6))
     anim = dataclasses.replace(anim, source_frames=sources)
     export_mp4(anim, tmp_path / "b.mp4", PreviewOptions(side_by_side=True))
     cap = cv2.VideoCapture(str(tmp_path / "b.mp4"))

@@ -31,8 +31,9 @@ from synthetic import (
 from toonvec.contracts import Animation, Drawing, Op, PathOp, Shape
 from toonvec.draw.drawing import baked
 from toonvec.errors import ExportError, TopologyError
-from toonvec.formats.keyframes import KeyframeOptions, contour_points
 from toonvec.formats.lottie import export_lottie
+from toonvec.formats.plan import KeyframeOptions
+from toonvec.formats.tracks import contour_points
 
 FRAMES = 60
 TIGHT = 0.02
@@ -171,7 +172,7 @@ def test_closed_contours_drop_the_repeated_vertex(exported):
         assert bez["c"] is closed
         assert len(bez["v"]) == drawn - (1 if closed else 0)
         if closed and ops[-2].op == Op.CURVE_TO:
-            c1, c2, end = ops[-2].points
+            c1, c2, _ = ops[-2].points
             last, first = np.asarray(bez["v"][-1]), np.asarray(bez["v"][0])
             assert np.allclose(last + bez["o"][-1], c1, atol=TIGHT)
             assert np.allclose(first + bez["i"][0], c2, atol=TIGHT)
@@ -244,7 +245,7 @@ def _animation(drawings: list[Drawing]) -> Animation:
 
 
 def test_topology_change_names_the_frame(tmp_path):
-    shape = lambda path: Shape("p", "s", path, "#ff0000", None, 0.0)  # noqa: E731
+    shape = lambda path: Shape("p", "s", path, "#ff0000", None, 0.0)
     good = [Drawing(100, 100, (shape(_square(50 + k)),)) for k in range(5)]
     bad = good[:3] + [Drawing(100, 100, (shape(_square(60, curve=True)),))]
     with pytest.raises(TopologyError) as info:

@@ -13,15 +13,24 @@ import json
 
 import numpy as np
 import pytest
-
-from players import check_capture, only_part, png_file, rlottie_frame, run_browser, schema_errors, svg_only_part
+from players import (
+    check_capture,
+    only_part,
+    png_file,
+    rlottie_frame,
+    run_browser,
+    schema_errors,
+    svg_only_part,
+)
 from readers import lottie_drawing, svg_drawing
 from test_tgs import stricter_problems, tgs_validator_errors
+
 from toonvec.draw.drawing import baked
-from toonvec.formats.keyframes import contour_points, plan_keyframes, read_tracks
 from toonvec.formats.lottie import export_lottie, lottie_bytes
+from toonvec.formats.plan import plan_keyframes
 from toonvec.formats.svg_anim import animated_svg, export_svg_anim
 from toonvec.formats.tgs import export_tgs
+from toonvec.formats.tracks import contour_points, read_tracks
 
 CHECK_FRAMES = (0, 20, 40, 59)
 TIGHT = 0.02
@@ -44,7 +53,7 @@ def clip(obama_clip, tmp_path_factory):
 
 
 def test_files_are_valid(clip):
-    anim, _, folder, reports = clip
+    _, _, folder, reports = clip
     doc = json.loads((folder / "a.json").read_text())
     assert schema_errors(doc) == []
     sticker = json.loads(gzip.decompress((folder / "a.tgs").read_bytes()))
@@ -74,13 +83,13 @@ def test_geometry_within_the_tolerance(clip):
 
 @pytest.fixture(scope="module")
 def tight(clip):
-    anim, drawings, folder, _ = clip
+    anim = clip[0]
     plan = plan_keyframes(read_tracks(anim), TIGHT)
     return json.loads(lottie_bytes(plan)), animated_svg(plan)
 
 
 def test_rlottie_matches_the_reference(clip, tight):
-    anim, drawings, folder, _ = clip
+    _, drawings, folder, _ = clip
     doc = json.loads((folder / "a.json").read_text())
     failing: dict = {}
     for frame in CHECK_FRAMES:

@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from players import (
     agreement,
     check_capture,
@@ -30,10 +29,12 @@ from players import (
 )
 from readers import lottie_drawing, svg_drawing
 from synthetic import CHECK_FRAMES, drawing_at, talking_animation
-from toonvec.formats.keyframes import plan_keyframes, read_tracks
+
 from toonvec.formats.lottie import lottie_bytes
+from toonvec.formats.plan import plan_keyframes
 from toonvec.formats.raster import render_rgba
 from toonvec.formats.svg_anim import animated_svg
+from toonvec.formats.tracks import read_tracks
 
 FRAMES = 60
 FPS = 30

@@ -6,8 +6,8 @@ import pytest
 from imaging import PLAYER_ZOOM, downsample, ink_mask, iou, png_to_rgba
 from poses import eyes_closed_mouth_open
 
-from toonvec.draw import Pose, draw_face
 from toonvec.contracts import Drawing
+from toonvec.draw import Pose, draw_face
 from toonvec.formats.raster import render_rgba
 from toonvec.formats.svg import drawing_to_svg
 from toonvec.model import load_model

@@ -12,15 +12,15 @@ import os
 import numpy as np
 import pytest
 from lxml import etree
-
 from players import MIN_IOU, agreement, png_to_rgba
 from readers import parse_path, svg_drawing
 from synthetic import drawing_at, linear_turn, mouth_only, talking_animation
+
 from toonvec.draw.drawing import baked
-from toonvec.formats.keyframes import contour_points
 from toonvec.formats.lottie import export_lottie
 from toonvec.formats.raster import render_rgba
 from toonvec.formats.svg_anim import export_svg_anim
+from toonvec.formats.tracks import contour_points
 
 FRAMES = 60
 SVG = "{http://www.w3.org/2000/svg}"

@@ -122,7 +122,7 @@ def test_resampling_interpolates_between_frames(tmp_path):
 
     a, b = drawing_at(4, 30), drawing_at(5, 30)
     middle = lottie_drawing(doc, 9)
-    mouth = lambda d: np.array([p for op in d.only("mouth").shapes[0].path for p in op.points])  # noqa: E731
+    mouth = lambda d: np.array([p for op in d.only("mouth").shapes[0].path for p in op.points])
     assert np.allclose(mouth(middle), (mouth(a) + mouth(b)) / 2, atol=0.3)
 
 

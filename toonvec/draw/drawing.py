@@ -7,7 +7,7 @@ from dataclasses import replace
 from ..contracts import Drawing
 from ..errors import TopologyError
 from ..geometry import Affine
-from .pens import RecordingPen, TransformPen, replay
+from .pens import transformed
 
 
 def head_transform(drawing: Drawing) -> Affine:
@@ -20,12 +20,8 @@ def baked(drawing: Drawing) -> Drawing:
     if drawing.rotation == 0.0:
         return drawing
     t = head_transform(drawing)
-    shapes = []
-    for s in drawing.shapes:
-        pen = RecordingPen()
-        replay(s.path, TransformPen(pen, t))
-        shapes.append(replace(s, path=pen.recording()))
-    return replace(drawing, shapes=tuple(shapes), rotation=0.0)
+    shapes = tuple(replace(s, path=transformed(s.path, t)) for s in drawing.shapes)
+    return replace(drawing, shapes=shapes, rotation=0.0)
 
 
 def check_topology(reference: Drawing, other: Drawing, *, frame: int | None = None) -> None:

@@ -2,7 +2,8 @@
 
 A recording is plain data, a tuple of :class:`PathOp`, so every backend (SVG,
 Lottie, the OpenCV raster) consumes the same thing and the topology of two
-frames can be compared operation by operation.
+frames can be compared operation by operation. :func:`replay` is the only
+code that reads the operations; a backend is a pen it feeds.
 
 Convention that every backend relies on: a closed contour's last segment ends
 exactly on the contour's first point, and is followed by ``close_path``. The
@@ -73,18 +74,26 @@ class TransformPen:
 
 
 def replay(recording: Recording, pen: Pen) -> None:
-    """Feed a recording into another pen."""
+    """Feed a recording into a pen: the one interpreter of pen operations, so backends are pens."""
     for op in recording:
-        if op.op == Op.MOVE_TO:
-            pen.move_to(op.points[0])
-        elif op.op == Op.LINE_TO:
-            pen.line_to(op.points[0])
-        elif op.op == Op.CURVE_TO:
-            pen.curve_to(*op.points)
-        elif op.op == Op.CLOSE_PATH:
-            pen.close_path()
-        else:
-            raise ValueError(f"unknown pen operation {op.op!r}")
+        match op.op:
+            case Op.MOVE_TO:
+                pen.move_to(op.points[0])
+            case Op.LINE_TO:
+                pen.line_to(op.points[0])
+            case Op.CURVE_TO:
+                pen.curve_to(*op.points)
+            case Op.CLOSE_PATH:
+                pen.close_path()
+            case _:
+                raise ValueError(f"unknown pen operation {op.op!r}")
+
+
+def transformed(recording: Recording, transform: Affine) -> Recording:
+    """The recording with every point mapped through ``transform``."""
+    pen = RecordingPen()
+    replay(recording, TransformPen(pen, transform))
+    return pen.recording()
 
 
 def _pt(p: Point) -> Point:

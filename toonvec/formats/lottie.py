@@ -1,8 +1,8 @@
 """Lottie JSON: one shape layer, one group per face part, animated shape paths.
 
-The few Lottie objects toonvec emits are frozen dataclasses; each field
-declares its JSON key next to its Python name (``key("c")``), and one
-function, :func:`to_json`, turns them into plain JSON. What must be written
+The few Lottie objects toonvec emits are frozen dataclasses; one table,
+:data:`LOTTIE_KEYS`, maps their Python field names to the terse JSON keys, and
+one function, :func:`to_json`, turns them into plain JSON. What must be written
 and why is in FORMATS.md (measured on rlottie, lottie-web and python-lottie):
 ``v`` for rlottie, ``ip``/``op``/``st``/``ks`` on the layer, ``a p s r o`` on
 every group transform, ``lc``/``lj``/``ml`` on strokes, easing on every
@@ -13,26 +13,18 @@ the shapes inside them are written in reverse painting order.
 from __future__ import annotations
 
 import dataclasses
-import gzip
 import json
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, ClassVar
 
 import numpy as np
 
-from ..atomic import write_bytes_atomic
 from ..contracts import Animation, ExportReport, ProgressCallback
-from .keyframes import (
-    KeyframeOptions,
-    KeyframePlan,
-    ShapeKeys,
-    plan_keyframes,
-    plan_report,
-    read_tracks,
-    split_contours,
-)
+from .plan import KeyframeOptions, KeyframePlan, ShapeKeys, export_plan, part_runs
+from .tracks import split_contours
 
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
 BODYMOVIN_VERSION = "5.7.0"
@@ -42,13 +34,54 @@ COLOUR_PLACES = 3
 PIVOT_PLACES = 3
 #: Decimal places of stroke widths.
 WIDTH_PLACES = 2
-
-
-def key(name: str, default: Any = dataclasses.MISSING) -> Any:
-    """A dataclass field written under the Lottie key ``name``."""
-    if default is dataclasses.MISSING:
-        return field(metadata={"key": name})
-    return field(default=default, metadata={"key": name})
+#: The one table from Python field names to Lottie's JSON keys (a name means the same in every object).
+LOTTIE_KEYS: Mapping[str, str] = MappingProxyType(
+    {
+        "anchor": "a",
+        "animated": "a",
+        "assets": "assets",
+        "auto_orient": "ao",
+        "blend_mode": "bm",
+        "cap": "lc",
+        "closed": "c",
+        "colour": "c",
+        "ease_in": "i",
+        "ease_out": "o",
+        "fps": "fr",
+        "height": "h",
+        "in_point": "ip",
+        "in_tangents": "i",
+        "index": "ind",
+        "items": "it",
+        "join": "lj",
+        "keyframes": "k",
+        "layers": "layers",
+        "miter_limit": "ml",
+        "name": "nm",
+        "opacity": "o",
+        "out_point": "op",
+        "out_tangents": "o",
+        "position": "p",
+        "rotation": "r",
+        "rule": "r",
+        "scale": "s",
+        "shape": "ks",
+        "shapes": "shapes",
+        "start": "s",
+        "start_time": "st",
+        "stretch": "sr",
+        "tgs": "tgs",
+        "three_d": "ddd",
+        "time": "t",
+        "transform": "ks",
+        "value": "k",
+        "version": "v",
+        "vertices": "v",
+        "width": "w",
+        "x": "x",
+        "y": "y",
+    }
+)
 
 
 def to_json(value: Any) -> Any:
@@ -61,7 +94,7 @@ def to_json(value: Any) -> Any:
         for f in dataclasses.fields(value):
             item = getattr(value, f.name)
             if item is not None:
-                out[f.metadata["key"]] = to_json(item)
+                out[LOTTIE_KEYS[f.name]] = to_json(item)
         return out
     if isinstance(value, (list, tuple)):
         return [to_json(v) for v in value]
@@ -79,16 +112,16 @@ def to_json(value: Any) -> Any:
 class Static:
     """A property that never changes."""
 
-    animated: int = key("a", 0)
-    value: Any = key("k")
+    animated: int = 0
+    value: Any
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Easing:
     """One easing handle of a keyframe (scalars: shape keyframes animate a single value)."""
 
-    x: float = key("x")
-    y: float = key("y")
+    x: float
+    y: float
 
 
 LINEAR_OUT = Easing(x=0, y=0)
@@ -97,111 +130,111 @@ LINEAR_IN = Easing(x=1, y=1)
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Keyframe:
-    """Value ``value`` from frame ``time``; the last keyframe has no easing."""
+    """Value ``start`` from frame ``time``; the last keyframe has no easing."""
 
-    time: float = key("t")
-    value: Sequence[Any] = key("s")
-    ease_out: Easing | None = key("o", None)
-    ease_in: Easing | None = key("i", None)
+    time: float
+    start: Sequence[Any]
+    ease_out: Easing | None = None
+    ease_in: Easing | None = None
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Animated:
-    animated: int = key("a", 1)
-    keyframes: Sequence[Keyframe] = key("k")
+    animated: int = 1
+    keyframes: Sequence[Keyframe]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Bezier:
     """Vertices in absolute coordinates; tangents relative to their vertex."""
 
-    closed: bool = key("c")
-    vertices: Any = key("v")
-    in_tangents: Any = key("i")
-    out_tangents: Any = key("o")
+    closed: bool
+    vertices: Any
+    in_tangents: Any
+    out_tangents: Any
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ShapePath:
     TYPE: ClassVar[str] = "sh"
-    name: str | None = key("nm", None)
-    shape: Static | Animated = key("ks")
+    name: str | None = None
+    shape: Static | Animated
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Fill:
     TYPE: ClassVar[str] = "fl"
-    colour: Static = key("c")
-    opacity: Static = key("o", Static(value=100))
-    rule: int = key("r", 1)  # nonzero, as SVG and OpenCV fill
+    colour: Static
+    opacity: Static = Static(value=100)
+    rule: int = 1  # nonzero, as SVG and OpenCV fill
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Stroke:
     TYPE: ClassVar[str] = "st"
-    colour: Static = key("c")
-    opacity: Static = key("o", Static(value=100))
-    width: Static = key("w")
-    cap: int = key("lc", 2)  # round
-    join: int = key("lj", 2)  # round
-    miter_limit: float = key("ml", 4)
+    colour: Static
+    opacity: Static = Static(value=100)
+    width: Static
+    cap: int = 2  # round
+    join: int = 2  # round
+    miter_limit: float = 4
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class GroupTransform:
     TYPE: ClassVar[str] = "tr"
-    anchor: Static = key("a", Static(value=(0, 0)))
-    position: Static = key("p", Static(value=(0, 0)))
-    scale: Static = key("s", Static(value=(100, 100)))
-    rotation: Static = key("r", Static(value=0))
-    opacity: Static = key("o", Static(value=100))
+    anchor: Static = Static(value=(0, 0))
+    position: Static = Static(value=(0, 0))
+    scale: Static = Static(value=(100, 100))
+    rotation: Static = Static(value=0)
+    opacity: Static = Static(value=100)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Group:
     TYPE: ClassVar[str] = "gr"
-    name: str = key("nm")
-    items: Sequence[Any] = key("it")
+    name: str
+    items: Sequence[Any]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class LayerTransform:
-    opacity: Static = key("o", Static(value=100))
-    rotation: Static | Animated = key("r", Static(value=0))
-    position: Static = key("p", Static(value=(0, 0, 0)))
-    anchor: Static = key("a", Static(value=(0, 0, 0)))
-    scale: Static = key("s", Static(value=(100, 100, 100)))
+    opacity: Static = Static(value=100)
+    rotation: Static | Animated = Static(value=0)
+    position: Static = Static(value=(0, 0, 0))
+    anchor: Static = Static(value=(0, 0, 0))
+    scale: Static = Static(value=(100, 100, 100))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ShapeLayer:
     TYPE: ClassVar[int] = 4
-    index: int = key("ind", 1)
-    name: str = key("nm")
-    in_point: float = key("ip", 0)
-    out_point: float = key("op")
-    start_time: float = key("st", 0)
-    stretch: float = key("sr", 1)
-    auto_orient: int = key("ao", 0)
-    blend_mode: int = key("bm", 0)
-    three_d: int = key("ddd", 0)
-    transform: LayerTransform = key("ks", LayerTransform())
-    shapes: Sequence[Group] = key("shapes")
+    index: int = 1
+    name: str
+    in_point: float = 0
+    out_point: float
+    start_time: float = 0
+    stretch: float = 1
+    auto_orient: int = 0
+    blend_mode: int = 0
+    three_d: int = 0
+    transform: LayerTransform = LayerTransform()
+    shapes: Sequence[Group]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Composition:
-    tgs: int | None = key("tgs", None)
-    version: str = key("v", BODYMOVIN_VERSION)
-    name: str = key("nm")
-    fps: float = key("fr")
-    in_point: float = key("ip", 0)
-    out_point: float = key("op")
-    width: int = key("w")
-    height: int = key("h")
-    three_d: int = key("ddd", 0)
-    assets: Sequence[Any] = key("assets", ())
-    layers: Sequence[ShapeLayer] = key("layers")
+    tgs: int | None = None
+    version: str = BODYMOVIN_VERSION
+    name: str
+    fps: float
+    in_point: float = 0
+    out_point: float
+    width: int
+    height: int
+    three_d: int = 0
+    assets: Sequence[Any] = ()
+    layers: Sequence[ShapeLayer]
 
 
 def colour(hex_colour: str) -> Static:
@@ -244,26 +277,14 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
     return Group(name=shape.name, items=items)
 
 
-def part_runs(shapes: Sequence[ShapeKeys]) -> list[tuple[str, list[ShapeKeys]]]:
-    """Consecutive shapes of one part, in painting order (a part split by another stays split)."""
-    runs: list[tuple[str, list[ShapeKeys]]] = []
-    for s in shapes:
-        part = s.track.shape.part
-        if runs and runs[-1][0] == part:
-            runs[-1][1].append(s)
-        else:
-            runs.append((part, [s]))
-    return runs
-
-
 def _keyframes(frames: Sequence[int], values: Sequence[Any]) -> Animated:
     """Linear keyframes; every one but the last carries its easing (rlottie needs it)."""
     last = len(frames) - 1
     return Animated(
         keyframes=[
-            Keyframe(time=t, value=values[k])
+            Keyframe(time=t, start=values[k])
             if k == last
-            else Keyframe(time=t, value=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
+            else Keyframe(time=t, start=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
             for k, t in enumerate(frames)
         ]
     )
@@ -309,32 +330,11 @@ def lottie_bytes(plan: KeyframePlan, *, tgs: bool = False) -> bytes:
     return json.dumps(data, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
 
 
-def gzip_bytes(data: bytes) -> bytes:
-    """gzip with no timestamp or name, so output is reproducible."""
-    return gzip.compress(data, compresslevel=9, mtime=0)
-
-
-def export_plan(
-    animation: Animation,
-    path: str | Path,
-    *,
-    format: str,
-    encode: Callable[[KeyframePlan], bytes],
-    tolerance: float,
-    progress: ProgressCallback | None,
-) -> ExportReport:
-    """Plan the keyframes of ``animation``, write what ``encode`` makes of them, and report."""
-    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
-    data = encode(plan)
-    write_bytes_atomic(path, data)
-    return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))
-
-
 def export_lottie(
     animation: Animation,
     path: str | Path,
-    options: KeyframeOptions = KeyframeOptions(),
+    options: KeyframeOptions | None = None,
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as Lottie JSON; keyframes within ``options.tolerance`` px are dropped."""
-    return export_plan(animation, path, format="lottie", encode=lottie_bytes, tolerance=options.tolerance, progress=progress)
+    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_bytes)

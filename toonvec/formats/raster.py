@@ -9,6 +9,7 @@ OpenCV draws thick lines with round caps and joins, so every backend does.
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -16,9 +17,10 @@ import cv2
 import numpy as np
 
 from ..atomic import atomic_path
-from ..contracts import Drawing, Op, Recording, Shape
+from ..contracts import Drawing, Point, Recording, Shape
 from ..draw.curves import flatten_cubic
 from ..draw.drawing import baked
+from ..draw.pens import replay
 from ..errors import ExportError
 
 SUPERSAMPLE = 8
@@ -28,33 +30,50 @@ SHIFT_BITS = 4
 MAX_CHORD = 0.75
 
 
+class FlattenPen:
+    """A pen that flattens curves into polylines (points, closed), in canvas coordinates."""
+
+    def __init__(self) -> None:
+        self._polylines: list[tuple[np.ndarray, bool]] = []
+        self._current: list[np.ndarray] = []
+        self._last = np.zeros(2)
+
+    def _finish(self, closed: bool) -> None:
+        if self._current:
+            self._polylines.append((np.vstack(self._current), closed))
+            self._current = []
+
+    def move_to(self, p: Point) -> None:
+        self._finish(False)
+        self._last = np.asarray(p, dtype=float)
+        self._current = [self._last[None]]
+
+    def line_to(self, p: Point) -> None:
+        self._last = np.asarray(p, dtype=float)
+        self._current.append(self._last[None])
+
+    def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
+        last = self._last
+        seg = ((float(last[0]), float(last[1])), c1, c2, p)
+        length = sum(math.dist(a, b) for a, b in itertools.pairwise(seg))
+        steps = max(4, math.ceil(length / MAX_CHORD))
+        self._current.append(flatten_cubic(seg, steps))
+        self._last = np.asarray(p, dtype=float)
+
+    def close_path(self) -> None:
+        self._finish(True)
+
+    def finish(self) -> list[tuple[np.ndarray, bool]]:
+        """Every polyline drawn, an open last contour included."""
+        self._finish(False)
+        return self._polylines
+
+
 def contours(recording: Recording) -> list[tuple[np.ndarray, bool]]:
     """Flatten a recording into polylines (points, closed) in canvas coordinates."""
-    out: list[tuple[np.ndarray, bool]] = []
-    current: list[np.ndarray] = []
-    last = np.zeros(2)
-    for op in recording:
-        if op.op == Op.MOVE_TO:
-            if current:
-                out.append((np.vstack(current), False))
-            last = np.asarray(op.points[0], dtype=float)
-            current = [last[None]]
-        elif op.op == Op.LINE_TO:
-            last = np.asarray(op.points[0], dtype=float)
-            current.append(last[None])
-        elif op.op == Op.CURVE_TO:
-            c1, c2, end = op.points
-            seg = ((float(last[0]), float(last[1])), c1, c2, end)
-            length = sum(math.dist(a, b) for a, b in zip(seg, seg[1:]))
-            steps = max(4, math.ceil(length / MAX_CHORD))
-            current.append(flatten_cubic(seg, steps))
-            last = np.asarray(op.points[2], dtype=float)
-        elif op.op == Op.CLOSE_PATH and current:
-            out.append((np.vstack(current), True))
-            current = []
-    if current:
-        out.append((np.vstack(current), False))
-    return out
+    pen = FlattenPen()
+    replay(recording, pen)
+    return pen.finish()
 
 
 def _hex_to_rgb(colour: str) -> np.ndarray:

@@ -13,18 +13,17 @@ from collections.abc import Iterator
 
 from ..contracts import Animation, Drawing, PathOp, Shape
 from ..draw.drawing import check_topology
-from ..draw.pens import RecordingPen, TransformPen, replay
+from ..draw.pens import transformed
 from ..errors import ExportError
 from ..geometry import Affine
 
 
 def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:
     """The drawing mapped through ``transform`` onto a ``width`` x ``height`` canvas."""
-    shapes = []
-    for s in drawing.shapes:
-        rec = RecordingPen()
-        replay(s.path, TransformPen(rec, transform))
-        shapes.append(Shape(s.part, s.name, rec.recording(), s.fill, s.stroke, s.stroke_width * transform.mean_scale))
+    shapes = [
+        Shape(s.part, s.name, transformed(s.path, transform), s.fill, s.stroke, s.stroke_width * transform.mean_scale)
+        for s in drawing.shapes
+    ]
     # A uniform scale and shift commute with a rotation about the moved pivot.
     return Drawing(width, height, tuple(shapes), drawing.title, drawing.rotation, transform.apply(drawing.pivot))
 

@@ -60,8 +60,8 @@ class Exporter:
 def exporters() -> Mapping[str, Exporter]:
     """Every format, by name, in the order the CLI lists them."""
     from .frames import FrameOptions, export_png_frames, export_svg_frames
-    from .keyframes import KeyframeOptions
     from .lottie import export_lottie
+    from .plan import KeyframeOptions
     from .svg_anim import export_svg_anim
     from .tgs import StickerOptions, export_tgs
     from .video import PreviewOptions, export_mp4

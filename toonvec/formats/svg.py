@@ -14,7 +14,8 @@ from pathlib import Path
 from lxml import etree
 
 from ..atomic import write_bytes_atomic
-from ..contracts import Drawing, Op, Recording, Shape
+from ..contracts import Drawing, Point, Recording, Shape
+from ..draw.pens import replay
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -29,20 +30,38 @@ def fmt(value: float, places: int = PLACES) -> str:
     return "0" if text in ("-0", "") else text
 
 
+class PathDataPen:
+    """A pen that writes SVG path data: absolute commands only, one per pen call (never shortened)."""
+
+    def __init__(self, places: int = PLACES) -> None:
+        self._places = places
+        self._parts: list[str] = []
+
+    def _command(self, letter: str, *points: Point) -> None:
+        coords = " ".join(f"{fmt(x, self._places)} {fmt(y, self._places)}" for x, y in points)
+        self._parts.append(f"{letter}{coords}")
+
+    def move_to(self, p: Point) -> None:
+        self._command("M", p)
+
+    def line_to(self, p: Point) -> None:
+        self._command("L", p)
+
+    def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
+        self._command("C", c1, c2, p)
+
+    def close_path(self) -> None:
+        self._command("Z")
+
+    def data(self) -> str:
+        return " ".join(self._parts)
+
+
 def path_data(recording: Recording, places: int = PLACES) -> str:
-    """SVG path data with absolute commands only, one command per pen call (never shortened)."""
-    parts: list[str] = []
-    for op in recording:
-        coords = " ".join(f"{fmt(x, places)} {fmt(y, places)}" for x, y in op.points)
-        if op.op == Op.MOVE_TO:
-            parts.append(f"M{coords}")
-        elif op.op == Op.LINE_TO:
-            parts.append(f"L{coords}")
-        elif op.op == Op.CURVE_TO:
-            parts.append(f"C{coords}")
-        elif op.op == Op.CLOSE_PATH:
-            parts.append("Z")
-    return " ".join(parts)
+    """SVG path data of a recording (see :class:`PathDataPen`)."""
+    pen = PathDataPen(places)
+    replay(recording, pen)
+    return pen.data()
 
 
 def shape_attributes(shape: Shape) -> dict[str, str]:

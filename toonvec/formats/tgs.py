@@ -17,9 +17,10 @@ from pathlib import Path
 from ..atomic import write_bytes_atomic
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
-from .keyframes import plan_keyframes, plan_report, read_tracks
-from .lottie import gzip_bytes, lottie_bytes
+from .lottie import lottie_bytes
+from .plan import gzip_bytes, plan_keyframes, plan_report
 from .reframe import fit_canvas, resample
+from .tracks import read_tracks
 
 SIZE = 512
 MAX_SECONDS = 3.0

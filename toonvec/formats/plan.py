@@ -1,0 +1,183 @@
+"""The keyframe plan shared by Lottie and the animated SVG: what to keep, how to round, how far off.
+
+Both formats are written from the same plan (same kept frames, same rounded
+numbers), so they show the same geometry. Numbers are rounded to the fewest
+decimal places whose rounding error is at most half the tolerance; the
+reduction gets the rest. The error reported is measured afterwards, from the
+rounded numbers, against the exact drawings.
+
+The head's roll (``Drawing.rotation`` about ``Drawing.pivot``) is one more
+track, a single angle per frame: a share of the budget goes to it (an angle
+error moves a point by at most the angle times its distance from the pivot),
+the rest to the paths, and the error is measured on the rotated points.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_bytes_atomic
+from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
+from ..errors import ExportError
+from ..geometry import rotate_points
+from .reduction import (
+    deviation,
+    interpolate,
+    places_for,
+    reduce_keyframes,
+    rounding_error,
+)
+from .tracks import ShapeTrack, Tracks, read_tracks
+
+#: Smallest tolerance accepted, in pixels (below it rounding alone would use it up).
+MIN_TOLERANCE = 0.001
+#: Decimal places of the roll angle: 1/2000 degree moves a point 512 px away by 0.005 px.
+ANGLE_PLACES = 3
+#: Share of the error budget given to the roll.
+ROTATION_SHARE = 0.05
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframeOptions:
+    """Options of the keyframed formats (Lottie, animated SVG): the error keyframe reduction may leave."""
+
+    #: Largest distance, in canvas pixels, between any control point shown and the exact drawing.
+    tolerance: float = DEFAULT_TOLERANCE
+
+
+@dataclass(frozen=True, slots=True)
+class Keys:
+    """Kept keyframes: frame numbers and the rounded values at them (the head's roll: degrees)."""
+
+    frames: tuple[int, ...]
+    values: np.ndarray
+
+    @property
+    def static(self) -> bool:
+        return len(self.frames) == 1
+
+
+@dataclass(frozen=True, slots=True)
+class ShapeKeys(Keys):
+    """The keyframes kept for one shape: ``values`` are its rounded control points."""
+
+    track: ShapeTrack
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframePlan:
+    """What an animated exporter writes, and how close it stays to the drawings."""
+
+    tracks: Tracks
+    tolerance: float
+    places: int
+    shapes: tuple[ShapeKeys, ...]
+    max_error: float
+    rotation: Keys
+
+    @property
+    def kept(self) -> int:
+        return sum(len(s.frames) for s in self.shapes)
+
+    @property
+    def total(self) -> int:
+        return len(self.shapes) * self.tracks.frame_count
+
+
+def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
+    """Keyframes of the roll, so that no point moves more than ``budget`` px from where it should be."""
+    if not np.any(tracks.rotation):
+        return Keys((0,), np.zeros(1))
+    radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
+    # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
+    arc = np.radians(tracks.rotation)[:, None, None] * radius
+    frames = reduce_keyframes(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget)
+    return Keys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
+
+
+def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE) -> KeyframePlan:
+    """Choose keyframes and rounding for every shape and the roll; measure the error actually left."""
+    if not tolerance >= MIN_TOLERANCE:
+        raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
+    places = places_for(tolerance)
+    budget = tolerance - rounding_error(places)
+    rolled = bool(np.any(tracks.rotation))
+    rotation = _plan_rotation(tracks, ROTATION_SHARE * budget)
+    path_budget = budget * (1.0 - ROTATION_SHARE) if rolled else budget
+    shown_angle = interpolate(rotation.frames, rotation.values[:, None, None], tracks.frame_count)[:, 0, 0]
+    keys: list[ShapeKeys] = []
+    worst = 0.0
+    for track in tracks.shapes:
+        frames = reduce_keyframes(track.points, path_budget)
+        values = np.round(track.points[list(frames)], places) + 0.0
+        shown = interpolate(frames, values, tracks.frame_count)
+        if rolled:
+            error = rotate_points(shown, radians(shown_angle), tracks.pivot) - rotate_points(track.points, radians(tracks.rotation), tracks.pivot)
+        else:
+            error = shown - track.points
+        worst = max(worst, deviation(error))
+        keys.append(ShapeKeys(frames=frames, values=values, track=track))
+    return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
+
+
+def plan_report(format: str, path: str | os.PathLike[str], plan: KeyframePlan, size: int, gzipped: int) -> ExportReport:
+    """The report of a vector export of ``size`` bytes written from ``plan``."""
+    tracks = plan.tracks
+    return ExportReport(
+        format=format,
+        path=os.fspath(path),
+        frames=tracks.frame_count,
+        duration=tracks.frame_count / tracks.fps,
+        bytes=size,
+        gzipped_bytes=gzipped,
+        keyframes_kept=plan.kept,
+        keyframes_total=plan.total,
+        max_error=plan.max_error,
+        tolerance=plan.tolerance,
+    )
+
+
+def radians(degrees: np.ndarray) -> np.ndarray:
+    """Per-frame angles in degrees as radians, shaped to broadcast over a frame's points."""
+    return np.radians(np.asarray(degrees, dtype=float))[:, None]
+
+
+def part_runs(shapes: Sequence[ShapeKeys]) -> list[tuple[str, list[ShapeKeys]]]:
+    """Consecutive shapes of one part, in painting order (a part split by another stays split)."""
+    runs: list[tuple[str, list[ShapeKeys]]] = []
+    for s in shapes:
+        part = s.track.shape.part
+        if runs and runs[-1][0] == part:
+            runs[-1][1].append(s)
+        else:
+            runs.append((part, [s]))
+    return runs
+
+
+def gzip_bytes(data: bytes) -> bytes:
+    """gzip with no timestamp or name, so output is reproducible."""
+    return gzip.compress(data, compresslevel=9, mtime=0)
+
+
+def export_plan(
+    animation: Animation,
+    path: str | Path,
+    options: KeyframeOptions | None,
+    progress: ProgressCallback | None,
+    *,
+    format: str,
+    encode: Callable[[KeyframePlan], bytes],
+) -> ExportReport:
+    """Plan the keyframes of ``animation`` (default options if none), write what ``encode`` makes of them, and report."""
+    tolerance = (options or KeyframeOptions()).tolerance
+    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
+    data = encode(plan)
+    write_bytes_atomic(path, data)
+    return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))

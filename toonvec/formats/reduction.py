@@ -1,0 +1,97 @@
+"""Keyframe reduction: which frames a linear player needs, and how many decimals to write.
+
+Lottie and the animated SVG interpolate linearly between keyframes, so a
+keyframe is dropped when interpolating its kept neighbours reproduces every
+control point within the budget. A cubic Bezier is a convex combination of
+its control points, so the same bound holds for every point of the drawn
+curve.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+#: Most decimal places written, whatever the tolerance.
+MAX_PLACES = 4
+
+
+def rounding_error(places: int) -> float:
+    """Largest distance a point moves when both coordinates are rounded to ``places``."""
+    return math.sqrt(2.0) * 0.5 * 10.0**-places
+
+
+def places_for(tolerance: float) -> int:
+    """Fewest decimal places whose rounding uses at most half the tolerance."""
+    for places in range(MAX_PLACES + 1):
+        if rounding_error(places) <= tolerance / 2:
+            return places
+    return MAX_PLACES
+
+
+def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
+    """Frames to keep so that linear interpolation stays within ``budget`` of ``points``.
+
+    ``points`` is (frames, n, 2). One keyframe (frame 0) when every frame is
+    within the budget of the first: the path is static. Otherwise the first
+    and last frames are kept, and from each kept frame the next is pushed as
+    far as it will go (galloping, then bisecting). Every accepted span is
+    checked on every frame inside it, so the bound holds even where the
+    search misses a longer span.
+    """
+    count = len(points)
+    if count == 1 or deviation(points - points[0]) <= budget:
+        return (0,)
+    kept = [0]
+    a = 0
+    while a < count - 1:
+        good, step = a + 1, 1
+        bad = None
+        while True:
+            b = min(a + 2 * step, count - 1)
+            if _span_fits(points, a, b, budget):
+                good = b
+                if b == count - 1:
+                    break
+                step *= 2
+            else:
+                bad = b
+                break
+        if bad is not None:
+            while bad - good > 1:
+                mid = (good + bad) // 2
+                if _span_fits(points, a, mid, budget):
+                    good = mid
+                else:
+                    bad = mid
+        kept.append(good)
+        a = good
+    return tuple(kept)
+
+
+def _span_fits(points: np.ndarray, a: int, b: int, budget: float) -> bool:
+    if b - a < 2:
+        return True
+    t = (np.arange(a + 1, b) - a) / (b - a)
+    lerp = points[a] + t[:, None, None] * (points[b] - points[a])
+    return deviation(lerp - points[a + 1 : b]) <= budget
+
+
+def deviation(diff: np.ndarray) -> float:
+    """The longest of the (..., 2) differences ``diff``: how far the worst point is off."""
+    if diff.size == 0:
+        return 0.0
+    return float(np.sqrt((diff**2).sum(axis=-1)).max())
+
+
+def interpolate(frames: Sequence[int], values: np.ndarray, count: int) -> np.ndarray:
+    """What a linear player shows at every frame 0..count-1, from keyframes ``frames``."""
+    if len(frames) == 1:
+        return np.broadcast_to(values[0], (count, *values.shape[1:]))
+    keys = np.asarray(frames)
+    f = np.arange(count)
+    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
+    t = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)[:, None, None]
+    return values[j] * (1.0 - t) + values[j + 1] * t

@@ -1,0 +1,200 @@
+"""Control-point tracks: an animation read once into numbers, shape by shape.
+
+Lottie and the animated SVG both morph a path vertex by vertex, so both are
+written from the same tracks: every shape becomes a track of absolute control
+points per frame (vertices, and the incoming and outgoing tangent handles).
+Reading them is also where every frame is checked against the first, since a
+track only means something when every frame has the same contours.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contracts import Animation, Drawing, Point, ProgressCallback, Recording, Shape
+from ..draw.drawing import check_topology
+from ..draw.pens import Pen, replay
+from ..errors import ExportError, TopologyError
+
+
+@dataclass(frozen=True, slots=True)
+class ContourLayout:
+    """One contour of a path: how many vertices, and whether it closes."""
+
+    size: int
+    closed: bool
+
+
+@dataclass(frozen=True, slots=True)
+class ShapeTrack:
+    """One shape over the whole animation.
+
+    ``points[f]`` holds frame f's control points in absolute canvas
+    coordinates, contour after contour, each contour as its ``size``
+    vertices, then their incoming handles, then their outgoing handles. A
+    straight segment's handles sit on its vertices (zero tangents).
+    """
+
+    shape: Shape
+    layout: tuple[ContourLayout, ...]
+    points: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class Tracks:
+    """Every shape's track, in painting order (first is the bottom)."""
+
+    width: int
+    height: int
+    fps: float
+    frame_count: int
+    title: str
+    shapes: tuple[ShapeTrack, ...]
+    #: The head's roll per frame (degrees, clockwise) and the point it turns about.
+    rotation: np.ndarray
+    pivot: tuple[float, float]
+
+
+class ContourPen:
+    """A pen that keeps contours of absolute control points (see :class:`ShapeTrack`).
+
+    A closed contour's last segment ends on its first point (the pen
+    convention), so its final vertex is dropped structurally, whatever the
+    coordinates, and that segment's handles become the closing segment's: the
+    outgoing handle of the last kept vertex and the incoming one of the first.
+    """
+
+    def __init__(self) -> None:
+        self._layouts: list[ContourLayout] = []
+        self._blocks: list[np.ndarray] = []
+        self._verts: list[Point] = []
+        self._ins: list[Point] = []
+        self._outs: list[Point] = []
+
+    def _add(self, p: Point, incoming: Point, outgoing: Point) -> None:
+        self._verts.append(p)
+        self._ins.append(incoming)
+        self._outs.append(outgoing)
+
+    def _finish(self, closed: bool) -> None:
+        verts, ins, outs = self._verts, self._ins, self._outs
+        if not verts:
+            return
+        if closed and len(verts) > 1:
+            verts.pop()
+            outs.pop()
+            ins[0] = ins.pop()
+        self._layouts.append(ContourLayout(len(verts), closed))
+        self._blocks.append(np.array(verts + ins + outs, dtype=float))
+        for points in (verts, ins, outs):
+            points.clear()
+
+    def move_to(self, p: Point) -> None:
+        self._finish(False)
+        self._add(p, p, p)
+
+    def line_to(self, p: Point) -> None:
+        self._add(p, p, p)
+
+    def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
+        self._outs[-1] = c1
+        self._add(p, c2, p)
+
+    def close_path(self) -> None:
+        self._finish(True)
+
+    def finish(self) -> tuple[tuple[ContourLayout, ...], np.ndarray]:
+        """The layout of every contour drawn (an open last one included) and their control points."""
+        self._finish(False)
+        points = np.vstack(self._blocks) if self._blocks else np.zeros((0, 2))
+        return tuple(self._layouts), points
+
+
+def contour_points(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.ndarray]:
+    """A recording as contours of absolute control points (see :class:`ContourPen`)."""
+    pen = ContourPen()
+    replay(recording, pen)
+    return pen.finish()
+
+
+def split_contours(layout: Sequence[ContourLayout], points: np.ndarray) -> Iterator[tuple[ContourLayout, np.ndarray, np.ndarray, np.ndarray]]:
+    """Per contour: (layout, vertices, incoming handles, outgoing handles), all absolute."""
+    start = 0
+    for c in layout:
+        n = c.size
+        yield c, points[start : start + n], points[start + n : start + 2 * n], points[start + 2 * n : start + 3 * n]
+        start += 3 * n
+
+
+def draw_contours(layout: Sequence[ContourLayout], points: np.ndarray, pen: Pen) -> None:
+    """Control points back into pen calls: ``move_to``, a curve per segment, ``close_path`` if closed.
+
+    Straight segments are curves too, so every frame of a path makes the same calls whatever moved
+    (the animated SVG morphs only between path data of one command sequence).
+    """
+    for contour, v, i, o in split_contours(layout, points):
+        pt = [(float(p[0]), float(p[1])) for p in v]
+        cin = [(float(p[0]), float(p[1])) for p in i]
+        cout = [(float(p[0]), float(p[1])) for p in o]
+        pen.move_to(pt[0])
+        for k in range(1, contour.size):
+            pen.curve_to(cout[k - 1], cin[k], pt[k])
+        if contour.closed:
+            pen.curve_to(cout[-1], cin[0], pt[0])
+            pen.close_path()
+
+
+def read_tracks(animation: Animation, progress: ProgressCallback | None = None) -> Tracks:
+    """Walk the animation once, checking every frame against the first, and keep only numbers."""
+    reference: Drawing | None = None
+    layouts: list[tuple[ContourLayout, ...]] = []
+    per_frame: list[list[np.ndarray]] = []
+    angles: list[float] = []
+    for index, drawing in enumerate(animation.frames()):
+        if reference is None:
+            reference = drawing
+        else:
+            check_topology(reference, drawing, frame=index)
+            _check_style(reference, drawing, index)
+            if math.dist(drawing.pivot, reference.pivot) > 1e-6:
+                raise ExportError("the head's pivot moves; only its angle may animate", frame=index)
+        angles.append(float(drawing.rotation))
+        if (drawing.width, drawing.height) != (animation.width, animation.height):
+            raise ExportError(
+                f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
+                frame=index,
+            )
+        row = []
+        for k, shape in enumerate(drawing.shapes):
+            layout, pts = contour_points(shape.path)
+            if index == 0:
+                layouts.append(layout)
+            elif layout != layouts[k]:
+                raise TopologyError(f"shape {shape.name!r} opens or closes contours differently from the first frame", frame=index)
+            row.append(pts)
+        per_frame.append(row)
+        if progress is not None:
+            progress(1)
+    if reference is None:
+        raise ExportError("the animation has no frames")
+    if len(per_frame) != animation.frame_count:
+        raise ExportError(f"the animation promised {animation.frame_count} frames but gave {len(per_frame)}")
+    shapes = tuple(
+        ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]))
+        for k, shape in enumerate(reference.shapes)
+    )
+    pivot = (float(reference.pivot[0]), float(reference.pivot[1]))
+    return Tracks(
+        animation.width, animation.height, animation.fps, len(per_frame), animation.title, shapes, np.array(angles), pivot
+    )
+
+
+def _check_style(reference: Drawing, drawing: Drawing, index: int) -> None:
+    """Colours and widths are written once per shape, so they must not change (beyond float noise)."""
+    for a, b in zip(reference.shapes, drawing.shapes):
+        if (a.fill, a.stroke) != (b.fill, b.stroke) or not math.isclose(a.stroke_width, b.stroke_width, abs_tol=1e-6):
+            raise ExportError(f"shape {b.name!r} changes its colour or stroke width; only paths may animate", frame=index)
