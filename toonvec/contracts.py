@@ -106,6 +106,14 @@ class Track:
     frames: tuple[Observation, ...]
     smoothing: Mapping[str, float]
     warnings: tuple[str, ...] = field(default=())
+    #: The track file it was read from ("" when it was tracked from ``clip`` in this run):
+    #: what a message about it names.
+    source: str = field(default="", compare=False)
+
+    @property
+    def origin(self) -> str:
+        """The file a user would blame for this track: its track file, else its clip."""
+        return self.source or self.clip.path
 
 
 # --- transformer --------------------------------------------------------------------------

@@ -29,8 +29,9 @@ from toonvec.track.names import POINT_NAMES
 SCHEMA = "track.schema.json"
 FORMAT = "toonvec-track"
 VERSION = 1
-#: Largest track file read (a 30 fps clip of several hours stays below it).
-MAX_TRACK_BYTES = 1 << 30
+#: Largest track file read: the longest run toonvec makes (36 000 frames) at about 2 kB per face
+#: frame, with room to spare. A bigger file is refused before it is parsed, which costs memory.
+MAX_TRACK_BYTES = 100_000_000
 
 
 def _frame_to_json(obs: Observation) -> dict[str, Any]:
@@ -107,7 +108,7 @@ def track_from_json(document: Any, *, source: str) -> Track:
     info = ClipInfo(str(clip["path"]), int(clip["width"]), int(clip["height"]), float(clip["fps"]),
                     int(clip["frame_count"]))
     smoothing = {str(k): float(v) for k, v in document["smoothing"].items()}
-    return Track(info, tuple(frames), smoothing, tuple(document.get("warnings", ())))
+    return Track(info, tuple(frames), smoothing, tuple(document.get("warnings", ())), source)
 
 
 def load_track(path: str | os.PathLike[str]) -> Track:

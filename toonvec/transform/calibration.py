@@ -23,7 +23,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..contracts import Observation, Point, Track
-from ..errors import NoFaceError, UsageError
+from ..errors import NoFaceError, OptionError
 from .headframe import stable_array
 
 #: A face at least this share of the clip's median face exposure counts as well exposed.
@@ -75,7 +75,7 @@ def calibrate(track: Track, *, neutral_frame: int | None = None) -> Calibration:
     obs = _neutral_observation(track, neutral_frame)
     missing = [name for name in REQUIRED if name not in obs.points]
     if missing:
-        raise NoFaceError(f"the neutral frame lacks points {missing[:4]}", path=track.clip.path, frame=obs.index)
+        raise NoFaceError(f"the neutral frame lacks points {missing[:4]}", path=track.origin, frame=obs.index)
     p = obs.points
     mouth_point = ((p["8.3"][0] + p["8.4"][0]) / 2.0, (p["2.2"][1] + p["2.3"][1]) / 2.0)
     upper = mouth_point[1] - (p["8.9"][1] + p["8.10"][1]) / 2.0
@@ -104,12 +104,14 @@ def _neutral_observation(track: Track, neutral_frame: int | None) -> Observation
     if neutral_frame is None:
         faces = [obs for obs in track.frames if obs.found]
         if not faces:
-            raise NoFaceError("no frame has a face to calibrate on", path=track.clip.path)
+            raise NoFaceError("no frame has a face to calibrate on", path=track.origin)
         typical = float(np.median([obs.exposure for obs in faces]))
         return next((obs for obs in faces if obs.exposure >= EXPOSED_SHARE * typical), faces[0])
     for obs in track.frames:
         if obs.index == neutral_frame:
             if not obs.found:
-                raise NoFaceError("the chosen neutral frame has no face", path=track.clip.path, frame=neutral_frame)
+                raise NoFaceError("the chosen neutral frame has no face", path=track.origin, frame=neutral_frame)
             return obs
-    raise UsageError(f"--neutral-frame {neutral_frame} is not a frame of the clip", path=track.clip.path)
+    first, last = track.frames[0].index, track.frames[-1].index
+    raise OptionError("neutral_frame", f"a frame of the track's window ({first}-{last})", neutral_frame,
+                      path=track.origin)
