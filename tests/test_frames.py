@@ -166,7 +166,7 @@ def test_an_option_reaches_only_the_formats_it_means_something_to(tmp_path):
     anim = talking_animation(4)
     assert export(anim, tmp_path / "a.json", tolerance=0.5).tolerance == 0.5
     for name, option in (("mp4", {"tolerance": 0.5}), ("svg-frames", {"tolerance": 0.5}), ("lottie", {"side_by_side": True})):
-        with pytest.raises(UsageError, match=f"{next(iter(option))} does not apply to the {name} format"):
+        with pytest.raises(UsageError, match=f"^{next(iter(option))} does not apply to the {name} format"):
             export(anim, tmp_path / "b", format=name, **option)
     assert not (tmp_path / "b").exists()
 

@@ -21,7 +21,7 @@ from types import MappingProxyType
 from typing import Any
 
 from ..contracts import Animation, ExportReport, ProgressCallback
-from ..errors import UsageError
+from ..errors import OptionError, UsageError
 
 ExportFunction = Callable[[Animation, Path, Any, ProgressCallback | None], ExportReport]
 
@@ -48,7 +48,7 @@ class Exporter:
         known = self.option_names()
         for name, value in given.items():
             if value is not None and value is not False and name not in known:
-                raise UsageError(f"option {name} does not apply to the {self.name} format")
+                raise OptionError(name, f"does not apply to the {self.name} format", applies=False)
         return self.options(**{k: v for k, v in given.items() if k in known and v is not None})
 
     def export(self, animation: Animation, path: str | Path, options: Any = None,
