@@ -156,7 +156,6 @@ def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None
         tmp = Path(tempfile.mkdtemp(prefix=_prefix(target), dir=folder))
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
-    old: Path | None = None
     try:
         yield tmp
         marker = tmp / FOLDER_MARK
@@ -166,26 +165,71 @@ def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None
             os.fsync(handle.fileno())
         _fsync_dir(tmp)
         os.chmod(tmp, 0o777 & ~_umask())
+        _place_dir(tmp, target, existed=existed)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _place_dir(tmp: Path, target: Path, *, existed: bool) -> None:
+    """Put folder ``tmp`` at ``target``: replace a toonvec folder that existed at the start, else
+    create; anything else found there is left alone. The old folder goes only once the new is in."""
+    folder = _parent(target)
+    old: Path | None = None
+    try:
         if os.path.lexists(target):
             if not existed or not is_toonvec_folder(target):
                 raise ExportError("changed while toonvec was writing it; it was left alone", path=target)
             old = Path(tempfile.mkdtemp(prefix=f"{_prefix(target)}old.", dir=folder))
             os.rmdir(old)
             os.replace(target, old)
-        elif existed:
-            raise ExportError("vanished while toonvec was writing it; nothing was replaced", path=target)
         os.rename(tmp, target)
         _fsync_dir(folder)
     except OSError as exc:
-        if old is not None and not target.exists():
+        if old is not None and not os.path.lexists(target):
             os.replace(old, target)
             old = None
         raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+@contextmanager
+def placed(target: str | os.PathLike[str], *, replace: bool, directory: bool) -> Iterator[Path]:
+    """A private name beside ``target`` for a writer to fill; moved onto ``target`` once it is done.
+
+    The decision to replace is the caller's, made when it checked the output
+    (``replace``: it existed and ``--force`` was given), not the writer's, made
+    later: a file that appears at ``target`` in between (another run) makes this
+    fail and stays as it was.
+    """
+    target = Path(target)
+    folder = _parent(target)
+    try:
+        if directory:
+            tmp = Path(tempfile.mkdtemp(prefix=_prefix(target), dir=folder))
+        else:
+            fd, name = tempfile.mkstemp(prefix=_prefix(target), suffix=target.suffix or ".tmp", dir=folder)
+            os.close(fd)
+            tmp = Path(name)
+    except OSError as exc:
+        raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
+    try:
+        yield tmp
+        if directory:
+            _place_dir(tmp, target, existed=replace)
+        else:
+            try:
+                _place_file(tmp, target, existed=replace)
+                _fsync_dir(folder)
+            except OSError as exc:
+                raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
+    finally:
+        if tmp.is_dir() and not tmp.is_symlink():
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            tmp.unlink(missing_ok=True)
 
 
 def sequence_files(pattern: str) -> list[Path]:

@@ -65,11 +65,16 @@ class Source:
 
 @dataclass(frozen=True, slots=True)
 class Output:
-    """One file (or folder) to write, in one format, with that format's options."""
+    """One file (or folder) to write, in one format, with that format's options.
+
+    ``replace`` records what the check found: the output existed and ``force``
+    allowed replacing it. Otherwise it is created exclusively when written.
+    """
 
     path: Path
     exporter: Exporter
     options: Any
+    replace: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,7 +234,7 @@ def check_output(path: Path, exporter: Exporter, options: Any, *, source: Source
         clip = Path(source.track.clip.path)
         if not (clip.exists() or is_sequence_pattern(os.fspath(clip))):
             raise TrackError("names a clip that is not there; a side-by-side preview needs it", path=source.path)
-    return Output(path, exporter, options)
+    return Output(path, exporter, options, replace=os.path.lexists(path))
 
 
 def make_job(

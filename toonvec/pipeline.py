@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import placed
 from .contracts import Animation, Drawing, ExportReport, Pose, Track
 from .draw.face import draw_face
 from .errors import OptionError
@@ -157,7 +158,8 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
                                      neutral_frame=job.neutral_frame, with_source=with_source)
     reports = []
     for output in job.outputs:
-        with Progress(animation.frame_count, progress, output.exporter.name) as bar:
-            report = output.exporter.export(animation, output.path, output.options, bar.update)
-        reports.append(replace(report, warnings=track.warnings))
+        with placed(output.path, replace=output.replace, directory=output.exporter.directory) as private:
+            with Progress(animation.frame_count, progress, output.exporter.name) as bar:
+                report = output.exporter.export(animation, private, output.options, bar.update)
+        reports.append(replace(report, path=str(output.path), warnings=track.warnings))
     return tuple(reports)

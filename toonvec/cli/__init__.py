@@ -137,8 +137,9 @@ class _Signals:
     """SIGINT, SIGTERM and SIGHUP all interrupt a run the same way, once.
 
     The first signal raises KeyboardInterrupt where the program is, so every
-    ``finally`` removes its temporary files; later ones are ignored, so a
-    second Ctrl-C cannot cut that clean-up short.
+    ``finally`` removes its temporary files; later ones are ignored (SIG_IGN,
+    which Python's own shutdown does not undo), so a second Ctrl-C cannot cut
+    that clean-up or the exit short.
     """
 
     NAMES = ("SIGINT", "SIGTERM", "SIGHUP")
@@ -155,12 +156,16 @@ class _Signals:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        if self.received is not None:
+            return  # keep ignoring: a late second signal must not kill the exit either
         for number, handler in self._previous.items():
             signal.signal(number, handler)
 
     def _handle(self, number: int, frame: object) -> None:
         if self.received is None:
             self.received = number
+            for other in self._previous:  # ignored in the kernel: it holds through the interpreter's exit
+                signal.signal(other, signal.SIG_IGN)
             raise KeyboardInterrupt
 
     @property

@@ -80,8 +80,9 @@ def exporters() -> Mapping[str, Exporter]:
 def find_exporter(path: str | Path, format: str | None = None) -> Exporter:
     """The exporter named ``format``, else the one the extension of ``path`` picks.
 
-    An existing folder, or a path with no extension, means a frame sequence:
-    ``svg-frames`` unless ``format`` says ``png-frames``.
+    A format's extension picks it (a folder named ``x.json`` is still Lottie, and refused as
+    an output); otherwise an existing folder, or a path with no extension, means a frame
+    sequence: ``svg-frames`` unless ``format`` says ``png-frames``.
     """
     table = exporters()
     if format is not None:
@@ -91,11 +92,11 @@ def find_exporter(path: str | Path, format: str | None = None) -> Exporter:
             raise UsageError(f"unknown format {format!r}; choose one of {', '.join(table)}") from None
     path = Path(path)
     suffix = path.suffix.lower()
-    if path.is_dir() or not suffix:
-        return table["svg-frames"]
     for exporter in table.values():
         if suffix in exporter.extensions:
             return exporter
+    if path.is_dir() or not suffix:
+        return table["svg-frames"]
     known = ", ".join(ext for e in table.values() for ext in e.extensions)
     raise UsageError(f"cannot tell the format from {suffix!r}; use one of {known}, a folder, or name the format", path=path)
 
