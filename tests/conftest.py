@@ -45,6 +45,6 @@ def repo_root() -> Path:
 @pytest.fixture(scope="session")
 def obama_track(obama_clip: Path):
     """The shared clip tracked once per test session by the real dlib tracker."""
-    from toonvec.track import track_clip
+    from toonvec.tracker import track_clip
 
     return track_clip(obama_clip)

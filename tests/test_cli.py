@@ -11,8 +11,8 @@ import pytest
 from imaging import png_to_rgba
 
 from toonvec.cli import main
-from toonvec.job import default_output
 from toonvec.errors import ModelError, UsageError
+from toonvec.job import default_output
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

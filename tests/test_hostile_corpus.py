@@ -23,7 +23,14 @@ from pathlib import Path
 import corpus
 import pytest
 
-from toonvec.errors import ClipError, ExportError, ModelError, NoFaceError, TrackError, UsageError
+from toonvec.errors import (
+    ClipError,
+    ExportError,
+    ModelError,
+    NoFaceError,
+    TrackError,
+    UsageError,
+)
 
 USAGE, CLIP, NOFACE, MODEL, TRACK, EXPORT = (e.exit_code for e in (UsageError, ClipError, NoFaceError, ModelError,
                                                                    TrackError, ExportError))

@@ -11,7 +11,7 @@ import pytest
 
 from toonvec.contracts import Track
 from toonvec.errors import UsageError
-from toonvec.track import load_track, replay_track, save_track
+from toonvec.tracker import load_track, replay_track, save_track
 
 #: Run in a child process: dlib (and its model package) cannot be imported there.
 _WITHOUT_DLIB = (
@@ -60,8 +60,8 @@ def test_a_malformed_window_is_refused(track_file: Path, start: float | None, en
 
 
 def test_the_tracker_package_and_replay_import_no_backend(repo_root: Path) -> None:
-    code = ("import sys; sys.modules['dlib'] = None; import toonvec.track, toonvec.track.replay; "
-            "loaded = [m for m in sys.modules if m.startswith('toonvec.track.dlib')]; "
+    code = ("import sys; sys.modules['dlib'] = None; import toonvec.tracker, toonvec.tracker.replay; "
+            "loaded = [m for m in sys.modules if m.startswith('toonvec.tracker.dlib')]; "
             "assert not loaded, loaded")
     result = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120,
                             env=_env(repo_root), cwd=repo_root)

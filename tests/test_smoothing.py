@@ -9,9 +9,9 @@ import pytest
 
 from toonvec.contracts import Observation
 from toonvec.errors import UsageError
-from toonvec.track.dlib.layout import RIGID, inter_ocular, named_points
-from toonvec.track.names import EYE_NAMES, POINT_NAMES
-from toonvec.track.smoothing import (
+from toonvec.tracker.dlib.layout import RIGID, inter_ocular, named_points
+from toonvec.tracker.names import EYE_NAMES, POINT_NAMES
+from toonvec.tracker.smoothing import (
     OneEuroFilter,
     OneEuroSettings,
     Smoothing,

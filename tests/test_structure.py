@@ -90,7 +90,7 @@ def test_the_contracts_are_a_leaf() -> None:
 @pytest.mark.parametrize(
     ("lower", "forbidden"),
     [
-        (("toonvec.track", "toonvec.transform", "toonvec.draw", "toonvec.model"),
+        (("toonvec.tracker", "toonvec.transform", "toonvec.draw", "toonvec.model"),
          ("toonvec.formats", "toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.formats",), ("toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.pipeline", "toonvec.job", "toonvec.api"), ("toonvec.cli",)),
@@ -119,8 +119,9 @@ def test_importing_toonvec_does_no_work() -> None:
     assert result.stdout.strip() == "[]"
 
 
-def test_export_is_the_function_whatever_is_imported() -> None:
-    code = ("import toonvec, toonvec.formats.lottie, toonvec.formats.registry, toonvec.job, toonvec.pipeline; "
-            "print(callable(toonvec.export), callable(toonvec.load_model))")
+def test_the_api_functions_stay_functions_whatever_is_imported() -> None:
+    code = ("import toonvec, toonvec.formats.lottie, toonvec.formats.registry, toonvec.job, toonvec.pipeline, "
+            "toonvec.tracker, toonvec.tracker.trackfile, toonvec.cli; "
+            "print(callable(toonvec.export), callable(toonvec.track), callable(toonvec.load_model))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == "True True"
+    assert result.stdout.strip() == "True True True"

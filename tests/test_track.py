@@ -12,14 +12,14 @@ import pytest
 
 from toonvec.clip import open_clip
 from toonvec.errors import NoFaceError, UsageError
-from toonvec.track import FaceFix, Observation, Track, track_clip
-from toonvec.track.dlib import DlibTracker, fix_from_landmarks
-from toonvec.track.dlib.layout import DLIB_TO_NAMES, LEFT_EYE, RIGHT_EYE
-from toonvec.track.dlib.pose import head_pose
-from toonvec.track.names import BACKEND_NAMES, POINT_NAMES
-from toonvec.track.pupils import locate_pupil, locate_pupils
-from toonvec.track.smoothing import Smoothing, TrackSmoother
-from toonvec.track.tracking import observe
+from toonvec.tracker import FaceFix, Observation, Track, track_clip
+from toonvec.tracker.dlib import DlibTracker, fix_from_landmarks
+from toonvec.tracker.dlib.layout import DLIB_TO_NAMES, LEFT_EYE, RIGHT_EYE
+from toonvec.tracker.dlib.pose import head_pose
+from toonvec.tracker.names import BACKEND_NAMES, POINT_NAMES
+from toonvec.tracker.pupils import locate_pupil, locate_pupils
+from toonvec.tracker.smoothing import Smoothing, TrackSmoother
+from toonvec.tracker.tracking import observe
 
 #: The points the accuracy requirement names: eye corners, mouth corners, lid and lip middles.
 KEY_POINTS = ("3.7", "3.8", "3.11", "3.12", "8.3", "8.4", "3.1", "3.2", "3.3", "3.4", "8.1", "8.2", "2.2", "2.3")

@@ -13,7 +13,7 @@ from test_clip import BAD_KINDS, _bad
 
 from toonvec.cli import main
 from toonvec.errors import ClipError, NoFaceError, UsageError
-from toonvec.track import load_track
+from toonvec.tracker import load_track
 
 
 @pytest.mark.parametrize("kind", BAD_KINDS)

@@ -12,9 +12,9 @@ import pytest
 
 from toonvec.clip import ClipInfo
 from toonvec.errors import ExportError, TrackError
-from toonvec.track import Observation, Track, load_track, save_track, trackfile
-from toonvec.track.names import POINT_NAMES
-from toonvec.track.smoothing import Smoothing
+from toonvec.tracker import Observation, Track, load_track, save_track, trackfile
+from toonvec.tracker.names import POINT_NAMES
+from toonvec.tracker.smoothing import Smoothing
 
 
 def _track(frames: int = 4) -> Track:
@@ -57,7 +57,7 @@ def test_written_file_matches_the_repo_schema(tmp_path: Path, repo_root: Path) -
 
 
 def test_real_track_round_trips(tmp_path: Path, obama_clip: Path) -> None:
-    from toonvec.track import track_clip
+    from toonvec.tracker import track_clip
 
     track = track_clip(obama_clip, start=1.5, end=1.8)
     save_track(track, tmp_path / "o.json")

@@ -13,8 +13,8 @@ from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import parse_json
-from toonvec.track.names import POINT_NAMES
-from toonvec.track.trackfile import track_from_json, track_to_json
+from toonvec.tracker.names import POINT_NAMES
+from toonvec.tracker.trackfile import track_from_json, track_to_json
 
 
 def _good_document() -> dict:

@@ -24,7 +24,7 @@ from .contracts import ClipInfo, Track
 from .errors import ClipError, OptionError, TrackError, UsageError
 from .formats.registry import Exporter, exporters, find_exporter
 from .model import FaceModel, builtin_names, load_model
-from .track.window import check_window as validate_window
+from .tracker.window import check_window as validate_window
 
 #: Longest animation one run makes: 20 minutes at 30 fps. A longer one is refused before any
 #: work, so a runaway input cannot exhaust memory or disk; a window of it may still be exported.
@@ -129,7 +129,7 @@ def open_source(source: str | os.PathLike[str]) -> Source:
     """Read what the source is: a track file (read whole, it is small) or a clip (its header only)."""
     path = Path(source)
     if is_track_file(path):
-        from .track import load_track
+        from .tracker import load_track
 
         track = load_track(path)
         return Source(path, track.clip, track)

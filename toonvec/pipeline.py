@@ -27,10 +27,19 @@ from .atomic import placed
 from .contracts import Animation, Drawing, ExportReport, Pose, Track
 from .draw.face import draw_face
 from .errors import OptionError
-from .job import MAX_FPS, MIN_FPS, STILL_FPS, Job, Source, Window, open_source, refuse_beyond_limit
+from .job import (
+    MAX_FPS,
+    MIN_FPS,
+    STILL_FPS,
+    Job,
+    Source,
+    Window,
+    open_source,
+    refuse_beyond_limit,
+)
 from .model.facemodel import FaceModel
 from .progress import Progress
-from .track.window import window as limit_to
+from .tracker.window import window as limit_to
 from .transform import TimedPose, TransformSettings, track_poses
 
 
@@ -50,11 +59,11 @@ def track_source(source: Source, window: Window = Window(), *, face: int = 0, pa
                  progress: bool = False, smoothing: Mapping[str, float] | bool | None = None) -> Track:
     """The source's track within ``window``: a track file's frames, or the clip tracked now.
 
-    ``smoothing`` (see :func:`toonvec.track.track_clip`) applies to a clip; a track file keeps its own.
+    ``smoothing`` (see :func:`toonvec.tracker.track_clip`) applies to a clip; a track file keeps its own.
     """
     if source.track is not None:
         return limit_to(source.track, window.start, window.end, source=source.path)
-    from .track import track_clip
+    from .tracker import track_clip
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a partial clip's warning travels in Track.warnings

@@ -24,8 +24,8 @@ from ..errors import (
     ModelError,
     NoFaceError,
     OptionError,
-    TopologyError,
     ToonvecError,
+    TopologyError,
     TrackError,
     UsageError,
 )

@@ -42,8 +42,8 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
 def run_export(args: argparse.Namespace) -> int:
     """Export ``args.source`` as an animation; returns the exit code."""
     from ..job import make_job
-    from . import say
     from ..pipeline import run
+    from . import say
 
     job = make_job(
         args.source, args.output, format=args.format, model=args.model, size=args.size, fps=args.fps,

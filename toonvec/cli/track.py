@@ -55,9 +55,9 @@ def default_output(clip: str) -> Path:
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
     from ..api import track
-    from . import say
     from ..atomic import check_output_path, sequence_files
-    from ..track import save_track
+    from ..tracker import save_track
+    from . import say
 
     if args.no_smoothing and args.smoothing:
         raise UsageError("--no-smoothing and --smoothing contradict each other")

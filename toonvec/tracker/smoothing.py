@@ -31,7 +31,7 @@ import numpy as np
 from toonvec.contracts import Observation, Point
 from toonvec.errors import UsageError
 from toonvec.geometry import as_complex, similarity_gain
-from toonvec.track.names import EYE_NAMES, MOUTH_NAMES, POINT_NAMES
+from toonvec.tracker.names import EYE_NAMES, MOUTH_NAMES, POINT_NAMES
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
 _ROWS = {

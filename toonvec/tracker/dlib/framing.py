@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from toonvec.track.backend import Box
-from toonvec.track.dlib.layout import RIGID
+from toonvec.tracker.backend import Box
+from toonvec.tracker.dlib.layout import RIGID
 
 
 @dataclass(frozen=True, slots=True)

@@ -22,7 +22,7 @@ BACKEND_NAMES: tuple[str, ...] = (
 )
 
 LEFT_PUPIL, RIGHT_PUPIL = "3.5", "3.6"
-#: Found in the eye contours by :mod:`toonvec.track.pupils`, whatever the backend.
+#: Found in the eye contours by :mod:`toonvec.tracker.pupils`, whatever the backend.
 PUPIL_NAMES = (LEFT_PUPIL, RIGHT_PUPIL)
 
 #: Every point name the tracker reports, in a fixed order (the track file keeps it).

@@ -24,7 +24,7 @@ from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import read_json, validate
-from toonvec.track.names import POINT_NAMES
+from toonvec.tracker.names import POINT_NAMES
 
 SCHEMA = "track.schema.json"
 FORMAT = "toonvec-track"

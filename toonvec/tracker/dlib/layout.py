@@ -1,7 +1,7 @@
 """dlib's 68 landmarks (iBUG 300-W order): their FACE_MODEL names, eyes and rigid points.
 
 Only the dlib backend knows these numbers; it hands the rest of toonvec named points, eye
-contours and rigid points (:class:`toonvec.track.backend.FaceFix`).
+contours and rigid points (:class:`toonvec.tracker.backend.FaceFix`).
 
 Left and right are the *subject's* (MPEG-4), so the subject's right eye is on the image's
 left. dlib numbers its points from the image's left. The map (a name from the mean of the

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from toonvec.track.dlib.layout import LEFT_EYE, RIGHT_EYE
+from toonvec.tracker.dlib.layout import LEFT_EYE, RIGHT_EYE
 
 #: Nose bridge distance from the head's vertical axis, in silhouette half-widths.
 NOSE_DEPTH = 1.25

@@ -10,8 +10,8 @@ from __future__ import annotations
 import os
 
 from toonvec.contracts import Track
-from toonvec.track.trackfile import load_track
-from toonvec.track.window import window
+from toonvec.tracker.trackfile import load_track
+from toonvec.tracker.window import window
 
 
 def replay_track(path: str | os.PathLike[str], *, start: float | None = None, end: float | None = None) -> Track:

@@ -1,9 +1,9 @@
 """Track a whole clip: frames -> backend fixes -> named points and pupils -> smoothed Track.
 
-The stages per frame are: the backend (:class:`~toonvec.track.backend.Tracker`, dlib's by
+The stages per frame are: the backend (:class:`~toonvec.tracker.backend.Tracker`, dlib's by
 default) gives a named fix (points, eye contours, rigid points, head angles) or nothing;
-:mod:`~toonvec.track.pupils` finds the pupils in the eye contours;
-:mod:`~toonvec.track.smoothing` filters points and angles within each run of consecutive
+:mod:`~toonvec.tracker.pupils` finds the pupils in the eye contours;
+:mod:`~toonvec.tracker.smoothing` filters points and angles within each run of consecutive
 face frames. Frames without a face stay marked missing; nothing is interpolated across them.
 
 Decoding runs in a helper thread a few frames ahead of tracking: OpenCV's decoder and dlib's
@@ -28,11 +28,11 @@ from toonvec.clip import Frame, open_clip
 from toonvec.contracts import Observation, Track
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
-from toonvec.track.backend import Box, FaceFix, Tracker
-from toonvec.track.names import LEFT_PUPIL, RIGHT_PUPIL
-from toonvec.track.pupils import locate_pupils
-from toonvec.track.smoothing import Smoothing, TrackSmoother
-from toonvec.track.window import SLACK, check_window
+from toonvec.tracker.backend import Box, FaceFix, Tracker
+from toonvec.tracker.names import LEFT_PUPIL, RIGHT_PUPIL
+from toonvec.tracker.pupils import locate_pupils
+from toonvec.tracker.smoothing import Smoothing, TrackSmoother
+from toonvec.tracker.window import SLACK, check_window
 
 _PREFETCH = 4
 
@@ -141,7 +141,7 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
         info = clip.info
         if tracker is None:
-            from toonvec.track.dlib import DlibTracker
+            from toonvec.tracker.dlib import DlibTracker
 
             # A still image gets one search: make it the thorough one.
             tracker = DlibTracker(face=face, small_face_every=1 if info.frame_count <= 1 else 4)

@@ -1,6 +1,6 @@
 """Pupils from the darkest region inside each eye contour (landmark models give no pupil).
 
-The eye contours come from the backend (:class:`toonvec.track.backend.FaceFix`), so this works
+The eye contours come from the backend (:class:`toonvec.tracker.backend.FaceFix`), so this works
 for any backend whose contour goes corner, upper lid, corner, lower lid. Inside the eye polygon the iris and pupil are the darkest area. The eye patch is blurred with
 a kernel about the size of the iris, the darkest blurred pixel inside the (shrunken) polygon
 is taken, and a darkness-weighted centroid around it gives a sub-pixel position. This costs
@@ -46,7 +46,7 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[Point, float]:
     """Pupil (x, y) in ``gray``'s coordinates for an eye contour, and a confidence in 0..1.
 
     ``eye`` is an (n, 2) polygon, n even and at least 4: one corner, the upper lid, the
-    other corner at n / 2, the lower lid back (as :class:`~toonvec.track.backend.FaceFix`
+    other corner at n / 2, the lower lid back (as :class:`~toonvec.tracker.backend.FaceFix`
     gives it). The result is a blend of the darkest-region estimate and the eye centre,
     weighted by the confidence; confidence 0 means the eye centre was returned.
     """

@@ -6,11 +6,11 @@ instead; ``save_track``/``load_track`` keep a track on disk.
 """
 
 from toonvec.contracts import Observation, Point, Track
-from toonvec.track.backend import FaceFix, Tracker
-from toonvec.track.replay import replay_track
-from toonvec.track.smoothing import OneEuroSettings, Smoothing
-from toonvec.track.trackfile import load_track, save_track
-from toonvec.track.tracking import track_clip
+from toonvec.tracker.backend import FaceFix, Tracker
+from toonvec.tracker.replay import replay_track
+from toonvec.tracker.smoothing import OneEuroSettings, Smoothing
+from toonvec.tracker.trackfile import load_track, save_track
+from toonvec.tracker.tracking import track_clip
 
 __all__ = [
     "FaceFix",

@@ -25,7 +25,7 @@ class FaceFix:
     """One frame's face as a backend sees it, in float pixels (x right, y down).
 
     * ``points``: the face model's image points by name, every one of
-      :data:`toonvec.track.names.BACKEND_NAMES` (the pupils are found later, in the eyes).
+      :data:`toonvec.tracker.names.BACKEND_NAMES` (the pupils are found later, in the eyes).
     * ``left_eye``, ``right_eye`` (the subject's): each eye's contour, an (n, 2) polygon
       with n even, starting at one corner, along the upper lid to the other corner at
       n / 2, and back along the lower lid. The pupil finder searches inside it; the

@@ -48,9 +48,9 @@ import cv2
 import numpy as np
 
 from toonvec.errors import UsageError
-from toonvec.track.backend import Box, FaceFix
-from toonvec.track.dlib.framing import Calibration, GreyCrop, iou
-from toonvec.track.dlib.layout import (
+from toonvec.tracker.backend import Box, FaceFix
+from toonvec.tracker.dlib.framing import Calibration, GreyCrop, iou
+from toonvec.tracker.dlib.layout import (
     LANDMARK_COUNT,
     LEFT_EYE,
     RIGHT_EYE,
@@ -58,7 +58,7 @@ from toonvec.track.dlib.layout import (
     inter_ocular,
     named_points,
 )
-from toonvec.track.dlib.pose import head_pose
+from toonvec.tracker.dlib.pose import head_pose
 
 
 @dataclass(slots=True)
