@@ -435,3 +435,25 @@ def test_two_runs_to_one_output_never_both_win(inputs: Inputs, tmp_path: Path) -
     if codes[1] == 0:  # they did not overlap: the second saw the first's file... and must have refused
         pytest.fail("both runs succeeded: the second replaced the first without --force")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["race.svg", "t.json", "talk.mp4"])
+
+
+@pytest.mark.parametrize("target", ["x.mp4", "x.json", "x.svg"])
+def test_a_full_disk_is_an_error_and_leaves_nothing(inputs: Inputs, tmp_path: Path, target: str) -> None:
+    """A file-size limit makes every write past 8 kB fail as on a full disk (EFBIG instead of ENOSPC).
+
+    OpenCV's video writer only warns when a write fails; the preview is read back before it is kept.
+    """
+    import resource
+
+    track = _track(tmp_path, inputs)
+    before = _snapshot(tmp_path)
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (8_000, 8_000))
+
+    result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track), "-o", str(tmp_path / target),
+                             "--size", "1024", "-q"], capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == EXPORT and len(lines) == 1, result.stderr
+    assert str(tmp_path / target) in lines[0]
+    assert _snapshot(tmp_path) == before

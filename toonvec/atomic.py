@@ -28,7 +28,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import ExportError, UsageError
+from .errors import ExportError, ToonvecError, UsageError
 from .native import is_native
 
 #: The file that marks a folder as a toonvec frame sequence (and says what is in it).
@@ -216,7 +216,12 @@ def placed(target: str | os.PathLike[str], *, replace: bool, directory: bool) ->
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
     try:
-        yield tmp
+        try:
+            yield tmp
+        except ToonvecError as exc:
+            if exc.path is not None and exc.path.startswith(os.fspath(tmp)):
+                exc.path = os.fspath(target)  # the user knows the output, not its private name
+            raise
         if directory:
             _place_dir(tmp, target, existed=replace)
         else:

@@ -34,7 +34,7 @@ import numpy as np
 
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.errors import ClipError
-from toonvec.native import native_path, quiet_stderr
+from toonvec.native import native_path, quiet_opencv, quiet_stderr
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
 #: Containers without an exact frame index (mkv, webm, avi without index) estimate the count
@@ -233,8 +233,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         still = _open_still(Path(text))
         if still is not None:
             return still
-    # FFmpeg writes its diagnostics straight to stderr; our errors say it in one line instead.
-    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+    quiet_opencv()  # FFmpeg writes its diagnostics straight to stderr; our errors say it in one line
     resources = ExitStack()
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:

@@ -74,3 +74,14 @@ def quiet_stderr() -> Iterator[None]:
     finally:
         os.dup2(saved, 2)
         os.close(saved)
+
+
+def quiet_opencv() -> None:
+    """Keep OpenCV's and FFmpeg's own warnings ("Failed to write frame", "moov atom not found") off
+    stderr, unless the user asked for them (``OPENCV_LOG_LEVEL``, ``OPENCV_FFMPEG_LOGLEVEL``):
+    toonvec checks what they warn about and says it in its one line."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+    if "OPENCV_LOG_LEVEL" not in os.environ:
+        import cv2
+
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)

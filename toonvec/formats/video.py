@@ -18,6 +18,7 @@ import numpy as np
 from ..atomic import atomic_path
 from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
+from ..native import native_path, quiet_opencv
 from .raster import render_bgr
 
 FOURCC = "mp4v"
@@ -68,7 +69,8 @@ def export_mp4(
             raise ExportError("this animation carries no input frames to show side by side", path=path)
         sources = animation.source_frames()
     count = 0
-    with atomic_path(path, suffix=".mp4") as tmp:
+    quiet_opencv()  # a failed write only warns; _check_written says it in one line
+    with atomic_path(path, suffix=".mp4") as tmp, native_path(tmp, folder_only=True) as spelled:
         writer = None
         size = (0, 0)
         try:
@@ -81,7 +83,7 @@ def export_mp4(
                     frame = _beside(frame, source)
                 if writer is None:
                     size = (_even(frame.shape[1]), _even(frame.shape[0]))
-                    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*FOURCC), float(animation.fps), size)
+                    writer = cv2.VideoWriter(spelled, cv2.VideoWriter_fourcc(*FOURCC), float(animation.fps), size)
                     if not writer.isOpened():
                         raise ExportError(f"OpenCV cannot write {FOURCC} video here", path=path)
                 writer.write(_pad(frame, *size))
@@ -93,5 +95,19 @@ def export_mp4(
                 writer.release()
         if count == 0:
             raise ExportError("the animation has no frames", path=path)
+        _check_written(spelled, count, path)
         written = tmp.stat().st_size
     return ExportReport(format="mp4", path=str(path), frames=count, duration=count / animation.fps, bytes=written)
+
+
+def _check_written(spelled: str, count: int, path: str | Path) -> None:
+    """OpenCV's writer reports no failure (a full disk only prints a warning), so read the file back:
+    it must open and hold every frame, or nothing is put in place."""
+    capture = cv2.VideoCapture(spelled)
+    try:
+        found = int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) if capture.isOpened() else 0
+    finally:
+        capture.release()
+    if found != count:
+        raise ExportError(f"the video could not be written whole ({found} of {count} frames readable back; "
+                          "is the disk full?)", path=path)
