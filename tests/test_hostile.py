@@ -188,6 +188,9 @@ def test_a_100000_frame_clip_is_refused_at_once(work: Path) -> None:
     assert_one_line_failure(result, UsageError.exit_code, "100000 frames", "--start/--end")
     assert time.monotonic() - started < 30  # refused before decoding, not after
     no_leftovers(work, clip.name)
+    tracked = toonvec("track", str(clip), "-o", str(work / "long.track.json"), "-q")  # the tracker too
+    assert_one_line_failure(tracked, UsageError.exit_code, "100000 frames", "--start/--end")
+    no_leftovers(work, clip.name)
     # A window of it within the limit is not refused for its length (this clip has no face).
     windowed = toonvec("export", str(clip), "-o", str(work / "long.json"), "--start", "0", "--end", "2", "-q")
     assert_one_line_failure(windowed, NoFaceError.exit_code, "no face")

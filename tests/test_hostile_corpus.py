@@ -457,3 +457,16 @@ def test_a_full_disk_is_an_error_and_leaves_nothing(inputs: Inputs, tmp_path: Pa
     assert result.returncode == EXPORT and len(lines) == 1, result.stderr
     assert str(tmp_path / target) in lines[0]
     assert _snapshot(tmp_path) == before
+
+
+def test_names_that_are_not_utf8_work_end_to_end(inputs: Inputs, tmp_path: Path) -> None:
+    """OpenCV would crash on these names; toonvec reads, tracks and writes through them."""
+    folder = Path(os.fsdecode(os.fsencode(str(tmp_path)) + b"/d\xff"))
+    folder.mkdir()
+    clip = Path(os.fsdecode(os.fsencode(str(folder)) + b"/caf\xe9.mp4"))
+    clip.write_bytes(inputs.clip.read_bytes())
+    preview = Path(os.fsdecode(os.fsencode(str(folder)) + b"/caf\xe9 preview.mp4"))
+    result = _run(["export", str(clip), "-o", str(preview), "--side-by-side"])
+    assert result.returncode == 0, result.stderr
+    assert b"caf\\xe9" in result.stderr and preview.stat().st_size > 0  # printed escaped, written whole
+    assert sorted(os.listdir(os.fsencode(str(folder)))) == sorted([b"caf\xe9.mp4", b"caf\xe9 preview.mp4"])

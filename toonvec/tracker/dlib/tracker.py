@@ -47,7 +47,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from toonvec.errors import UsageError
+from toonvec.errors import ToonvecError, UsageError
 from toonvec.tracker.backend import Box, FaceFix
 from toonvec.tracker.dlib.framing import Calibration, GreyCrop, iou
 from toonvec.tracker.dlib.layout import (
@@ -159,12 +159,18 @@ class DlibTracker:
         """Load the detector and the predictor model once, on first use."""
         if self._predictor is not None:
             return
-        import dlib
-
+        try:
+            import dlib
+        except ImportError:
+            raise ToonvecError("tracking a clip needs dlib, which is not installed here "
+                               "(pip install dlib-bin); a track file exports without it") from None
         path = self._model_path
         if path is None:
-            import face_recognition_models
-
+            try:
+                import face_recognition_models
+            except ImportError:
+                raise ToonvecError("tracking a clip needs dlib's landmark model, which is not installed here "
+                                   "(pip install face_recognition_models)") from None
             path = face_recognition_models.pose_predictor_model_location()
         self._detector = dlib.get_frontal_face_detector()
         self._predictor = dlib.shape_predictor(path)
