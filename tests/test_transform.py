@@ -46,8 +46,9 @@ def test_the_neutral_frame_maps_exactly_onto_the_model(obama_track, name: str) -
     model = load_model(name)
     poses = list(track_poses(obama_track, model))
     frame = calibrate(obama_track).frame
-    # The shot fades in from black over frames 13-21: the first well-exposed face is frame 22.
-    assert frame == 22
+    # The shot fades in from black over frames 13-21 (passed over); of the well-exposed faces,
+    # frame 48 is the first with the mouth held closed and the eyes open (22 has parted lips).
+    assert frame == 48
     neutral = poses[frame]
     assert neutral.index == frame and neutral.found
     assert set(neutral.pose.points) == set(model.points) and len(neutral.pose.points) == 72
@@ -65,8 +66,22 @@ def test_the_neutral_frame_skips_a_fade_in(face_frames) -> None:
     dark = [replace(o, exposure=0.05 * (k + 1)) for k, o in enumerate(face_frames[:4])]
     lit = [replace(o, exposure=0.4) for o in face_frames[4:12]]
     assert calibrate(_track(dark + lit)).frame == 4
-    # Without exposures (an older track file) the first face frame is the neutral one.
+    # Without exposures (an older track file) every face frame is a candidate.
     assert calibrate(_track([replace(o, exposure=0.0) for o in face_frames[:6]])).frame == 0
+
+
+def test_the_neutral_frame_has_the_mouth_closed_and_the_eyes_open(face_frames) -> None:
+    from toonvec.transform.measures import eyes_ratio, mouth_ratio
+
+    track = _track(face_frames[9:])  # obama2s frames 22-59, all well exposed
+    chosen = track.frames[calibrate(track).frame]
+    mouths = [mouth_ratio(o.points) for o in track.frames]
+    eyes = [eyes_ratio(o.points) for o in track.frames]
+    assert mouth_ratio(chosen.points) <= min(mouths) + 0.01
+    assert eyes_ratio(chosen.points) >= 0.9 * float(np.percentile(eyes, 75))
+    # Parted lips (frame 22) and the blink (frame 25) are not neutral; the user's choice still wins.
+    assert calibrate(track).frame not in (0, 3)
+    assert calibrate(track, neutral_frame=3).frame == 3
 
 
 def draw_model_pose(model):

@@ -4,13 +4,22 @@ Measured once, on the neutral frame: eye heights, mouth width and height, lip
 heights, the basic mouth point M_image, and the neutral head pose that later
 frames are measured against.
 
-The neutral frame is the first frame with a *well-exposed* face unless the
-user picks another: a shot that fades in from black shows a face the tracker
-finds in the first dark frames, but its landmarks and pupils are off there,
-and every later frame would be measured against them (a calm face then reads
-as a frown). Frames whose face is darker than ``EXPOSED_SHARE`` of the clip's
-median face exposure are passed over; a track without exposures (older track
-files) calibrates on its first face frame.
+The neutral frame is a *well-exposed* face with the mouth closed and the eyes
+open, unless the user picks another (``neutral_frame``). Every later frame is
+measured against it, so a calibration on parted lips hides every smaller
+opening, and one on a half-blink makes every open eye look wide:
+
+* a shot that fades in from black shows a face the tracker finds in the first
+  dark frames, but its landmarks and pupils are off there (a calm face then
+  reads as a frown): faces darker than ``EXPOSED_SHARE`` of the clip's median
+  face exposure are passed over (a track without exposures, an older track
+  file, keeps them all);
+* eyes count as open at ``OPEN_SHARE`` of the clip's typical open level (a
+  high percentile of the lid-gap/eye-width ratio) or more;
+* of those, the frame whose mouth stays closed with its neighbours (the
+  largest inner-lip gap/mouth width ratio over the frame and the face frames
+  beside it, so a mouth passing through closed mid-word does not win) is the
+  neutral one; within ``MOUTH_TIE`` of the best, the earliest.
 """
 
 from __future__ import annotations
@@ -25,9 +34,15 @@ import numpy as np
 from ..contracts import Observation, Point, Track
 from ..errors import NoFaceError, OptionError
 from .headframe import stable_array
+from .measures import eyes_ratio, mouth_ratio
 
 #: A face at least this share of the clip's median face exposure counts as well exposed.
 EXPOSED_SHARE = 0.9
+#: Eyes at least this share of the clip's open level (``OPEN_PERCENTILE``) count as open.
+OPEN_SHARE = 0.9
+OPEN_PERCENTILE = 75.0
+#: Mouth ratios (inner gap / width) this close to the most closed one count as a tie.
+MOUTH_TIE = 0.01
 
 #: Everything the transformer reads from an observation.
 REQUIRED = (
@@ -71,7 +86,7 @@ def _dist(a: Point, b: Point) -> float:
 
 
 def calibrate(track: Track, *, neutral_frame: int | None = None) -> Calibration:
-    """Measure the neutral frame: the first with a face, or ``neutral_frame`` (a clip frame index)."""
+    """Measure the neutral frame: closed mouth and open eyes (module docstring), or ``neutral_frame``."""
     obs = _neutral_observation(track, neutral_frame)
     missing = [name for name in REQUIRED if name not in obs.points]
     if missing:
@@ -105,8 +120,7 @@ def _neutral_observation(track: Track, neutral_frame: int | None) -> Observation
         faces = [obs for obs in track.frames if obs.found]
         if not faces:
             raise NoFaceError("no frame has a face to calibrate on", path=track.origin)
-        typical = float(np.median([obs.exposure for obs in faces]))
-        return next((obs for obs in faces if obs.exposure >= EXPOSED_SHARE * typical), faces[0])
+        return choose_neutral(track.frames)
     for obs in track.frames:
         if obs.index == neutral_frame:
             if not obs.found:
@@ -115,3 +129,28 @@ def _neutral_observation(track: Track, neutral_frame: int | None) -> Observation
     first, last = track.frames[0].index, track.frames[-1].index
     raise OptionError("neutral_frame", f"a frame of the track's window ({first}-{last})", neutral_frame,
                       path=track.origin)
+
+
+def well_exposed(frames: tuple[Observation, ...] | list[Observation]) -> list[bool]:
+    """Per frame: a face at least ``EXPOSED_SHARE`` of the clip's median face exposure (False without a face)."""
+    faces = [obs.exposure for obs in frames if obs.found]
+    typical = float(np.median(faces)) if faces else 0.0
+    return [obs.found and obs.exposure >= EXPOSED_SHARE * typical for obs in frames]
+
+
+def choose_neutral(frames: tuple[Observation, ...]) -> Observation:
+    """The well-exposed face frame with the mouth closed and the eyes open (see the module docstring)."""
+    exposed = well_exposed(frames)
+    usable = [k for k, ok in enumerate(exposed) if ok and all(n in frames[k].points for n in REQUIRED)]
+    if not usable:
+        return next(obs for obs in frames if obs.found)
+    eyes = {k: eyes_ratio(frames[k].points) for k in usable}
+    mouth = {k: mouth_ratio(frames[k].points) for k in usable}
+    open_level = float(np.percentile(list(eyes.values()), OPEN_PERCENTILE))
+    candidates = [k for k in usable if eyes[k] >= OPEN_SHARE * open_level] or usable
+
+    def held(k: int) -> float:  # the mouth over the frame and its face-frame neighbours
+        return max(mouth[j] for j in (k - 1, k, k + 1) if j in mouth)
+
+    best = min(held(k) for k in candidates)
+    return frames[next(k for k in candidates if held(k) <= best + MOUTH_TIE)]
