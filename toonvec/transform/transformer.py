@@ -15,7 +15,12 @@ neutral frame exactly onto the model's neutral pose in every case.
 * Mouth (Alg. 2.2, corrected): width by W'mouth/W_mouth about the basic
   mouth point; every vertical displacement by H'mouth/H_mouth; the upper-lip
   peaks keep their share of the width; upper and lower lips never cross, and
-  the lips keep part of their thickness.
+  the lips keep part of their thickness. The *opening* is then set apart:
+  the cartoon's inner-lip gap, as a share of its mouth width, is the person's
+  (gap over width, measured beyond the neutral frame's, stretched so the
+  full range survives): scaling by H'mouth/H_mouth alone under-plays a mouth
+  whose model is taller or shorter than the person's. The jaw takes
+  ``jaw_share`` of the change (the lower lip), the upper lip the rest.
 * Brows rise and fall (vertical displacement only: sideways brow motion in
   the image comes from yaw, which Algorithm 2.4 already draws) by the ratio of
   the eye distances; pupils move with gaze by the ratio of the eye widths,
@@ -34,6 +39,7 @@ from ..contracts import Observation, Point, Pose
 from ..model.facemodel import FaceModel
 from .calibration import Calibration
 from .headframe import to_head_frame
+from .measures import mouth_ratio
 
 MOUTH_OUTER = ("8.1", "8.2", "8.3", "8.4", "8.9", "8.10")
 BROWS = ("4.1", "4.2", "4.3", "4.4", "4.3a", "4.4a", "4.5", "4.6")
@@ -51,6 +57,8 @@ class TransformSettings:
     ease_seconds: float = 0.5
     #: Smallest lip thickness kept, as a share of the model's.
     min_lip_share: float = 0.3
+    #: Share of a change in the mouth's opening the lower lip makes (the jaw drops).
+    jaw_share: float = 0.65
 
 
 class FaceTransformer:
@@ -69,6 +77,8 @@ class FaceTransformer:
         self._gaze_scale = model_eye_w / c.eye_width
         self._gaze_box = (self.settings.gaze_limit * model_eye_w, self.settings.gaze_limit * mp.eye_height)
         self._brow_scale = model.inter_ocular / c.inter_ocular
+        self._mouth_ratio0 = min(mouth_ratio(c.points), 0.9)
+        self._model_ratio0 = (m["2.3"][1] - m["2.2"][1]) / mp.mouth_width if mp.mouth_width > 0 else 0.0
 
     def neutral(self) -> Pose:
         return Pose(self.model.points)
@@ -124,6 +134,7 @@ class FaceTransformer:
             out[peak] = (xm + (m[peak][0] - xm) * stretch, m[peak][1] + dy(peak))
         for name in ("8.1", "8.2", "2.2", "2.3"):
             out[name] = (m[name][0], m[name][1] + dy(name))
+        self._opening(pts, out, w)
         # Keep the mouth a mouth: lips never cross and keep part of their thickness.
         share = self.settings.min_lip_share
         upper_min = share * (m["2.2"][1] - m["8.1"][1])
@@ -135,6 +146,18 @@ class FaceTransformer:
         out["2.2"], out["2.3"], out["8.2"] = (m["2.2"][0], y22), (m["2.3"][0], y23), (m["8.2"][0], y82)
         for peak in ("8.9", "8.10"):
             out[peak] = (out[peak][0], min(out[peak][1], y22 - upper_min))
+
+    def _opening(self, pts: Mapping[str, Point], out: dict[str, Point], width: float) -> None:
+        """Set the inner-lip gap to the person's share of the mouth width (see the module docstring)."""
+        p0, m0 = self._mouth_ratio0, self._model_ratio0
+        p = mouth_ratio(pts)
+        share = m0 * p / p0 if p < p0 else m0 + (p - p0) * (1.0 - m0) / (1.0 - p0)
+        change = share * width - (out["2.3"][1] - out["2.2"][1])
+        down, up = change * self.settings.jaw_share, change * (1.0 - self.settings.jaw_share)
+        for name in ("2.3", "8.2"):
+            out[name] = (out[name][0], out[name][1] + down)
+        for name in ("2.2", "8.1", "8.9", "8.10"):
+            out[name] = (out[name][0], out[name][1] - up)
 
     def _brows(self, pts: Mapping[str, Point], out: dict[str, Point]) -> None:
         m, c, s = self.model.points, self.calibration, self._brow_scale
