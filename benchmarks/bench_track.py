@@ -17,8 +17,8 @@ import time
 from pathlib import Path
 
 from toonvec.clip import open_clip
-from toonvec.track import track_clip
-from toonvec.track.dlib import DlibTracker
+from toonvec.tracker import track_clip
+from toonvec.tracker.dlib import DlibTracker
 
 DEFAULT_CLIP = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "obama2s.mp4"
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from toonvec.formats.registry import export
 from toonvec.model import load_model
 from toonvec.pipeline import animation_from_track
-from toonvec.track import track_clip
+from toonvec.tracker import track_clip
 
 HERE = Path(__file__).resolve().parent
 
