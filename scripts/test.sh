@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: install what the tests need, then run them (extra arguments go to pytest).
 #   - the package with its test extras (resvg-py, rlottie-python, python-lottie, hypothesis, ...),
-#   - Debian's chromium, which runs lottie-web and the SMIL animations in the player tests,
+#   - Debian's chromium, which runs lottie-web and the SMIL animations in the player tests (and
+#     Node.js with npm, if the machine has none),
 #   - lottie-web, playwright-core and the Lottie spec schema from npm, pinned by tests/js/package-lock.json.
 # Safe to repeat: every step is skipped or quick when already done.
 set -euo pipefail
@@ -12,9 +13,13 @@ as_root() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null 2>&1; then sudo "$@"; else
     echo "scripts/test.sh: '$*' needs root; install Debian's chromium first" >&2; exit 1; fi
 }
-if ! command -v chromium >/dev/null 2>&1; then
+missing=""
+command -v chromium >/dev/null 2>&1 || missing="$missing chromium"
+command -v npm >/dev/null 2>&1 || missing="$missing nodejs npm"
+if [ -n "$missing" ]; then
   as_root apt-get update -qq
-  as_root apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  # shellcheck disable=SC2086
+  as_root apt-get install -y -qq --no-install-recommends $missing >/dev/null
 fi
 python3 -m pip install -q -e '.[test]'
 if [ ! -d tests/js/node_modules ] || [ tests/js/package-lock.json -nt tests/js/node_modules ]; then

@@ -62,7 +62,7 @@ def test_track_and_load_model(sample_track: Path) -> None:
         ({"end": -1.0}, "end", "time in seconds"),
         ({"start": 2.0, "end": 1.0}, "end", "after start"),
         ({"start": 99.0}, "start", "ends at"),
-        ({"tolerance": 0}, "tolerance", "more than 0"),
+        ({"tolerance": 0}, "tolerance", "from 0.001 to 50"),
         ({"neutral_frame": -3}, "neutral_frame", "frame number"),
         ({"face": 1.5}, "face", "face number"),
         ({"format": "mp4", "tolerance": 0.5}, "tolerance", "does not apply to the mp4 format"),

@@ -316,7 +316,57 @@ MODELS = [
                                                   "-o", str(f / "o.json")], MODEL, ()),
 ]
 
-CASES = NUMBERS + FORMATS + PATHS + SPECIAL + CLIPS + TRACKS + MODELS
+REVIEWED = [
+    Case("--tolerance below the planner's floor", _export_track("--tolerance", "0.0005"), USAGE, ("--tolerance",)),
+    Case("frames onto a symlink to a toonvec folder", lambda f, i: ["export", str(_track(f, i)), "-o",
+                                                                    str(_linked_frames(f)), "--format", "svg-frames",
+                                                                    "--force"], USAGE, ("symbolic link",)),
+    Case("track over the clip its track file names", lambda f, i: ["track", str(_track(f, i)), "-o",
+                                                                   str(f / "talk.mp4"), "--force"], USAGE, ("input",)),
+    Case("track --start past the clip's end", lambda f, i: ["track", str(_clip(f, i)), "-o", str(f / "t.json"),
+                                                            "--start", "99"], USAGE, ("--start", "ends at")),
+    Case("a track with 40 000 frames at one time", lambda f, i: ["export", str(_track(f, i, lambda d: d.update(
+        frames=[{"index": k, "time": 0.0, "found": False} for k in range(40_000)]))), "-o", str(f / "o.json")],
+         USAGE, ("40000",)),
+    Case("a sequence pattern that is not UTF-8", lambda f, i: ["export", os.fsdecode(os.fsencode(str(f))
+                                                                                    + b"/caf\xe9_%04d.png"),
+                                                               "-o", str(f / "o.json")], CLIP, ("UTF-8",)),
+    Case("a PNG bomb", lambda f, i: ["export", str(_text(f, "bomb.png", _png_bomb())), "-o", str(f / "o.json")],
+         CLIP, ("megapixels",)),
+    Case("a folder inside a marked folder", lambda f, i: ["export", str(_track(f, i)), "-o", str(_marked_with_dir(f)),
+                                                          "--format", "svg-frames", "--force"], USAGE,
+         ("did not write",)),
+]
+
+CASES = NUMBERS + FORMATS + PATHS + SPECIAL + CLIPS + TRACKS + MODELS + REVIEWED
+
+
+def _linked_frames(folder: Path) -> Path:
+    real = _mkdir(folder / "real")
+    (real / ".toonvec-frames").write_text("{}")
+    link = folder / "frames"
+    os.symlink(real, link)
+    return link
+
+
+def _marked_with_dir(folder: Path) -> Path:
+    marked = _mkdir(folder / "frames")
+    (marked / ".toonvec-frames").write_text("{}")
+    _mkdir(marked / "frame_00001.png")  # a folder with a frame's name is not a frame
+    (marked / "frame_00001.png" / "keep.txt").write_text("mine")
+    return marked
+
+
+def _png_bomb() -> bytes:
+    """A few hundred bytes of PNG that claim 30 000 x 30 000 pixels."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", 30_000, 30_000, 8, 0, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(b"\0" * 30_001)) + chunk(b"IEND", b"")
 
 
 def _mkdir(path: Path) -> Path:
@@ -374,7 +424,7 @@ def _run(args: list[str], timeout: float = 120) -> subprocess.CompletedProcess:
 
 
 def test_the_corpus_is_large() -> None:
-    assert len(CASES) >= 90 and len({c.name for c in CASES}) == len(CASES)
+    assert len(CASES) > 100 and len({c.name for c in CASES}) == len(CASES)
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
@@ -437,7 +487,7 @@ def test_two_runs_to_one_output_never_both_win(inputs: Inputs, tmp_path: Path) -
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["race.svg", "t.json", "talk.mp4"])
 
 
-@pytest.mark.parametrize("target", ["x.mp4", "x.json", "x.svg"])
+@pytest.mark.parametrize("target", ["x.mp4", "x.json", "x.svg", "frames"])
 def test_a_full_disk_is_an_error_and_leaves_nothing(inputs: Inputs, tmp_path: Path, target: str) -> None:
     """A file-size limit makes every write past 8 kB fail as on a full disk (EFBIG instead of ENOSPC).
 
@@ -451,8 +501,10 @@ def test_a_full_disk_is_an_error_and_leaves_nothing(inputs: Inputs, tmp_path: Pa
     def limit() -> None:
         resource.setrlimit(resource.RLIMIT_FSIZE, (8_000, 8_000))
 
+    extra = ["--format", "png-frames"] if target == "frames" else []
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track), "-o", str(tmp_path / target),
-                             "--size", "1024", "-q"], capture_output=True, text=True, preexec_fn=limit, timeout=300)
+                             "--size", "1024", "-q", *extra], capture_output=True, text=True, preexec_fn=limit,
+                            timeout=300)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == EXPORT and len(lines) == 1, result.stderr
     assert str(tmp_path / target) in lines[0]
@@ -470,3 +522,38 @@ def test_names_that_are_not_utf8_work_end_to_end(inputs: Inputs, tmp_path: Path)
     assert result.returncode == 0, result.stderr
     assert b"caf\\xe9" in result.stderr and preview.stat().st_size > 0  # printed escaped, written whole
     assert sorted(os.listdir(os.fsencode(str(folder)))) == sorted([b"caf\xe9.mp4", b"caf\xe9 preview.mp4"])
+
+
+def test_placing_never_replaces_what_appeared_meanwhile(tmp_path: Path) -> None:
+    """The run's own check decides: a new output is created exclusively, even if a file appears during the run."""
+    from toonvec.atomic import placed
+
+    target = tmp_path / "a.json"
+    with pytest.raises(ExportError, match="appeared"):
+        with placed(target, replace=False, directory=False) as private:
+            private.write_bytes(b"ours")
+            target.write_bytes(b"theirs")
+    folder = tmp_path / "frames"
+    with pytest.raises(ExportError, match="changed"):
+        with placed(folder, replace=False, directory=True) as private:
+            (private / "frame_00000.svg").write_text("ours")
+            folder.mkdir()
+            (folder / "x.txt").write_text("theirs")
+    assert target.read_bytes() == b"theirs" and (folder / "x.txt").read_text() == "theirs"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "frames"]
+
+
+def test_nohup_keeps_hangups_ignored(inputs: Inputs, tmp_path: Path) -> None:
+    """Started with SIGHUP ignored (nohup), a hang-up does not stop the export."""
+    track = _track(tmp_path, inputs)
+
+    def ignore_hup() -> None:
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+
+    proc = subprocess.Popen([sys.executable, "-m", "toonvec", "export", str(track), "-o", str(tmp_path / "o.svg"),
+                             "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=ignore_hup)
+    time.sleep(0.8)
+    proc.send_signal(signal.SIGHUP)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert (tmp_path / "o.svg").stat().st_size > 0

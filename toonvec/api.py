@@ -55,11 +55,12 @@ def track(
     ``smoothing``: ``None`` for the defaults, ``False`` for the raw tracker
     output, or One Euro settings such as ``{"eyes.min_cutoff": 1.0}``.
     """
-    from .job import check_window, open_source, planned_frames, refuse_beyond_limit
+    from .job import check_span, check_window, open_source, planned_frames, refuse_beyond_limit
     from .pipeline import track_source
 
     window = check_window(start, end)
     opened = open_source(source)
+    check_span(opened, window)
     refuse_beyond_limit(planned_frames(opened, window, None), opened.path)
     return track_source(opened, window, face=face, partial=partial, progress=progress, smoothing=smoothing)
 

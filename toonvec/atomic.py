@@ -130,12 +130,28 @@ def write_bytes_atomic(target: str | os.PathLike[str], data: bytes) -> None:
             handle.write(data)
 
 
+def write_durably(path: Path, data: bytes) -> int:
+    """Write a new file inside a folder that is itself placed atomically; synced. Returns its size."""
+    try:
+        with open(path, "xb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+    except OSError as exc:
+        raise ExportError(f"cannot write: {exc.strerror or exc}", path=path) from None
+    return len(data)
+
+
 def is_toonvec_folder(folder: Path) -> bool:
     """Whether ``folder`` holds nothing but a frame sequence toonvec wrote (or nothing at all)."""
-    names = [entry.name for entry in os.scandir(folder)]
-    if not names:
+    entries = list(os.scandir(folder))
+    if not entries:
         return True
-    return FOLDER_MARK in names and all(n == FOLDER_MARK or _FRAME_FILE.fullmatch(n) for n in names)
+    names = {entry.name for entry in entries}
+    return FOLDER_MARK in names and all(
+        entry.is_file(follow_symlinks=False) and (entry.name == FOLDER_MARK or _FRAME_FILE.fullmatch(entry.name))
+        for entry in entries
+    )
 
 
 @contextmanager
@@ -157,18 +173,32 @@ def atomic_dir(target: str | os.PathLike[str], *, mark: dict[str, object] | None
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
     try:
-        yield tmp
-        marker = tmp / FOLDER_MARK
-        with open(marker, "w", encoding="utf-8") as handle:
-            json.dump({"toonvec": "frames", **(mark or {})}, handle, sort_keys=True)
-            handle.flush()
-            os.fsync(handle.fileno())
+        with _named_as(target, tmp):
+            yield tmp
+        marker = json.dumps({"toonvec": "frames", **(mark or {})}, sort_keys=True).encode("utf-8")
+        write_durably(tmp / FOLDER_MARK, marker)
         _fsync_dir(tmp)
-        os.chmod(tmp, 0o777 & ~_umask())
+        try:
+            os.chmod(tmp, 0o777 & ~_umask())
+        except OSError as exc:
+            raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
         _place_dir(tmp, target, existed=existed)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextmanager
+def _named_as(target: Path, private: Path) -> Iterator[None]:
+    """Errors about anything under ``private`` name the same place under ``target``: the user
+    knows the output, not the temporary name it is written under."""
+    try:
+        yield
+    except ToonvecError as exc:
+        prefix = os.fspath(private)
+        if exc.path is not None and (exc.path == prefix or exc.path.startswith(prefix + os.sep)):
+            exc.path = os.fspath(target) + exc.path[len(prefix):]
+        raise
 
 
 def _place_dir(tmp: Path, target: Path, *, existed: bool) -> None:
@@ -178,18 +208,20 @@ def _place_dir(tmp: Path, target: Path, *, existed: bool) -> None:
     old: Path | None = None
     try:
         if os.path.lexists(target):
-            if not existed or not is_toonvec_folder(target):
+            if not existed or target.is_symlink() or not is_toonvec_folder(target):
                 raise ExportError("changed while toonvec was writing it; it was left alone", path=target)
             old = Path(tempfile.mkdtemp(prefix=f"{_prefix(target)}old.", dir=folder))
             os.rmdir(old)
             os.replace(target, old)
         os.rename(tmp, target)
         _fsync_dir(folder)
-    except OSError as exc:
+    except BaseException as exc:  # a signal between the two renames must not lose the old folder
         if old is not None and not os.path.lexists(target):
             os.replace(old, target)
             old = None
-        raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
+        if isinstance(exc, OSError):
+            raise ExportError(f"cannot write: {exc.strerror or exc}", path=target) from None
+        raise
     finally:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
@@ -216,12 +248,8 @@ def placed(target: str | os.PathLike[str], *, replace: bool, directory: bool) ->
     except OSError as exc:
         raise ExportError(f"cannot write here: {exc.strerror or exc}", path=target) from None
     try:
-        try:
+        with _named_as(target, tmp):
             yield tmp
-        except ToonvecError as exc:
-            if exc.path is not None and exc.path.startswith(os.fspath(tmp)):
-                exc.path = os.fspath(target)  # the user knows the output, not its private name
-            raise
         if directory:
             _place_dir(tmp, target, existed=replace)
         else:

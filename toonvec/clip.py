@@ -34,7 +34,7 @@ import numpy as np
 
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.errors import ClipError
-from toonvec.native import native_path, quiet_opencv, quiet_stderr
+from toonvec.native import MAX_PIXELS, is_native, native_path, quiet_opencv, quiet_stderr
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
 #: Containers without an exact frame index (mkv, webm, avi without index) estimate the count
@@ -205,7 +205,8 @@ def _open_still(path: Path) -> Clip | None:
     with quiet_stderr():  # libpng and libjpeg print their own complaint; ours is the one line
         image = cv2.imdecode(data, cv2.IMREAD_COLOR)
     if image is None:
-        raise ClipError("looks like an image but cannot be decoded (corrupt or truncated)", path=path)
+        raise ClipError(f"looks like an image but cannot be decoded (corrupt, truncated, or over "
+                        f"{MAX_PIXELS // 1_000_000} megapixels)", path=path)
     image = _as_bgr(image)
     height, width = image.shape[:2]
     info = ClipInfo(path=str(path), width=width, height=height, fps=0.0, frame_count=1)
@@ -221,8 +222,12 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
     Raises :class:`ClipError` (naming the file) for a missing path, a directory, an unreadable
     or empty file, a file that is not a video, or one whose first frame cannot be decoded.
     """
+    quiet_opencv()  # before the first decode: its own warnings off stderr, a pixel bound on images
     text = os.fspath(path)
     sequence = is_sequence_pattern(text)
+    if sequence and not is_native(Path(text).name):
+        raise ClipError("an image-sequence pattern whose file names are not UTF-8 cannot be read; rename the "
+                        "files (or give the folder another name)", path=text)
     if sequence:
         first_path = Path(text % 0)
         if not first_path.exists():
@@ -233,7 +238,6 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         still = _open_still(Path(text))
         if still is not None:
             return still
-    quiet_opencv()  # FFmpeg writes its diagnostics straight to stderr; our errors say it in one line
     resources = ExitStack()
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
@@ -255,12 +259,19 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         raise ClipError("no frame could be decoded (empty, truncated or corrupt clip)", path=text, frame=0)
     image = _as_bgr(image)
     height, width = image.shape[:2]
+    if width * height > MAX_PIXELS:
+        capture.release()
+        resources.close()
+        raise ClipError(f"frames are {width}x{height}; toonvec reads at most {MAX_PIXELS // 1_000_000} megapixels",
+                        path=text)
     rate = capture.get(cv2.CAP_PROP_FPS)
     rate = float(rate) if math.isfinite(rate) and 0 < rate < 10_000 else 0.0
     count = capture.get(cv2.CAP_PROP_FRAME_COUNT)
     count = int(count) if math.isfinite(count) and 0 < count < 2**40 else 0
     if sequence:
         if fps is not None and not (math.isfinite(fps) and fps > 0):
+            capture.release()
+            resources.close()
             raise ClipError(f"the frame rate must be a positive number, not {fps}", path=text)
         rate = float(fps) if fps is not None else SEQUENCE_FPS
     info = ClipInfo(path=text, width=width, height=height, fps=rate, frame_count=count)

@@ -3,7 +3,7 @@
 One direction of data flow, and these are its seams::
 
     source  -> Frame                 (clip.py: a decoded picture and its time)
-    tracker -> Observation, Track    (track/: named feature points per frame)
+    tracker -> Observation, Track    (tracker/: named feature points per frame)
     transform -> Pose                (transform/: the model's control points per frame)
     drawer  -> Drawing               (draw/: named shapes of pen operations)
     pipeline -> Animation            (a re-playable stream of drawings at a fixed rate)

@@ -22,8 +22,10 @@ from .atomic import check_output_path, is_toonvec_folder, sequence_files
 from .clip import is_sequence_pattern, open_clip
 from .contracts import ClipInfo, Track
 from .errors import ClipError, OptionError, TrackError, UsageError
+from .formats.plan import MIN_TOLERANCE
 from .formats.registry import Exporter, exporters, find_exporter
 from .model import FaceModel, builtin_names, load_model
+from .model.loader import builtin_path
 from .tracker.window import check_window as validate_window
 
 #: Longest animation one run makes: 20 minutes at 30 fps. A longer one is refused before any
@@ -121,8 +123,8 @@ def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: 
     _number("neutral_frame", neutral_frame, "a frame number, 0 or more", 0, 2**40, integer=True)
     tolerance = options.get("tolerance")
     if tolerance is not None and not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
-                                      and 0 < tolerance <= MAX_TOLERANCE):
-        raise OptionError("tolerance", f"more than 0 and at most {MAX_TOLERANCE:g} pixels", tolerance)
+                                      and MIN_TOLERANCE <= tolerance <= MAX_TOLERANCE):
+        raise OptionError("tolerance", f"from {MIN_TOLERANCE:g} to {MAX_TOLERANCE:g} pixels", tolerance)
 
 
 def open_source(source: str | os.PathLike[str]) -> Source:
@@ -132,6 +134,8 @@ def open_source(source: str | os.PathLike[str]) -> Source:
         from .tracker import load_track
 
         track = load_track(path)
+        # A track's frames are all transformed, whatever their times: bound them as well as its span.
+        refuse_beyond_limit(len(track.frames), path)
         return Source(path, track.clip, track)
     with open_clip(path) as clip:
         return Source(path, clip.info)
@@ -160,7 +164,7 @@ def _source_span(source: Source, window: Window) -> tuple[float, float]:
     return start, end
 
 
-def _check_span(source: Source, window: Window) -> tuple[float, float]:
+def check_span(source: Source, window: Window) -> tuple[float, float]:
     start, end = _source_span(source, window)
     known = source.track is not None or source.clip.frame_count > 0
     if known and end < start - 1e-9:
@@ -169,6 +173,16 @@ def _check_span(source: Source, window: Window) -> tuple[float, float]:
             raise OptionError("start", f"within the source, which ends at {last:.3f} s", window.start, path=source.path)
         raise OptionError("end", f"at or after the source's first frame ({first:.3f} s)", window.end, path=source.path)
     return start, max(start, end)
+
+
+def model_inputs(model: FaceModel) -> list[Path]:
+    """The file a model was read from, a built-in's packaged file included (an editable install
+    keeps it in the checkout, where an output could reach it)."""
+    if not model.source:
+        return []
+    if model.source in builtin_names():
+        return [Path(os.fspath(builtin_path(model.source)))]
+    return [Path(model.source)]
 
 
 def planned_frames(source: Source, window: Window, fps: float | None) -> int:
@@ -225,6 +239,9 @@ def check_output(path: Path, exporter: Exporter, options: Any, *, source: Source
                  force: bool) -> Output:
     """An output that is safe to write: it destroys no input, and replaces only what ``force`` allows."""
     check_output_path(path, force=force, inputs=inputs)
+    if exporter.directory and path.is_symlink():
+        raise UsageError("is a symbolic link; a frame folder is written as a real folder, choose another output",
+                         path=path)
     if os.path.lexists(path) and path.is_dir() != exporter.directory:
         kind = "a folder" if exporter.directory else "a file"
         raise UsageError(f"exists and is not {kind}; choose another output", path=path)
@@ -274,12 +291,10 @@ def make_job(
         error = TrackError if opened.track is not None else ClipError
         raise error(f"plays at {opened.clip.fps:g} fps; toonvec writes {MIN_FPS:g}-{MAX_FPS:g} fps, so choose a rate "
                     "with --fps", path=opened.path)
-    _check_span(opened, window)
+    check_span(opened, window)
     count = planned_frames(opened, window, fps)
     refuse_beyond_limit(count, opened.path)
     face_model = model if isinstance(model, FaceModel) else load_model(model)
-    inputs = source_inputs(opened)
-    if face_model.source and face_model.source not in builtin_names():
-        inputs.append(Path(face_model.source))
+    inputs = [*source_inputs(opened), *model_inputs(face_model)]
     written = check_output(path, exporter, chosen, source=opened, inputs=inputs, force=force)
     return Job(opened, face_model, (written,), window, size, fps, face, neutral_frame, partial, count)

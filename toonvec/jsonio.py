@@ -8,6 +8,7 @@ nesting, and reports the first schema violation as the field it is about.
 from __future__ import annotations
 
 import json
+import os
 import stat
 from functools import lru_cache
 from importlib import resources
@@ -39,15 +40,17 @@ def read_json(path: str | Path, *, max_bytes: int, error: type[ToonvecError], wh
     """Read and parse a JSON file of at most ``max_bytes``."""
     p = Path(path)
     try:
-        mode = p.stat().st_mode
-        if stat.S_ISDIR(mode):
-            raise error(f"is a directory, not a {what}", path=p)
-        if not stat.S_ISREG(mode):  # a FIFO would block forever, /dev/zero never end
-            raise error(f"is not a regular file, so not a {what}", path=p)
-        size = p.stat().st_size
-        if size > max_bytes:
-            raise error(f"is {size} bytes; a {what} is at most {max_bytes}", path=p)
-        with p.open("rb") as fh:
+        # Opened without blocking and checked on the descriptor: a FIFO swapped in after a check
+        # by name would block forever, /dev/zero would never end.
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+        with os.fdopen(fd, "rb") as fh:
+            info = os.fstat(fh.fileno())
+            if stat.S_ISDIR(info.st_mode):
+                raise error(f"is a directory, not a {what}", path=p)
+            if not stat.S_ISREG(info.st_mode):
+                raise error(f"is not a regular file, so not a {what}", path=p)
+            if info.st_size > max_bytes:
+                raise error(f"is {info.st_size} bytes; a {what} is at most {max_bytes}", path=p)
             data = fh.read(max_bytes + 1)
         if len(data) > max_bytes:
             raise error(f"grew past {max_bytes} bytes while it was read; a {what} is at most that", path=p)

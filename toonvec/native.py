@@ -19,6 +19,10 @@ from contextlib import contextmanager
 from pathlib import Path
 
 
+#: Largest picture toonvec decodes: 40 megapixels (8K UHD is 33).
+MAX_PIXELS = 40_000_000
+
+
 def is_native(text: str) -> bool:
     """Whether ``text`` can be handed to a library that wants UTF-8."""
     try:
@@ -81,6 +85,9 @@ def quiet_opencv() -> None:
     stderr, unless the user asked for them (``OPENCV_LOG_LEVEL``, ``OPENCV_FFMPEG_LOGLEVEL``):
     toonvec checks what they warn about and says it in its one line."""
     os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+    # A decompression bomb (a small PNG that claims 100 000 x 100 000 pixels) is refused by the
+    # decoder before it allocates, instead of after.
+    os.environ.setdefault("OPENCV_IO_MAX_IMAGE_PIXELS", str(MAX_PIXELS))
     if "OPENCV_LOG_LEVEL" not in os.environ:
         import cv2
 

@@ -44,6 +44,7 @@ def _epilog() -> str:
     lines = ["exit codes:", "  0    success", "  1    other error"]
     for cls in EXIT_CODES:
         lines.append(f"  {cls.exit_code:<4} {cls.__name__}: {(cls.__doc__ or '').strip().splitlines()[0]}")
+    lines.append("  129  SIGHUP, 143 SIGTERM: stopped by that signal; nothing partial was left behind")
     return "\n".join(lines)
 
 
@@ -151,8 +152,11 @@ class _Signals:
     def __enter__(self) -> _Signals:
         for name in self.NAMES:
             number = getattr(signal, name, None)
-            if number is not None and threading.current_thread() is threading.main_thread():
-                self._previous[number] = signal.signal(number, self._handle)
+            if number is None or threading.current_thread() is not threading.main_thread():
+                continue
+            if signal.getsignal(number) is signal.SIG_IGN:
+                continue  # ignored by whoever started us (nohup): keep it that way
+            self._previous[number] = signal.signal(number, self._handle)
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 
 from ..errors import OptionError, UsageError
@@ -31,13 +32,13 @@ def _is_colour(text: str) -> bool:
 
 
 def run_draw(args: argparse.Namespace) -> int:
-    from ..atomic import check_output_path
+    from ..atomic import check_output_path, placed
     from ..contracts import Pose
     from ..draw import draw_face
     from ..formats.raster import write_png
     from ..formats.svg import write_svg
-    from ..job import MAX_SIZE, MIN_SIZE
-    from ..model import builtin_names, load_model
+    from ..job import MAX_SIZE, MIN_SIZE, model_inputs
+    from ..model import load_model
 
     if args.size is not None and not MIN_SIZE <= args.size <= MAX_SIZE:
         raise OptionError("size", f"a whole number of pixels from {MIN_SIZE} to {MAX_SIZE}", args.size)
@@ -50,11 +51,12 @@ def run_draw(args: argparse.Namespace) -> int:
     if args.background is not None and not _is_colour(args.background):
         raise OptionError("background", "a colour like #ffffff", args.background)
     model = load_model(args.model)
-    inputs = [] if model.source in builtin_names() else [Path(model.source)]
-    check_output_path(output, force=args.force, inputs=inputs)
+    check_output_path(output, force=args.force, inputs=model_inputs(model))
+    replace = os.path.lexists(output)  # with --force: the check allowed it; otherwise created exclusively
     drawing = draw_face(model, Pose(model.points, turn=args.turn), size=args.size)
-    if suffix == ".svg":
-        write_svg(drawing, output)
-    else:
-        write_png(drawing, output, background=args.background)
+    with placed(output, replace=replace, directory=False) as private:
+        if suffix == ".svg":
+            write_svg(drawing, private)
+        else:
+            write_png(drawing, private, background=args.background)
     return 0

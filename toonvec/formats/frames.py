@@ -11,10 +11,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..atomic import atomic_dir, write_bytes_atomic
+from ..atomic import atomic_dir, write_durably
 from ..contracts import Animation, Drawing, ExportReport, ProgressCallback
 from ..errors import ExportError
-from .raster import write_png
+from .raster import png_bytes
 from .svg import drawing_to_svg
 
 #: Frame file names: numbered from 0 in output order.
@@ -25,12 +25,8 @@ def frame_name(index: int, suffix: str) -> str:
     return NAME.format(index=index, suffix=suffix)
 
 
-def _write_svg(drawing: Drawing, path: Path) -> None:
-    write_bytes_atomic(path, drawing_to_svg(drawing))
-
-
-def _write_png(drawing: Drawing, path: Path) -> None:
-    write_png(drawing, path)
+def _png(drawing: Drawing) -> bytes:
+    return png_bytes(drawing)
 
 
 def _export_frames(
@@ -38,7 +34,7 @@ def _export_frames(
     path: str | Path,
     fmt: str,
     suffix: str,
-    write: Callable[[Drawing, Path], None],
+    encode: Callable[[Drawing], bytes],
     progress: ProgressCallback | None,
 ) -> ExportReport:
     total = 0
@@ -46,9 +42,8 @@ def _export_frames(
     mark: dict[str, object] = {"format": fmt, "fps": animation.fps}  # written when the folder is complete
     with atomic_dir(path, mark=mark) as folder:
         for index, drawing in enumerate(animation.frames()):
-            target = folder / frame_name(index, suffix)
-            write(drawing, target)
-            total += target.stat().st_size
+            # The folder appears whole or not at all, so each frame is a plain (synced) write in it.
+            total += write_durably(folder / frame_name(index, suffix), encode(drawing))
             count += 1
             if progress is not None:
                 progress(1)
@@ -70,7 +65,7 @@ def export_svg_frames(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """One static SVG per frame."""
-    return _export_frames(animation, path, "svg-frames", ".svg", _write_svg, progress)
+    return _export_frames(animation, path, "svg-frames", ".svg", drawing_to_svg, progress)
 
 
 def export_png_frames(
@@ -80,4 +75,4 @@ def export_png_frames(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """One transparent PNG per frame, from the OpenCV reference raster."""
-    return _export_frames(animation, path, "png-frames", ".png", _write_png, progress)
+    return _export_frames(animation, path, "png-frames", ".png", _png, progress)

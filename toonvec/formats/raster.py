@@ -16,7 +16,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ..atomic import atomic_path
+from ..atomic import write_bytes_atomic
 from ..contracts import Drawing, Point, Recording, Shape
 from ..draw.curves import flatten_cubic
 from ..draw.drawing import baked
@@ -164,11 +164,15 @@ def render_bgr(drawing: Drawing, *, background: str = "#ffffff") -> np.ndarray:
     return to_bgra8(render_rgba(drawing, background=background))[..., :3].copy()
 
 
-def write_png(drawing: Drawing, path: str | Path, *, background: str | None = None) -> None:
-    """The reference raster as a PNG (transparent unless a background is given)."""
+def png_bytes(drawing: Drawing, *, background: str | None = None) -> bytes:
+    """The reference raster as PNG file bytes (transparent unless a background is given)."""
     image = to_bgra8(render_rgba(drawing, background=background))
     ok, buf = cv2.imencode(".png", image)
     if not ok:
-        raise ExportError("OpenCV could not encode the PNG", path=path)
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(buf.tobytes())
+        raise ExportError("OpenCV could not encode the PNG")
+    return buf.tobytes()
+
+
+def write_png(drawing: Drawing, path: str | Path, *, background: str | None = None) -> None:
+    """The reference raster as a PNG file, written atomically."""
+    write_bytes_atomic(path, png_bytes(drawing, background=background))

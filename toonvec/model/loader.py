@@ -23,6 +23,11 @@ SCHEMA = "face-model.schema.json"
 CANVAS_MARGIN = 0.25
 
 
+def builtin_path(name: str) -> Any:
+    """The packaged file of a built-in model (a Traversable; a real path in an installed package)."""
+    return resources.files("toonvec").joinpath(f"model/builtin/{name}.json")
+
+
 def builtin_names() -> tuple[str, ...]:
     """Names of the models that ship with toonvec."""
     folder = resources.files("toonvec").joinpath("model/builtin")
@@ -33,7 +38,7 @@ def load_model(name_or_path: str | Path) -> FaceModel:
     """A built-in model by name, or a model file by path."""
     text = str(name_or_path)
     if text in builtin_names():
-        resource = resources.files("toonvec").joinpath(f"model/builtin/{text}.json")
+        resource = builtin_path(text)
         return model_from_dict(parse_json(resource.read_bytes(), source=text, error=ModelError), source=text)
     path = Path(text)
     if not path.exists() and path.suffix != ".json":
