@@ -85,3 +85,26 @@ def test_errors_are_the_same_tree(tmp_path: Path) -> None:
     with pytest.raises(UsageError, match="cannot tell the format"):
         toonvec.export(SAMPLE, tmp_path / "x.gif")
     assert issubclass(OptionError, UsageError) and not issubclass(ExportError, UsageError)
+
+
+def test_another_tracker_plugs_in_through_export(tmp_path: Path) -> None:
+    """A backend given to toonvec.export is the one that tracks (here: one that never finds a face)."""
+    from toonvec.errors import NoFaceError
+
+    class Blind:
+        history = 0
+        seen = 0
+
+        def observe(self, image):  # noqa: ANN001, ANN202
+            Blind.seen += 1
+            return None
+
+        def track_back(self, images):  # noqa: ANN001, ANN202
+            return []
+
+        def reset(self) -> None:
+            pass
+
+    with pytest.raises(NoFaceError, match="no face"):
+        toonvec.export(SAMPLE, tmp_path / "x.json", tracker=Blind(), end=0.5)
+    assert Blind.seen >= 15 and list(tmp_path.iterdir()) == []

@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .contracts import ExportReport, Track
 from .model import FaceModel
+
+if TYPE_CHECKING:  # the tracker package loads OpenCV; importing toonvec must not
+    from .tracker.backend import Tracker
 
 
 def export(
@@ -29,8 +32,8 @@ def export(
     ``output`` defaults to a file beside the source; its extension picks the
     format unless ``format`` names one (``lottie``, ``svg``, ``tgs``, ``mp4``,
     ``svg-frames``, ``png-frames``). ``options``: ``size``, ``fps``, ``start``,
-    ``end``, ``face``, ``neutral_frame``, ``partial``, ``force``, and the
-    format's own (``tolerance``; ``side_by_side`` for mp4; ``limit`` for tgs).
+    ``end``, ``face``, ``neutral_frame``, ``partial``, ``force``, ``tracker`` (a
+    landmark backend other than dlib), and the format's own (``tolerance``; ``side_by_side`` for mp4; ``limit`` for tgs).
     ``progress`` draws a bar on stderr when it is a terminal.
     """
     from .job import make_job
@@ -49,11 +52,13 @@ def track(
     end: float | None = None,
     partial: bool = False,
     progress: bool = False,
+    tracker: Tracker | None = None,
 ) -> Track:
     """Track the face in a clip (or read a track file): named points, head pose and confidence per frame.
 
     ``smoothing``: ``None`` for the defaults, ``False`` for the raw tracker
-    output, or One Euro settings such as ``{"eyes.min_cutoff": 1.0}``.
+    output, or One Euro settings such as ``{"eyes.min_cutoff": 1.0}``. ``tracker``
+    is the landmark backend (any ``toonvec.tracker.backend.Tracker``; dlib by default).
     """
     from .job import check_span, check_window, open_source, planned_frames, refuse_beyond_limit
     from .pipeline import track_source
@@ -62,7 +67,8 @@ def track(
     opened = open_source(source)
     check_span(opened, window)
     refuse_beyond_limit(planned_frames(opened, window, None), opened.path)
-    return track_source(opened, window, face=face, partial=partial, progress=progress, smoothing=smoothing)
+    return track_source(opened, window, face=face, partial=partial, progress=progress, smoothing=smoothing,
+                        tracker=tracker)
 
 
 def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:

@@ -26,6 +26,7 @@ from .formats.plan import MIN_TOLERANCE
 from .formats.registry import Exporter, exporters, find_exporter
 from .model import FaceModel, builtin_names, load_model
 from .model.loader import builtin_path
+from .tracker.backend import Tracker
 from .tracker.window import check_window as validate_window
 
 #: Longest animation one run makes: 20 minutes at 30 fps. A longer one is refused before any
@@ -94,6 +95,8 @@ class Job:
     partial: bool = False
     #: Frames the animation will have, as far as can be known before tracking.
     planned_frames: int = field(default=0, compare=False)
+    #: The landmark backend for a clip (None: dlib); any ``tracker.backend.Tracker``.
+    tracker: Tracker | None = field(default=None, compare=False)
 
 
 def is_track_file(path: str | os.PathLike[str]) -> bool:
@@ -268,6 +271,7 @@ def make_job(
     neutral_frame: int | None = None,
     partial: bool = False,
     force: bool = False,
+    tracker: Tracker | None = None,
     **options: Any,
 ) -> Job:
     """Check everything a run will need and describe it; raises the first problem found.
@@ -297,4 +301,4 @@ def make_job(
     face_model = model if isinstance(model, FaceModel) else load_model(model)
     inputs = [*source_inputs(opened), *model_inputs(face_model)]
     written = check_output(path, exporter, chosen, source=opened, inputs=inputs, force=force)
-    return Job(opened, face_model, (written,), window, size, fps, face, neutral_frame, partial, count)
+    return Job(opened, face_model, (written,), window, size, fps, face, neutral_frame, partial, count, tracker)

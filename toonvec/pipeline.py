@@ -39,6 +39,7 @@ from .job import (
 )
 from .model.facemodel import FaceModel
 from .progress import Progress
+from .tracker.backend import Tracker
 from .tracker.window import window as limit_to
 from .transform import TimedPose, TransformSettings, track_poses
 
@@ -56,7 +57,8 @@ class Timeline:
 
 
 def track_source(source: Source, window: Window = Window(), *, face: int = 0, partial: bool = False,
-                 progress: bool = False, smoothing: Mapping[str, float] | bool | None = None) -> Track:
+                 progress: bool = False, smoothing: Mapping[str, float] | bool | None = None,
+                 tracker: Tracker | None = None) -> Track:
     """The source's track within ``window``: a track file's frames, or the clip tracked now.
 
     ``smoothing`` (see :func:`toonvec.tracker.track_clip`) applies to a clip; a track file keeps its own.
@@ -68,7 +70,7 @@ def track_source(source: Source, window: Window = Window(), *, face: int = 0, pa
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a partial clip's warning travels in Track.warnings
         return track_clip(source.path, face=face, smoothing=smoothing, progress=progress, partial=partial,
-                          start=window.start, end=window.end)
+                          start=window.start, end=window.end, tracker=tracker)
 
 
 def load_source(path: str | os.PathLike[str], **options: Any) -> Track:
@@ -159,7 +161,8 @@ def _source_frames(track: Track, timeline: Timeline) -> Iterator[np.ndarray]:
 
 def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
     """Track (or replay), transform, draw and write every output of ``job``; one report per output."""
-    track = track_source(job.source, job.window, face=job.face, partial=job.partial, progress=progress)
+    track = track_source(job.source, job.window, face=job.face, partial=job.partial, progress=progress,
+                         tracker=job.tracker)
     # A clip's timestamps may stretch its timeline far beyond its frame count: count again.
     refuse_beyond_limit(timeline_for(track, job.fps).frame_count, job.source.path)
     with_source = any(getattr(o.options, "side_by_side", False) for o in job.outputs)
