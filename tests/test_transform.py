@@ -201,14 +201,18 @@ def test_missing_frames_hold_then_ease_back_to_neutral(face_frames) -> None:
     expressive = face_frames[17]  # mouth open in the shared clip
     settings = TransformSettings(hold_seconds=0.2, ease_seconds=0.4)
     gone = [Observation.missing(0, 0.0)] * 30
-    track = _track([face_frames[9], expressive] + gone + [expressive])  # 9: a well-exposed frame
+    track = _track([face_frames[9], expressive] + gone + [expressive] * 8)  # 9: a well-exposed frame
     poses = [t.pose for t in track_poses(track, model, settings)]
     held, neutral = poses[1], poses[0]
     assert _max_gap(poses[2], held) == 0 and _max_gap(poses[1 + 6], held) == 0  # within 0.2 s
     gaps = [_max_gap(p, neutral) for p in poses[7:20]]
     assert all(b <= a + 1e-9 for a, b in zip(gaps, gaps[1:])) and gaps[0] > 0
     assert _max_gap(poses[1 + 19], neutral) < 1e-9  # 0.6 s later: back to neutral
-    assert _max_gap(poses[-1], held) < 1e-9  # the face comes back
+    # The face comes back: eased in from what was shown over 0.2 s (reliability.appear_seconds),
+    # not snapped to, then drawn as measured.
+    back = [_max_gap(p, held) for p in poses[32:]]
+    assert all(b <= a + 1e-9 for a, b in zip(back, back[1:])) and back[0] > 0
+    assert back[6] < 1e-9 and _max_gap(poses[-1], held) < 1e-9
 
 
 def test_both_models_keep_identical_operations_on_every_frame(obama_track) -> None:

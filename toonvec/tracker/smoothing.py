@@ -13,7 +13,11 @@ The motion is estimated from many points, so it is already steady and is filtere
 (``head``); the shape, where the landmark model's jitter lives, is filtered hard (``points``). A moving head therefore does not drag its features behind it.
 
 Eyelids and pupils get settings of their own (``eyes``): a blink lasts three or four frames,
-and the general point settings would flatten it. The mouth (``mouth``) moves fast in speech
+and the general point settings would flatten it. Each eye's lids are split into their midpoint,
+filtered with the pupils, and their gap (upper to lower lid), filtered on its own with the
+filter opened ``LID_GAP_BETA`` times faster: the gap's jitter is small next to a blink's
+travel, and a blink is the fastest thing a face does (a third of a second), so the gap's own
+speed lets the dip through at nearly its raw depth while the lids' shared position stays calm. The mouth (``mouth``) moves fast in speech
 and gets its own too. Each point is one signal (x and y share a
 cutoff, driven by the point's speed); each angle is one signal (``pose``). A gap (a frame
 without a face) resets the filters, so nothing is carried across a cut. Time steps come from
@@ -34,6 +38,10 @@ from toonvec.geometry import as_complex, similarity_gain
 from toonvec.tracker.names import EYE_NAMES, MOUTH_NAMES, POINT_NAMES
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
+#: The lid gap's filter opens this many times faster with speed than the ``eyes`` group's.
+LID_GAP_BETA = 4.0
+#: Rows (in POINT_NAMES) of each eye's (upper, lower) lid middles.
+_LIDS = tuple((POINT_NAMES.index(u), POINT_NAMES.index(lo)) for u, lo in (("3.2", "3.4"), ("3.1", "3.3")))
 _ROWS = {
     "eyes": [i for i, name in enumerate(POINT_NAMES) if name in EYE_NAMES],
     "mouth": [i for i, name in enumerate(POINT_NAMES) if name in MOUTH_NAMES],
@@ -160,15 +168,21 @@ class TrackSmoother:
             s = self.settings
             self._filters = {group: OneEuroFilter(getattr(s, group), unit) for group in _ROWS}
             self._filters.update(centre=OneEuroFilter(s.head, unit), turn=OneEuroFilter(s.head, 1.0),
-                                 pose=OneEuroFilter(s.pose, 1.0))
+                                 pose=OneEuroFilter(s.pose, 1.0),
+                                 lids=OneEuroFilter(replace(s.eyes, beta=s.eyes.beta * LID_GAP_BETA), unit))
         f = self._filters
         # Similarity (complex gain a, translation centre) taking the template onto this frame.
         gain = similarity_gain(as_complex(self._template), as_complex(rigid - centre))
         table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
         z = ((table[:, 0] - centre[0]) + 1j * (table[:, 1] - centre[1])) / gain  # head frame
         local = np.column_stack((z.real, z.imag))
+        upper, lower = [u for u, _ in _LIDS], [lo for _, lo in _LIDS]
+        half_gap = (local[lower] - local[upper]) / 2.0
+        local[upper] = local[lower] = (local[upper] + local[lower]) / 2.0  # lid midpoints
         for group, rows in _ROWS.items():
             local[rows] = f[group](local[rows], obs.time)
+        half_gap = f["lids"](half_gap, obs.time)
+        local[upper], local[lower] = local[upper] - half_gap, local[lower] + half_gap
         (cx, cy), = f["centre"](centre[None, :], obs.time)
         (gr, gi), = f["turn"](np.array([[gain.real, gain.imag]]), obs.time)
         z = (local[:, 0] + 1j * local[:, 1]) * complex(gr, gi) + complex(cx, cy)

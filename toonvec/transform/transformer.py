@@ -11,7 +11,9 @@ neutral frame exactly onto the model's neutral pose in every case.
   model's own lid gap scaled by ``h' / H'eye``. dlib never reports a shut eye
   as shut (about a third of the open height remains), so openness at or below
   ``closed_eye_ratio`` reads as closed and the range above it is stretched
-  linearly (0 turns this off and gives the seed's plain ratio).
+  linearly (0 turns this off and gives the seed's plain ratio). A blink
+  (``blinks``) closes the lids further by its closure: a blink the landmarks
+  show as a squint is drawn shut.
 * Mouth (Alg. 2.2, corrected): width by W'mouth/W_mouth about the basic
   mouth point; every vertical displacement by H'mouth/H_mouth; the upper-lip
   peaks keep their share of the width; upper and lower lips never cross, and
@@ -33,13 +35,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..contracts import Observation, Point, Pose
 from ..model.facemodel import FaceModel
 from .calibration import Calibration
 from .headframe import to_head_frame
 from .measures import mouth_ratio
+from .reliability import ReliabilitySettings
 
 MOUTH_OUTER = ("8.1", "8.2", "8.3", "8.4", "8.9", "8.10")
 BROWS = ("4.1", "4.2", "4.3", "4.4", "4.3a", "4.4a", "4.5", "4.6")
@@ -59,6 +62,8 @@ class TransformSettings:
     min_lip_share: float = 0.3
     #: Share of a change in the mouth's opening the lower lip makes (the jaw drops).
     jaw_share: float = 0.65
+    #: How dark, unsure and just-found faces are eased (see ``reliability``).
+    reliability: ReliabilitySettings = field(default_factory=ReliabilitySettings)
 
 
 class FaceTransformer:
@@ -83,11 +88,11 @@ class FaceTransformer:
     def neutral(self) -> Pose:
         return Pose(self.model.points)
 
-    def pose(self, obs: Observation) -> Pose:
-        """The model pose for a frame with a face."""
+    def pose(self, obs: Observation, closure: float = 0.0) -> Pose:
+        """The model pose for a frame with a face; ``closure`` (0..1) shuts the lids that far further."""
         pts, fit = to_head_frame(obs.points, self.calibration.stable)
         out = dict(self.model.points)
-        self._eyes(pts, out)
+        self._eyes(pts, out, min(max(closure, 0.0), 1.0))
         self._mouth(pts, out)
         self._brows(pts, out)
         s = self.settings
@@ -95,7 +100,7 @@ class FaceTransformer:
         limit = self.model.parameters.max_turn
         return Pose(out, turn=max(-limit, min(limit, turn)), roll=-fit.angle)
 
-    def _eyes(self, pts: Mapping[str, Point], out: dict[str, Point]) -> None:
+    def _eyes(self, pts: Mapping[str, Point], out: dict[str, Point], closure: float) -> None:
         m, c = self.model.points, self.calibration
         cut = self.settings.closed_eye_ratio
         for upper, lower, pupil, outer, inner, neutral_h in (
@@ -103,7 +108,7 @@ class FaceTransformer:
             ("3.1", "3.3", "3.5", "3.7", "3.11", c.eye_height_left),
         ):
             openness = _dist(pts[upper], pts[lower]) / neutral_h
-            opened = min(max((openness - cut) / (1.0 - cut), 0.0), 1.6)
+            opened = min(max((openness - cut) / (1.0 - cut), 0.0), 1.6) * (1.0 - closure)
             gap = m[lower][1] - m[upper][1]
             shut = gap * (1.0 - opened) / 2.0
             out[upper] = (m[upper][0], m[upper][1] + shut)
@@ -152,17 +157,22 @@ class FaceTransformer:
         p0, m0 = self._mouth_ratio0, self._model_ratio0
         p = mouth_ratio(pts)
         share = m0 * p / p0 if p < p0 else m0 + (p - p0) * (1.0 - m0) / (1.0 - p0)
-        change = share * width - (out["2.3"][1] - out["2.2"][1])
-        down, up = change * self.settings.jaw_share, change * (1.0 - self.settings.jaw_share)
-        for name in ("2.3", "8.2"):
-            out[name] = (out[name][0], out[name][1] + down)
-        for name in ("2.2", "8.1", "8.9", "8.10"):
-            out[name] = (out[name][0], out[name][1] - up)
+        set_opening(out, share * width, self.settings.jaw_share)
 
     def _brows(self, pts: Mapping[str, Point], out: dict[str, Point]) -> None:
         m, c, s = self.model.points, self.calibration, self._brow_scale
         for name in BROWS:
             out[name] = (m[name][0], m[name][1] + (pts[name][1] - c.points[name][1]) * s)
+
+
+def set_opening(points: dict[str, Point], gap: float, jaw_share: float) -> None:
+    """Move the lips apart (or together) until the inner-lip gap is ``gap``; the jaw takes ``jaw_share``."""
+    change = gap - (points["2.3"][1] - points["2.2"][1])
+    down, up = change * jaw_share, change * (1.0 - jaw_share)
+    for name in ("2.3", "8.2"):
+        points[name] = (points[name][0], points[name][1] + down)
+    for name in ("2.2", "8.1", "8.9", "8.10"):
+        points[name] = (points[name][0], points[name][1] - up)
 
 
 def blend(a: Pose, b: Pose, weight: float) -> Pose:

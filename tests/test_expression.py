@@ -1,0 +1,168 @@
+"""Expression that reads like the person (#12): blinks shut, the mouth opens as wide, no scowl from a dark frame."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from conftest import _shared_file
+
+import corpus
+from toonvec.clip import ClipInfo
+from toonvec.contracts import Observation, Track
+from toonvec.model import load_model
+from toonvec.tracker import track_clip
+from toonvec.transform import track_poses
+from toonvec.transform.blinks import detect_blinks
+from toonvec.transform.calibration import well_exposed
+from toonvec.transform.measures import mouth_ratio
+
+MODELS = ("male", "female")
+LIPS = ("2.2", "2.3", "8.1", "8.2", "8.9", "8.10")
+
+
+def eye_share(pose, model) -> float:
+    p = pose.points
+    return ((p["3.3"][1] - p["3.1"][1]) + (p["3.4"][1] - p["3.2"][1])) / 2.0 / model.parameters.eye_height
+
+
+def opening(pose) -> float:
+    p = pose.points
+    return (p["2.3"][1] - p["2.2"][1]) / (p["8.3"][0] - p["8.4"][0])
+
+
+def spearman(a, b) -> float:
+    def ranks(v):
+        v = np.asarray(v, dtype=float)
+        r = np.empty(len(v))
+        r[v.argsort(kind="stable")] = np.arange(len(v))
+        for x in np.unique(v):
+            r[v == x] = r[v == x].mean()
+        return r
+
+    return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
+
+
+def blinks_of(track: Track):
+    return detect_blinks(track.frames, well_exposed(track.frames))
+
+
+@pytest.fixture(scope="module")
+def smile_track() -> Track:
+    return track_clip(_shared_file("blink-smile.mp4"))
+
+
+@pytest.fixture(scope="module")
+def steady_track(tmp_path_factory) -> Track:
+    """blink-smile's first 18 frames (a still face, no blink) played forwards and back, 2 s."""
+    cap = cv2.VideoCapture(str(_shared_file("blink-smile.mp4")))
+    frames = [cap.read()[1] for _ in range(18)]
+    cap.release()
+    loop = (frames + frames[-2:0:-1]) * 2
+    return track_clip(corpus.write_clip(Path(tmp_path_factory.mktemp("steady")) / "steady.mp4", loop, fps=30.0))
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_obama_blink_shuts_the_eyes(obama_track, name: str) -> None:
+    model = load_model(name)
+    assert blinks_of(obama_track).ranges == ((23, 27),)
+    poses = list(track_poses(obama_track, model))
+    shares = {k: eye_share(poses[k].pose, model) for k in range(20, 30)}
+    assert sorted(shares[k] for k in range(23, 27))[:2] <= [0.35, 0.35], shares  # the deepest frames
+    assert shares[25] < 0.05 and shares[21] > 0.9 and shares[29] > 0.85, shares
+    # Gaze holds through the blink: the pupils do not slide towards the nose.
+    for pupil in ("3.5", "3.6"):
+        xs = [poses[k].pose.points[pupil][0] for k in range(22, 28)]
+        assert max(xs) - min(xs) < 1e-9, (pupil, xs)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_fade_in_is_near_neutral_and_the_peak_mouth_as_wide(obama_track, name: str) -> None:
+    model = load_model(name)
+    poses = list(track_poses(obama_track, model))
+    for k in range(13, 18):  # dark frames: no scowl (brows, lids, pupils, corners), lips parted as measured
+        far = max(math.dist(poses[k].pose.points[n], model.points[n]) for n in model.points if n not in LIPS)
+        assert far < 0.02 * model.inter_ocular, (k, far)
+        assert opening(poses[k].pose) == pytest.approx(mouth_ratio(obama_track.frames[k].points), abs=0.03)
+    person = mouth_ratio(obama_track.frames[32].points)
+    assert person > 0.35  # the widest mouth of the clip
+    assert opening(poses[32].pose) == pytest.approx(person, rel=0.2)
+
+
+@pytest.mark.parametrize("clip", ["obama", "smile"])
+@pytest.mark.parametrize("name", MODELS)
+def test_the_mouth_opening_follows_the_inner_lips(request, clip: str, name: str) -> None:
+    track = request.getfixturevalue(f"{clip}_track")
+    model = load_model(name)
+    ours = [opening(p.pose) for p in track_poses(track, model) if p.found]
+    gaps = [math.dist(o.points["2.2"], o.points["2.3"]) for o in track.frames if o.found]
+    assert spearman(ours, gaps) >= 0.9
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_blink_closes_and_the_smile_does_not(smile_track, name: str) -> None:
+    model = load_model(name)
+    blinks = blinks_of(smile_track)
+    assert len(blinks.ranges) == 1
+    first, last = blinks.ranges[0]
+    assert 0.75 <= smile_track.frames[first].time and smile_track.frames[last].time <= 1.05
+    poses = list(track_poses(smile_track, model))
+    assert min(eye_share(poses[k].pose, model) for k in range(first, last + 1)) < 0.05
+    assert min(eye_share(poses[k].pose, model) for k in range(last + 3, len(poses))) > 0.5  # the smile
+
+
+def test_a_steady_face_gets_no_blink(steady_track) -> None:
+    assert blinks_of(steady_track).ranges == ()
+    model = load_model("male")
+    assert min(eye_share(p.pose, model) for p in track_poses(steady_track, model)) > 0.8
+
+
+def _track(frames, fps: float = 30.0) -> Track:
+    frames = tuple(replace(o, index=i, time=i / fps) for i, o in enumerate(frames))
+    return Track(ClipInfo("synthetic.mp4", 1920, 1080, fps, len(frames)), frames, {})
+
+
+def _lids(obs: Observation, share: float) -> Observation:
+    """The observation with both eyes' lid gaps scaled by ``share`` about their middles."""
+    pts = dict(obs.points)
+    for upper, lower in (("3.1", "3.3"), ("3.2", "3.4")):
+        mid = (pts[upper][1] + pts[lower][1]) / 2
+        half = (pts[lower][1] - pts[upper][1]) / 2 * share
+        pts[upper], pts[lower] = (pts[upper][0], mid - half), (pts[lower][0], mid + half)
+    return replace(obs, points=pts)
+
+
+@pytest.fixture(scope="module")
+def still(obama_track) -> Observation:
+    return obama_track.frames[48]  # eyes open, mouth closed
+
+
+def test_squinting_or_looking_down_is_no_blink(still) -> None:
+    # Narrowed eyes for a second, eased in over a few frames, as in a squint, a smile or a look down.
+    shares = [1.0] * 20 + [0.9, 0.8, 0.7] + [0.65] * 30 + [0.7, 0.8, 0.9] + [1.0] * 20
+    assert blinks_of(_track([_lids(still, s) for s in shares])).ranges == ()
+
+
+def test_a_long_closure_is_drawn_shut_with_its_timing(still) -> None:
+    model = load_model("female")
+    shares = [1.0] * 20 + [0.7, 0.45] + [0.35] * 15 + [0.5, 0.7, 0.85] + [1.0] * 20  # half a second shut
+    track = _track([_lids(still, s) for s in shares])
+    assert blinks_of(track).ranges == ((20, 39),)
+    poses = [eye_share(p.pose, model) for p in track_poses(track, model)]
+    assert all(p < 0.05 for p in poses[22:37]) and poses[10] > 0.95 and poses[-1] > 0.95
+    assert poses[19] > poses[20] > poses[21] and poses[37] < poses[38] < poses[39] < poses[40]  # falls, rises
+
+
+def test_smoothing_lets_the_blink_through(obama_clip, obama_track) -> None:
+    """The lids' gap is filtered apart from their position: the blink keeps its depth."""
+    from toonvec.transform.measures import eyes_ratio
+
+    raw = track_clip(obama_clip, smoothing=False)
+    open_level = blinks_of(obama_track).open_level
+    raw_dip = 1 - min(eyes_ratio(raw.frames[k].points) for k in range(23, 27)) / open_level
+    smoothed_dip = 1 - min(eyes_ratio(obama_track.frames[k].points) for k in range(23, 27)) / open_level
+    assert smoothed_dip >= 0.85 * raw_dip, (raw_dip, smoothed_dip)
