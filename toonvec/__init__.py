@@ -5,7 +5,7 @@ file to Lottie, SVG, TGS, frames or MP4), :func:`track` and :func:`load_model`.
 Importing toonvec loads no model and touches no file.
 """
 
-from .api import export, load_model, track
+from .api import draw_model, export, load_model, track
 from .contracts import Animation, ExportReport, Observation, Track
 from .draw import Drawing, Pose, draw_face, neutral_pose
 from .errors import (
@@ -40,6 +40,7 @@ __all__ = [
     "UsageError",
     "builtin_names",
     "draw_face",
+    "draw_model",
     "export",
     "load_model",
     "neutral_pose",

@@ -7,8 +7,10 @@ named as the library spells them (``neutral_frame``, ``side_by_side``).
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .contracts import ExportReport, Track
@@ -45,7 +47,9 @@ def export(
 
 def track(
     source: str | os.PathLike[str],
+    output: str | os.PathLike[str] | None = None,
     *,
+    force: bool = False,
     face: int = 0,
     smoothing: Mapping[str, float] | bool | None = None,
     start: float | None = None,
@@ -59,16 +63,74 @@ def track(
     ``smoothing``: ``None`` for the defaults, ``False`` for the raw tracker
     output, or One Euro settings such as ``{"eyes.min_cutoff": 1.0}``. ``tracker``
     is the landmark backend (any ``toonvec.tracker.backend.Tracker``; dlib by default).
+    With ``output`` the track is also written there as a track file (what
+    ``toonvec track`` writes), checked before any tracking like an export's output.
     """
-    from .job import check_span, check_window, open_source, planned_frames, refuse_beyond_limit
+    from .atomic import check_output_path, placed
+    from .job import check_span, check_window, open_source, planned_frames, refuse_beyond_limit, source_inputs
     from .pipeline import track_source
+    from .tracker import save_track
 
     window = check_window(start, end)
     opened = open_source(source)
     check_span(opened, window)
     refuse_beyond_limit(planned_frames(opened, window, None), opened.path)
-    return track_source(opened, window, face=face, partial=partial, progress=progress, smoothing=smoothing,
-                        tracker=tracker)
+    target = None if output is None else Path(output)
+    if target is not None:
+        check_output_path(target, force=force, inputs=source_inputs(opened))
+    replace = target is not None and os.path.lexists(target)  # allowed by the check; else created exclusively
+    result = track_source(opened, window, face=face, partial=partial, progress=progress, smoothing=smoothing,
+                          tracker=tracker)
+    if target is not None:
+        with placed(target, replace=replace, directory=False) as private:
+            save_track(result, private)
+    return result
+
+
+def draw_model(
+    output: str | os.PathLike[str],
+    *,
+    model: str | os.PathLike[str] | FaceModel = "male",
+    turn: float = 0.0,
+    size: int | None = None,
+    background: str | None = None,
+    force: bool = False,
+) -> Path:
+    """Draw a model's neutral face, frontal or turned by ``turn`` (model units), as SVG or PNG.
+
+    The extension of ``output`` picks the format; ``background`` (``#rrggbb``) fills a PNG.
+    """
+    from .atomic import check_output_path, placed
+    from .contracts import Pose
+    from .draw import draw_face
+    from .errors import OptionError, UsageError
+    from .formats.raster import write_png
+    from .formats.svg import write_svg
+    from .job import check_size, model_inputs
+
+    check_size(size)
+    if not (isinstance(turn, (int, float)) and math.isfinite(turn)):
+        raise OptionError("turn", "a finite number of model units", turn)
+    if background is not None and not _is_colour(background):
+        raise OptionError("background", "a colour like #ffffff", background)
+    target = Path(output)
+    suffix = target.suffix.lower()
+    if suffix not in (".svg", ".png"):
+        raise UsageError("the output must end in .svg or .png", path=target)
+    face_model = model if isinstance(model, FaceModel) else load_model(model)
+    check_output_path(target, force=force, inputs=model_inputs(face_model))
+    replace = os.path.lexists(target)  # allowed by the check; otherwise created exclusively
+    drawing = draw_face(face_model, Pose(face_model.points, turn=turn), size=size)
+    with placed(target, replace=replace, directory=False) as private:
+        if suffix == ".svg":
+            write_svg(drawing, private)
+        else:
+            write_png(drawing, private, background=background)
+    return target
+
+
+def _is_colour(text: str) -> bool:
+    return len(text) == 7 and text[0] == "#" and all(c in "0123456789abcdefABCDEF" for c in text[1:])
 
 
 def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:
@@ -78,4 +140,4 @@ def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:
     return load(name_or_path)
 
 
-__all__ = ["export", "load_model", "track"]
+__all__ = ["draw_model", "export", "load_model", "track"]

@@ -203,7 +203,10 @@ def _open_still(path: Path) -> Clip | None:
     except OSError as exc:
         raise ClipError(f"cannot be read ({exc.strerror or exc})", path=path) from None
     with quiet_stderr():  # libpng and libjpeg print their own complaint; ours is the one line
-        image = cv2.imdecode(data, cv2.IMREAD_COLOR)
+        try:
+            image = cv2.imdecode(data, cv2.IMREAD_COLOR)
+        except cv2.error:  # OpenCV raises, rather than returns None, for a picture over the pixel bound
+            image = None
     if image is None:
         raise ClipError(f"looks like an image but cannot be decoded (corrupt, truncated, or over "
                         f"{MAX_PIXELS // 1_000_000} megapixels)", path=path)

@@ -119,8 +119,13 @@ def check_window(start: float | None, end: float | None) -> Window:
     return Window(start, end)
 
 
-def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: Mapping[str, Any]) -> None:
+def check_size(size: Any) -> None:
+    """A canvas width toonvec draws (None: the model's own)."""
     _number("size", size, f"a whole number of pixels from {MIN_SIZE} to {MAX_SIZE}", MIN_SIZE, MAX_SIZE, integer=True)
+
+
+def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: Mapping[str, Any]) -> None:
+    check_size(size)
     _number("fps", fps, f"between {MIN_FPS:g} and {MAX_FPS:g} frames per second", MIN_FPS, MAX_FPS)
     _number("face", face, "a face number, 0 or more", 0, 1000, integer=True)
     _number("neutral_frame", neutral_frame, "a frame number, 0 or more", 0, 2**40, integer=True)

@@ -7,7 +7,6 @@ stderr and its exit code.
 from __future__ import annotations
 
 import argparse
-import os
 import math
 from pathlib import Path
 
@@ -56,21 +55,14 @@ def default_output(clip: str) -> Path:
 def run_track(args: argparse.Namespace) -> int:
     """Track ``args.clip`` and write the track file; returns the exit code."""
     from ..api import track
-    from ..atomic import check_output_path, placed
-    from ..job import open_source, source_inputs
-    from ..tracker import save_track
     from . import say
 
     if args.no_smoothing and args.smoothing:
         raise UsageError("--no-smoothing and --smoothing contradict each other")
     smoothing: dict[str, float] | bool | None = False if args.no_smoothing else (dict(args.smoothing) or None)
     output = Path(args.output) if args.output else default_output(args.clip)
-    check_output_path(output, force=args.force, inputs=source_inputs(open_source(args.clip)))
-    replace = os.path.lexists(output)  # with --force: the check allowed it; otherwise created exclusively
-    result = track(args.clip, face=args.face, smoothing=smoothing, progress=not args.quiet, partial=args.partial,
-                   start=args.start, end=args.end)
-    with placed(output, replace=replace, directory=False) as private:
-        save_track(result, private)
+    result = track(args.clip, output, force=args.force, face=args.face, smoothing=smoothing, progress=not args.quiet,
+                   partial=args.partial, start=args.start, end=args.end)
     if not args.quiet:
         for message in result.warnings:
             say("warning: ", message)
