@@ -166,3 +166,18 @@ def test_smoothing_lets_the_blink_through(obama_clip, obama_track) -> None:
     raw_dip = 1 - min(eyes_ratio(raw.frames[k].points) for k in range(23, 27)) / open_level
     smoothed_dip = 1 - min(eyes_ratio(obama_track.frames[k].points) for k in range(23, 27)) / open_level
     assert smoothed_dip >= 0.85 * raw_dip, (raw_dip, smoothed_dip)
+
+
+def test_the_track_file_reports_blinks_and_dark_frames(obama_track, tmp_path) -> None:
+    from toonvec.tracker import load_track, save_track
+    from toonvec.tracker.trackfile import track_from_json, track_to_json
+
+    assert obama_track.blinks == ((23, 27),) and obama_track.unreliable == ((13, 21),)
+    save_track(obama_track, tmp_path / "t.json")
+    loaded = load_track(tmp_path / "t.json")
+    assert loaded.blinks == obama_track.blinks and loaded.unreliable == obama_track.unreliable
+    # A file written before these fields existed still reads, with nothing detected.
+    old = track_to_json(obama_track)
+    del old["blinks"], old["unreliable"]
+    older = track_from_json(old, source="old.json")
+    assert older.blinks == () and older.unreliable == () and len(older.frames) == 60

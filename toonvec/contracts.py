@@ -109,6 +109,10 @@ class Track:
     #: The track file it was read from ("" when it was tracked from ``clip`` in this run):
     #: what a message about it names.
     source: str = field(default="", compare=False)
+    #: What the tracker detected, as (first, last) frame-index ranges: blinks, and frames whose
+    #: face is too dark or too unsure to draw as measured (empty in older track files).
+    blinks: tuple[tuple[int, int], ...] = field(default=())
+    unreliable: tuple[tuple[int, int], ...] = field(default=())
 
     @property
     def origin(self) -> str:

@@ -10,6 +10,9 @@ field.
 Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree; times are kept
 exactly, they are the container's): far below the
 tracker's own precision, and it keeps files small (about 2 kB per face frame).
+
+``blinks`` and ``unreliable`` (frame ranges) report what was detected; files written before
+they existed lack them and read back with none.
 """
 
 from __future__ import annotations
@@ -61,6 +64,8 @@ def track_to_json(track: Track) -> dict[str, Any]:
                  "frame_count": clip.frame_count},
         "smoothing": {key: float(value) for key, value in track.smoothing.items()},
         "warnings": list(track.warnings),
+        "blinks": [list(r) for r in track.blinks],
+        "unreliable": [list(r) for r in track.unreliable],
         "frames": [_frame_to_json(obs) for obs in track.frames],
     }
 
@@ -108,7 +113,8 @@ def track_from_json(document: Any, *, source: str) -> Track:
     info = ClipInfo(str(clip["path"]), int(clip["width"]), int(clip["height"]), float(clip["fps"]),
                     int(clip["frame_count"]))
     smoothing = {str(k): float(v) for k, v in document["smoothing"].items()}
-    return Track(info, tuple(frames), smoothing, tuple(document.get("warnings", ())), source)
+    detected = {key: tuple((int(a), int(b)) for a, b in document.get(key, ())) for key in ("blinks", "unreliable")}
+    return Track(info, tuple(frames), smoothing, tuple(document.get("warnings", ())), source, **detected)
 
 
 def load_track(path: str | os.PathLike[str]) -> Track:

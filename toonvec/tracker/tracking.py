@@ -33,6 +33,9 @@ from toonvec.tracker.names import LEFT_PUPIL, RIGHT_PUPIL
 from toonvec.tracker.pupils import locate_pupils
 from toonvec.tracker.smoothing import Smoothing, TrackSmoother
 from toonvec.tracker.window import SLACK, check_window
+from toonvec.transform.blinks import detect_blinks
+from toonvec.transform.calibration import well_exposed
+from toonvec.transform.reliability import ReliabilitySettings, expression_weights
 
 _PREFETCH = 4
 
@@ -180,4 +183,24 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     # A clip read to its end reports the frames it really had, not the container's estimate.
     clip_info = replace(info, frame_count=decoded) if reached_end else info
     smoother = TrackSmoother(settings)  # causal, so smoothing after the loop equals streaming it
-    return Track(clip_info, tuple(smoother(o) for o in raw), settings.as_mapping(), warnings)
+    smoothed = tuple(smoother(o) for o in raw)
+    blinks, unreliable = detections(smoothed)
+    return Track(clip_info, smoothed, settings.as_mapping(), warnings, blinks=blinks, unreliable=unreliable)
+
+
+def detections(frames: tuple[Observation, ...]) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]:
+    """What the track file reports: the blinks, and the face frames too dark or unsure to draw as measured.
+
+    Both are judged the way the transformer judges them (``toonvec.transform.blinks`` and
+    ``reliability``), so the report is what the animation does; the just-found ramp is a
+    drawing choice, not a detection, and is left out.
+    """
+    weights = expression_weights(frames, ReliabilitySettings(appear_seconds=0.0))
+    dim = [o.index for o, w in zip(frames, weights) if o.found and w < 1.0]
+    ranges: list[tuple[int, int]] = []
+    for index in dim:
+        if ranges and ranges[-1][1] == index - 1:
+            ranges[-1] = (ranges[-1][0], index)
+        else:
+            ranges.append((index, index))
+    return detect_blinks(frames, well_exposed(frames)).ranges, tuple(ranges)
