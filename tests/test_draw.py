@@ -184,4 +184,4 @@ def test_svg_escapes_what_it_is_given() -> None:
 def test_every_builtin_draws() -> None:
     for name in builtin_names():
         d = draw_face(load_model(name))
-        assert d.title == name and len(d.shapes) == 21
+        assert d.title == name and len(d.shapes) == 22  # 21 shapes and the teeth

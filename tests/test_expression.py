@@ -181,3 +181,20 @@ def test_the_track_file_reports_blinks_and_dark_frames(obama_track, tmp_path) ->
     del old["blinks"], old["unreliable"]
     older = track_from_json(old, source="old.json")
     assert older.blinks == () and older.unreliable == () and len(older.frames) == 60
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_teeth_show_when_the_mouth_opens(obama_track, name: str) -> None:
+    from toonvec.draw import draw_face
+    from toonvec.draw.face import teeth_depth
+
+    model = load_model(name)
+    poses = list(track_poses(obama_track, model))
+    assert teeth_depth(poses[48].pose.points) == 0.0  # closed: a flat shape, same operations
+    wide = poses[32].pose.points
+    assert 0 < teeth_depth(wide) < wide["2.3"][1] - wide["2.2"][1]  # inside the open mouth
+    names = [s.name for s in draw_face(model, poses[32].pose).shapes]
+    assert names.index("mouth-inside") < names.index("teeth") < names.index("lower-lip")
+    # A model without a teeth style draws none.
+    plain = replace(model, style={k: v for k, v in model.style.items() if k != "teeth"})
+    assert "teeth" not in [s.name for s in draw_face(plain, poses[32].pose).shapes]

@@ -216,7 +216,7 @@ def test_unchanging_paths_are_static(tmp_path):
     export_lottie(mouth_only(), tmp_path / "m.json")
     doc = json.loads((tmp_path / "m.json").read_text())
     animated = {name for name, sh in _paths(doc) if sh["ks"]["a"]}
-    assert animated == {"mouth-inside", "lower-lip"}
+    assert animated == {"mouth-inside", "teeth", "lower-lip"}  # teeth show as the mouth opens
     for name, sh in _paths(doc):
         if not sh["ks"]["a"]:
             assert set(sh["ks"]["k"]) == {"c", "v", "i", "o"}
@@ -226,7 +226,7 @@ def test_linear_motion_needs_two_keyframes(tmp_path):
     report = export_lottie(linear_turn(30), tmp_path / "t.json")
     doc = json.loads((tmp_path / "t.json").read_text())
     assert {len(sh["ks"]["k"]) for _, sh in _paths(doc)} == {2}
-    assert report.keyframes_kept == 2 * 21 and report.max_error <= 0.25
+    assert report.keyframes_kept == 2 * 22 and report.max_error <= 0.25
 
 
 def test_same_input_same_bytes(tmp_path):

@@ -122,7 +122,7 @@ def test_groups_follow_painting_order(exported):
 def test_unchanging_paths_have_no_animation(tmp_path):
     export_svg_anim(mouth_only(), tmp_path / "m.svg")
     animated = {p.get("id") for p in _paths((tmp_path / "m.svg").read_bytes()) if p.find(f"{SVG}animate") is not None}
-    assert animated == {"mouth-inside", "lower-lip"}
+    assert animated == {"mouth-inside", "teeth", "lower-lip"}  # teeth show as the mouth opens
 
 
 def test_linear_motion_is_two_values_plus_the_repeat(tmp_path):

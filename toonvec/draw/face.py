@@ -17,6 +17,9 @@ Readings of the seed (FACE_MODEL.md fixes its typos):
 * Eyebrow points: F = (x4.4a, y4.4a + H''eyebrow/1.3), G = (x4.4, y4.4 + H'eyebrow/1.3).
 * Iris and pupil are polygons whose vertices are clamped between the two lid
   curves, so they stay inside the eye and vanish when it closes.
+* Teeth (models whose style has ``teeth``): the upper row, under the upper
+  inner lip, shown as the mouth opens (``teeth_depth``); a flat shape while it
+  is nearly closed, so every frame has the same operations.
 """
 
 from __future__ import annotations
@@ -40,6 +43,9 @@ BROW_PASSES = 2
 ROUND_VERTICES = 16
 #: Samples per lid curve segment when clamping the iris inside the eye.
 LID_SAMPLES = 24
+#: Teeth show once the lips are this share of the mouth width apart, at most ``TEETH_MAX`` deep.
+TEETH_FROM = 0.08
+TEETH_MAX = 0.14
 
 
 
@@ -247,6 +253,15 @@ class _LidBounds:
         return out
 
 
+def teeth_depth(pts: Mapping[str, Point]) -> float:
+    """How far the upper teeth show below the upper inner lip: none until the lips are
+    ``TEETH_FROM`` of the mouth width apart, then half the further opening, at most
+    ``TEETH_MAX`` of the width (a cartoon's upper row; the lower teeth stay behind the lip)."""
+    width = max(pts["8.3"][0] - pts["8.4"][0], 1e-9)
+    gap = pts["2.3"][1] - pts["2.2"][1]
+    return min(max(0.5 * (gap - TEETH_FROM * width), 0.0), TEETH_MAX * width)
+
+
 def _mouth(painter: _Painter, pts: Mapping[str, Point]) -> None:
     p = pts
     outer_upper = [[p["8.4"], p["8.9"], p["8.1"]], [p["8.1"], p["8.10"], p["8.3"]]]
@@ -254,5 +269,9 @@ def _mouth(painter: _Painter, pts: Mapping[str, Point]) -> None:
     inner_lower = [p["8.4"], p["2.3"], p["8.3"]]
     outer_lower = [p["8.3"], p["8.2"], p["8.4"]]
     painter.add("mouth", "mouth-inside", "mouth", partial(_arcs, arcs=[inner_upper, inner_lower], closed=True), stroke=False)
+    if "teeth" in painter.style:  # always drawn, flat while the mouth is nearly closed: topology stays constant
+        edge = (p["2.2"][0], p["2.2"][1] + teeth_depth(p))
+        painter.add("mouth", "teeth", "teeth", partial(_arcs, arcs=[inner_upper, [p["8.4"], edge, p["8.3"]]],
+                                                         closed=True), stroke=False)
     painter.add("mouth", "lower-lip", "lips", partial(_arcs, arcs=[inner_lower, outer_lower], closed=True))
     painter.add("mouth", "upper-lip", "lips", partial(_arcs, arcs=[*outer_upper, inner_upper], closed=True))
