@@ -7,7 +7,8 @@ widest mouth at frame 32) and blink-smile.mp4 (one blink near 0.9 s, then a broa
 with both built-in models:
 
 * the cartoon's eye height (mean of both eyes, as a share of the model's open height) on
-  the blink's frames, and the person's lid-gap/eye-width ratio raw and smoothed;
+  the blink's frames, the person's lid-gap/eye-width ratio raw and smoothed, and the eyes'
+  contrast (the appearance cue) against the clip's median;
 * how far the fade-in frames 13-17 are from the neutral pose (largest point distance as a
   share of the model's inter-ocular distance), without and with the lips' opening;
 * the peak mouth opening (inner gap over mouth width) of the cartoon against the person's;
@@ -91,6 +92,9 @@ def report(name: str, track: Track, raw: Track, frames: dict[str, range]) -> Non
             line = " ".join(f"{k}:{eyes_ratio(raw.frames[k].points):.3f}/{eyes_ratio(track.frames[k].points):.3f}"
                             for k in span)
             print(f"  person's lid ratio raw/smoothed, blink frames: {line}")
+            typical = float(np.median([o.eye_contrast for o in track.frames if o.found]))
+            seen = " ".join(f"{k}:{track.frames[k].eye_contrast / typical:.2f}" for k in span)
+            print(f"  eye contrast (iris and sclera) over the clip's median, blink frames: {seen}")
     for model_name in ("male", "female"):
         model = load_model(model_name)
         poses = list(track_poses(track, model))

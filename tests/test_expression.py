@@ -176,11 +176,15 @@ def test_the_track_file_reports_blinks_and_dark_frames(obama_track, tmp_path) ->
     save_track(obama_track, tmp_path / "t.json")
     loaded = load_track(tmp_path / "t.json")
     assert loaded.blinks == obama_track.blinks and loaded.unreliable == obama_track.unreliable
+    assert all(abs(a.eye_contrast - b.eye_contrast) < 1e-4 for a, b in zip(loaded.frames, obama_track.frames))
     # A file written before these fields existed still reads, with nothing detected.
     old = track_to_json(obama_track)
     del old["blinks"], old["unreliable"]
+    for frame in old["frames"]:
+        frame.pop("eye_contrast", None)
     older = track_from_json(old, source="old.json")
     assert older.blinks == () and older.unreliable == () and len(older.frames) == 60
+    assert all(o.eye_contrast == 0.0 for o in older.frames)
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -198,3 +202,17 @@ def test_teeth_show_when_the_mouth_opens(obama_track, name: str) -> None:
     # A model without a teeth style draws none.
     plain = replace(model, style={k: v for k, v in model.style.items() if k != "teeth"})
     assert "teeth" not in [s.name for s in draw_face(plain, poses[32].pose).shapes]
+
+
+def test_the_eyes_appearance_decides_a_shallow_dip(still, obama_track) -> None:
+    """A short dip to 70 % of open is a blink only if the iris and sclera vanish (their contrast falls)."""
+    shares = [1.0] * 20 + [0.85, 0.7, 0.7, 0.85] + [1.0] * 20
+    seen = [_lids(still, s) for s in shares]
+    assert blinks_of(_track(seen)).ranges == ()  # eyes narrowed, iris still in view: a glance, a twitch
+    covered = [replace(o, eye_contrast=still.eye_contrast * (0.75 if 21 <= k <= 22 else 1.0))
+               for k, o in enumerate(seen)]
+    assert blinks_of(_track(covered)).ranges == ((20, 23),)
+    # Without the appearance (older track files) the obama blink is still found on the lids alone.
+    blind = replace(obama_track, frames=tuple(replace(o, eye_contrast=0.0) for o in obama_track.frames))
+    assert blinks_of(blind).ranges == ((23, 27),)
+    assert still.eye_contrast > 0 and all(o.eye_contrast > 0 for o in obama_track.frames if o.found)

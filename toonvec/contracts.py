@@ -72,7 +72,9 @@ class Observation:
     ``eye_distance`` are the tracker's raw measures, for smoothing; a track
     file does not keep them (they are empty and 0 when read back).
     ``exposure`` is the mean grey level (0..1) inside the face's box: low while
-    a shot fades in from black.
+    a shot fades in from black. ``eye_contrast`` is the grey-level spread inside the eyes over
+    the skin's level below them (both eyes averaged; 0 when not measured): it falls when the
+    lids cover iris and sclera, a blink's second cue besides the lid gap.
     """
 
     index: int
@@ -87,6 +89,7 @@ class Observation:
     exposure: float = 0.0
     rigid: tuple[Point, ...] = ()
     eye_distance: float = 0.0
+    eye_contrast: float = 0.0
 
     @classmethod
     def missing(cls, index: int, time: float) -> Observation:

@@ -51,6 +51,7 @@ def _frame_to_json(obs: Observation) -> dict[str, Any]:
         "roll": round(obs.roll, 3),
         "confidence": round(obs.confidence, 4),
         "exposure": round(obs.exposure, 4),
+        "eye_contrast": round(obs.eye_contrast, 4),
     }
 
 
@@ -107,7 +108,7 @@ def track_from_json(document: Any, *, source: str) -> Track:
             {name: _point(item["points"][name]) for name in POINT_NAMES},
             tuple(_point(p) for p in item["landmarks"]),
             float(item["yaw"]), float(item["pitch"]), float(item["roll"]), float(item["confidence"]),
-            float(item.get("exposure", 0.0)),
+            float(item.get("exposure", 0.0)), eye_contrast=float(item.get("eye_contrast", 0.0)),
         ))
     clip = document["clip"]
     info = ClipInfo(str(clip["path"]), int(clip["width"]), int(clip["height"]), float(clip["fps"]),

@@ -63,7 +63,38 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     rigid = tuple(map(tuple, fix.rigid.tolist()))
     confidence = float(np.clip(fix.confidence, 0.0, 1.0))
     return Observation(index, time, True, points, lm, fix.yaw, fix.pitch, fix.roll, confidence,
-                       face_exposure(image, fix.box), rigid, eye_distance(fix.left_eye, fix.right_eye))
+                       face_exposure(image, fix.box), rigid, eye_distance(fix.left_eye, fix.right_eye),
+                       eye_contrast(image, fix.left_eye, fix.right_eye))
+
+
+def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray) -> float:
+    """Grey-level spread in the middle of each eye over the median of the skin below it, averaged.
+
+    An open eye shows dark iris and bright sclera side by side; a lid is skin, and flat. The
+    strip is the eye's middle 70 % of width and 44 % of width in height (where iris and sclera
+    are); the skin is a band 0.45-0.65 eye widths below the eye's centre.
+    """
+    grey = image.mean(axis=2) if image.ndim == 3 else image.astype(float)
+    height, width = grey.shape[:2]
+    values = []
+    for eye in (left_eye, right_eye):
+        (x0, y0), (x1, _) = eye.min(axis=0), eye.max(axis=0)
+        w = x1 - x0
+        cx, cy = eye.mean(axis=0)
+        if w < 4:
+            return 0.0
+
+        def crop(top: float, bottom: float, left: float, right: float) -> np.ndarray:
+            t, b = int(max(0, top)), int(min(height, bottom + 1))
+            l, r = int(max(0, left)), int(min(width, right + 1))
+            return grey[t:b, l:r] if b > t and r > l else np.zeros(0)
+
+        strip = crop(cy - 0.22 * w, cy + 0.22 * w, x0 + 0.15 * w, x1 - 0.15 * w)
+        skin = crop(cy + 0.45 * w, cy + 0.65 * w, x0, x1)
+        if strip.size == 0 or skin.size == 0 or np.median(skin) <= 0:
+            return 0.0
+        values.append(float(strip.std() / np.median(skin)))
+    return float(np.clip(np.mean(values), 0.0, 100.0))
 
 
 def eye_distance(left_eye: np.ndarray, right_eye: np.ndarray) -> float:

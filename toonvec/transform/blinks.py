@@ -11,12 +11,18 @@ averaged) against the eye's open level, judged over a window of frames:
 * a run of frames below ``CLOSED_SHARE`` of it is a closure when, within
   ``WINDOW_SECONDS`` on each side, the eyes are open again (at least
   ``REOPEN_SHARE`` of the open level), the run's deepest ratio is at most
-  ``DIP_SHARE`` of that local level, and the run lasts at most
+  ``DIP_SHARE`` of that local level (see the appearance below), and the run lasts at most
   ``MAX_CLOSED_SECONDS``. A run longer than ``BLINK_SECONDS`` must dip to
   ``LONG_DIP_SHARE``: in a blink the landmarks never see the lids meet (a
   tenth of a second at the bottom), so a short dip is judged by its shape,
   while a long closure shows its depth. A squint, a broad smile or a look
   down narrows the eyes for long and not as deep: it fails these tests;
+* the eye's appearance is the second cue (``Observation.eye_contrast``: the
+  grey-level spread of iris and sclera, which a lid covers with flat skin): a
+  short dip at most ``CLEAR_DIP`` of the local level is a blink on the lids
+  alone; a shallower one, up to ``DIP_SHARE``, only when the contrast around
+  it falls to ``APPEARANCE_SHARE`` of the clip's median (a track without
+  contrasts, an older file, takes every dip up to ``BLIND_DIP``);
 * the blink's frames are the run grown while the ratio is below
   ``EDGE_SHARE`` of the local level (the lids' fall and rise), and each gets
   a closure 0..1 proportional to its depth, reaching 1 at ``FULL_SHARE`` of
@@ -36,9 +42,12 @@ from ..contracts import Observation
 from .measures import eyes_ratio
 
 OPEN_PERCENTILE = 80.0
-CLOSED_SHARE = 0.75
+CLOSED_SHARE = 0.8
 REOPEN_SHARE = 0.85
-DIP_SHARE = 0.75
+DIP_SHARE = 0.8
+CLEAR_DIP = 0.6
+BLIND_DIP = 0.75
+APPEARANCE_SHARE = 0.88
 EDGE_SHARE = 0.92
 FULL_SHARE = 0.75
 WINDOW_SECONDS = 0.35
@@ -70,6 +79,9 @@ def detect_blinks(frames: Sequence[Observation], reliable: Sequence[bool]) -> Bl
     if len(trusted) < 3:
         return Blinks()
     level = float(np.percentile(trusted, OPEN_PERCENTILE))
+    contrast = {k: frames[k].eye_contrast for k in ratio if frames[k].eye_contrast > 0}
+    seen = [contrast[k] for k in contrast if reliable[k]] or list(contrast.values())
+    typical = float(np.median(seen)) if len(seen) >= 3 else 0.0
     ranges: list[tuple[int, int]] = []
     closure: dict[int, float] = {}
     for a, b in _runs([k for k in ratio if ratio[k] < CLOSED_SHARE * level]):
@@ -83,8 +95,7 @@ def detect_blinks(frames: Sequence[Observation], reliable: Sequence[bool]) -> Bl
             continue
         local = min(sides)
         deepest = min(ratio[k] for k in range(a, b + 1))
-        dip = DIP_SHARE if length <= BLINK_SECONDS else LONG_DIP_SHARE
-        if local < REOPEN_SHARE * level or deepest > dip * local:
+        if local < REOPEN_SHARE * level or not _closed(deepest / local, length, contrast, typical, a, b):
             continue
         first, last = _grow(ratio, a, -1, local), _grow(ratio, b, +1, local)
         span = FULL_SHARE * (local - deepest)
@@ -92,6 +103,18 @@ def detect_blinks(frames: Sequence[Observation], reliable: Sequence[bool]) -> Bl
             closure[frames[k].index] = float(np.clip((local - ratio[k]) / span, 0.0, 1.0))
         ranges.append((frames[first].index, frames[last].index))
     return Blinks(tuple(ranges), closure, level)
+
+
+def _closed(depth: float, length: float, contrast: dict[int, float], typical: float, a: int, b: int) -> bool:
+    """Whether a dip to ``depth`` of the local open level, ``length`` seconds long, is a closure."""
+    if length > BLINK_SECONDS:
+        return depth <= LONG_DIP_SHARE
+    if depth <= CLEAR_DIP:
+        return True
+    if typical <= 0:
+        return depth <= BLIND_DIP
+    near = [contrast[k] for k in range(a - 1, b + 2) if k in contrast]
+    return depth <= DIP_SHARE and bool(near) and min(near) <= APPEARANCE_SHARE * typical
 
 
 def _has_eyes(obs: Observation) -> bool:
