@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .export import add_export_arguments, run_export
     from .track import add_track_arguments, run_track
 
-    common = argparse.ArgumentParser(add_help=False)
+    common = _Parser(add_help=False)
     common.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
                         help="show a traceback on errors")
     parser = _Parser(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ def builtin_names() -> tuple[str, ...]:
     return tuple(sorted(p.name[: -len(".json")] for p in folder.iterdir() if p.name.endswith(".json")))
 
 
-def load_model(name_or_path: str | Path) -> FaceModel:
+def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:
     """A built-in model by name, or a model file by path."""
     text = str(name_or_path)
     if text in builtin_names():
