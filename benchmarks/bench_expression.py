@@ -31,10 +31,10 @@ import numpy as np
 from toonvec.contracts import Track
 from toonvec.model import load_model
 from toonvec.tracker import track_clip
+from toonvec.tracker.blinks import detect_blinks
+from toonvec.tracker.measures import eyes_ratio, mouth_ratio
+from toonvec.tracker.reliability import well_exposed
 from toonvec.transform import track_poses
-from toonvec.transform.blinks import detect_blinks
-from toonvec.transform.calibration import well_exposed
-from toonvec.transform.measures import eyes_ratio, mouth_ratio
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
 LIPS = ("2.2", "2.3", "8.1", "8.2", "8.9", "8.10")

@@ -6,20 +6,20 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
+import corpus
 import cv2
 import numpy as np
 import pytest
 from conftest import _shared_file
 
-import corpus
 from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.model import load_model
 from toonvec.tracker import track_clip
+from toonvec.tracker.blinks import detect_blinks
+from toonvec.tracker.measures import mouth_ratio
+from toonvec.tracker.reliability import well_exposed
 from toonvec.transform import track_poses
-from toonvec.transform.blinks import detect_blinks
-from toonvec.transform.calibration import well_exposed
-from toonvec.transform.measures import mouth_ratio
 
 MODELS = ("male", "female")
 LIPS = ("2.2", "2.3", "8.1", "8.2", "8.9", "8.10")
@@ -159,7 +159,7 @@ def test_a_long_closure_is_drawn_shut_with_its_timing(still) -> None:
 
 def test_smoothing_lets_the_blink_through(obama_clip, obama_track) -> None:
     """The lids' gap is filtered apart from their position: the blink keeps its depth."""
-    from toonvec.transform.measures import eyes_ratio
+    from toonvec.tracker.measures import eyes_ratio
 
     raw = track_clip(obama_clip, smoothing=False)
     open_level = blinks_of(obama_track).open_level

@@ -94,6 +94,8 @@ def test_the_contracts_are_a_leaf() -> None:
          ("toonvec.formats", "toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.formats",), ("toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.pipeline", "toonvec.job", "toonvec.api"), ("toonvec.cli",)),
+        (("toonvec.tracker",), ("toonvec.transform", "toonvec.draw", "toonvec.model")),
+        (("toonvec.transform",), ("toonvec.draw",)),
     ],
 )
 def test_data_flows_one_way(lower: tuple[str, ...], forbidden: tuple[str, ...]) -> None:

@@ -71,7 +71,7 @@ def test_the_neutral_frame_skips_a_fade_in(face_frames) -> None:
 
 
 def test_the_neutral_frame_has_the_mouth_closed_and_the_eyes_open(face_frames) -> None:
-    from toonvec.transform.measures import eyes_ratio, mouth_ratio
+    from toonvec.tracker.measures import eyes_ratio, mouth_ratio
 
     track = _track(face_frames[9:])  # obama2s frames 22-59, all well exposed
     chosen = track.frames[calibrate(track).frame]

@@ -29,13 +29,16 @@ from toonvec.contracts import Observation, Track
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
 from toonvec.tracker.backend import Box, FaceFix, Tracker
+from toonvec.tracker.blinks import detect_blinks
 from toonvec.tracker.names import LEFT_PUPIL, RIGHT_PUPIL
 from toonvec.tracker.pupils import locate_pupils
+from toonvec.tracker.reliability import (
+    ReliabilitySettings,
+    expression_weights,
+    well_exposed,
+)
 from toonvec.tracker.smoothing import Smoothing, TrackSmoother
 from toonvec.tracker.window import SLACK, check_window
-from toonvec.transform.blinks import detect_blinks
-from toonvec.transform.calibration import well_exposed
-from toonvec.transform.reliability import ReliabilitySettings, expression_weights
 
 _PREFETCH = 4
 
@@ -78,7 +81,7 @@ def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray)
     height, width = grey.shape[:2]
     values = []
     for eye in (left_eye, right_eye):
-        (x0, y0), (x1, _) = eye.min(axis=0), eye.max(axis=0)
+        (x0, _), (x1, _) = eye.min(axis=0), eye.max(axis=0)
         w = x1 - x0
         cx, cy = eye.mean(axis=0)
         if w < 4:
@@ -222,7 +225,7 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
 def detections(frames: tuple[Observation, ...]) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]:
     """What the track file reports: the blinks, and the face frames too dark or unsure to draw as measured.
 
-    Both are judged the way the transformer judges them (``toonvec.transform.blinks`` and
+    Both are judged the way the transformer judges them (``toonvec.tracker.blinks`` and
     ``reliability``), so the report is what the animation does; the just-found ramp is a
     drawing choice, not a detection, and is left out.
     """

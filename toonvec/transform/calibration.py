@@ -11,7 +11,7 @@ opening, and one on a half-blink makes every open eye look wide:
 
 * a shot that fades in from black shows a face the tracker finds in the first
   dark frames, but its landmarks and pupils are off there (a calm face then
-  reads as a frown): faces darker than ``EXPOSED_SHARE`` of the clip's median
+  reads as a frown): faces darker than ``tracker.reliability.EXPOSED_SHARE`` of the clip's median
   face exposure are passed over (a track without exposures, an older track
   file, keeps them all);
 * eyes count as open at ``OPEN_SHARE`` of the clip's typical open level (a
@@ -33,11 +33,10 @@ import numpy as np
 
 from ..contracts import Observation, Point, Track
 from ..errors import NoFaceError, OptionError
+from ..tracker.measures import eyes_ratio, mouth_ratio
+from ..tracker.reliability import well_exposed
 from .headframe import stable_array
-from .measures import eyes_ratio, mouth_ratio
 
-#: A face at least this share of the clip's median face exposure counts as well exposed.
-EXPOSED_SHARE = 0.9
 #: Eyes at least this share of the clip's open level (``OPEN_PERCENTILE``) count as open.
 OPEN_SHARE = 0.9
 OPEN_PERCENTILE = 75.0
@@ -129,13 +128,6 @@ def _neutral_observation(track: Track, neutral_frame: int | None) -> Observation
     first, last = track.frames[0].index, track.frames[-1].index
     raise OptionError("neutral_frame", f"a frame of the track's window ({first}-{last})", neutral_frame,
                       path=track.origin)
-
-
-def well_exposed(frames: tuple[Observation, ...] | list[Observation]) -> list[bool]:
-    """Per frame: a face at least ``EXPOSED_SHARE`` of the clip's median face exposure (False without a face)."""
-    faces = [obs.exposure for obs in frames if obs.found]
-    typical = float(np.median(faces)) if faces else 0.0
-    return [obs.found and obs.exposure >= EXPOSED_SHARE * typical for obs in frames]
 
 
 def choose_neutral(frames: tuple[Observation, ...]) -> Observation:

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 from ..contracts import Observation, Pose, Track
 from ..model.facemodel import FaceModel
-from .blinks import Blinks, detect_blinks
-from .calibration import calibrate, well_exposed
-from .measures import eye_ratio
-from .reliability import expression_weights
+from ..tracker.blinks import Blinks, detect_blinks
+from ..tracker.measures import eye_ratio
+from ..tracker.reliability import expression_weights, well_exposed
+from .calibration import calibrate
 from .transformer import FaceTransformer, TransformSettings, blend, set_opening
 
 #: An eye below this share of the open level is nearly shut: its pupil is not trusted.

@@ -39,10 +39,10 @@ from dataclasses import dataclass, field
 
 from ..contracts import Observation, Point, Pose
 from ..model.facemodel import FaceModel
+from ..tracker.measures import mouth_ratio
+from ..tracker.reliability import ReliabilitySettings
 from .calibration import Calibration
 from .headframe import to_head_frame
-from .measures import mouth_ratio
-from .reliability import ReliabilitySettings
 
 MOUTH_OUTER = ("8.1", "8.2", "8.3", "8.4", "8.9", "8.10")
 BROWS = ("4.1", "4.2", "4.3", "4.4", "4.3a", "4.4a", "4.5", "4.6")

@@ -71,3 +71,13 @@ def _ramp(value: float, none: float, full: float) -> float:
         return 0.0
     x = (value - none) / (full - none)
     return x * x * (3.0 - 2.0 * x)
+
+#: A face at least this share of the clip's median face exposure counts as well exposed.
+EXPOSED_SHARE = 0.9
+
+
+def well_exposed(frames: tuple[Observation, ...] | list[Observation]) -> list[bool]:
+    """Per frame: a face at least ``EXPOSED_SHARE`` of the clip's median face exposure (False without a face)."""
+    faces = [obs.exposure for obs in frames if obs.found]
+    typical = float(np.median(faces)) if faces else 0.0
+    return [obs.found and obs.exposure >= EXPOSED_SHARE * typical for obs in frames]
