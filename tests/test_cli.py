@@ -99,3 +99,15 @@ def test_export_from_a_track_file_with_default_output(obama_clip: Path, tmp_path
     assert window.returncode == 0, window.stderr
     doc = json.loads((tmp_path / "w.json").read_text())
     assert 14 <= doc["op"] <= 17 and doc["fr"] == pytest.approx(29.97, abs=0.01)
+
+
+def test_the_summary_reports_what_was_detected(obama_track, tmp_path: Path) -> None:
+    """The blink drawn shut and the fade-in frames eased are in the one-line summary."""
+    from toonvec.tracker import save_track
+
+    track = tmp_path / "obama.track.json"
+    save_track(obama_track, track)
+    result = run("export", str(track), "-o", str(tmp_path / "o.json"))
+    assert result.returncode == 0, result.stderr
+    line = result.stderr.strip().splitlines()[-1]
+    assert "1 blink (frames 23-27)" in line and "dark or unsure frames eased" in line

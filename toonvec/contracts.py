@@ -289,3 +289,7 @@ class ExportReport:
     max_error: float | None = None
     tolerance: float | None = None
     warnings: tuple[str, ...] = ()
+    #: What the tracker detected in the source (frame-index ranges): blinks drawn shut, and
+    #: frames too dark or unsure to trust, drawn eased towards the last reliable pose.
+    blinks: tuple[tuple[int, int], ...] = ()
+    unreliable: tuple[tuple[int, int], ...] = ()

@@ -173,5 +173,6 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
         with placed(output.path, replace=output.replace, directory=output.exporter.directory) as private:
             with Progress(animation.frame_count, progress, output.exporter.name) as bar:
                 report = output.exporter.export(animation, private, output.options, bar.update)
-        reports.append(replace(report, path=str(output.path), warnings=track.warnings))
+        reports.append(replace(report, path=str(output.path), warnings=track.warnings, blinks=track.blinks,
+                               unreliable=track.unreliable))
     return tuple(reports)

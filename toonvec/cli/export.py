@@ -67,6 +67,12 @@ def summary(report: ExportReport) -> str:
         parts.append(f"{report.keyframes_kept}/{report.keyframes_total} keyframes")
     if report.max_error is not None:
         parts.append(f"max error {report.max_error:.3f} px")
+    if report.blinks:
+        spans = " ".join(f"{a}-{b}" for a, b in report.blinks[:5]) + (" ..." if len(report.blinks) > 5 else "")
+        parts.append(f"{len(report.blinks)} blink{'s' if len(report.blinks) > 1 else ''} (frames {spans})")
+    if report.unreliable:
+        count = sum(b - a + 1 for a, b in report.unreliable)
+        parts.append(f"{count} dark or unsure frame{'s' if count > 1 else ''} eased")
     return f"wrote {report.path} ({report.format}): " + ", ".join(parts)
 
 

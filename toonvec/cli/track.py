@@ -67,5 +67,8 @@ def run_track(args: argparse.Namespace) -> int:
         for message in result.warnings:
             say("warning: ", message)
         found = sum(1 for obs in result.frames if obs.found)
-        say("", f"a face in {found} of {len(result.frames)} frames -> {output}")
+        blinks = f", {len(result.blinks)} blink(s)" if result.blinks else ""
+        dark = sum(b - a + 1 for a, b in result.unreliable)
+        unsure = f", {dark} dark or unsure frame(s)" if dark else ""
+        say("", f"a face in {found} of {len(result.frames)} frames{blinks}{unsure} -> {output}")
     return 0
