@@ -67,7 +67,14 @@ def track(
     ``toonvec track`` writes), checked before any tracking like an export's output.
     """
     from .atomic import check_output_path, placed
-    from .job import check_span, check_window, open_source, planned_frames, refuse_beyond_limit, source_inputs
+    from .job import (
+        check_span,
+        check_window,
+        open_source,
+        planned_frames,
+        refuse_beyond_limit,
+        source_inputs,
+    )
     from .pipeline import track_source
     from .tracker import save_track
 

@@ -34,7 +34,13 @@ import numpy as np
 
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.errors import ClipError
-from toonvec.native import MAX_PIXELS, is_native, native_path, quiet_opencv, quiet_stderr
+from toonvec.native import (
+    MAX_PIXELS,
+    is_native,
+    native_path,
+    quiet_opencv,
+    quiet_stderr,
+)
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
 #: Containers without an exact frame index (mkv, webm, avi without index) estimate the count

@@ -18,7 +18,6 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-
 #: Largest picture toonvec decodes: 40 megapixels (8K UHD is 33).
 MAX_PIXELS = 40_000_000
 
