@@ -25,8 +25,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-import cv2
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+
+from expression import LIPS, distance_from_neutral, eye_share, opening, spearman, steady_clip  # noqa: E402
 
 from toonvec.contracts import Track
 from toonvec.model import load_model
@@ -37,52 +40,6 @@ from toonvec.tracker.reliability import well_exposed
 from toonvec.transform import track_poses
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
-LIPS = ("2.2", "2.3", "8.1", "8.2", "8.9", "8.10")
-
-
-def eye_share(pose, model) -> float:
-    """Cartoon eye height (both eyes' lid gaps, mean) over the model's open height."""
-    p = pose.points
-    return ((p["3.3"][1] - p["3.1"][1]) + (p["3.4"][1] - p["3.2"][1])) / 2.0 / model.parameters.eye_height
-
-
-def opening(pose) -> float:
-    p = pose.points
-    return (p["2.3"][1] - p["2.2"][1]) / (p["8.3"][0] - p["8.4"][0])
-
-
-def spearman(a, b) -> float:
-    def ranks(v):
-        v = np.asarray(v, dtype=float)
-        order = v.argsort(kind="stable")
-        r = np.empty(len(v))
-        r[order] = np.arange(len(v))
-        for x in np.unique(v):
-            r[v == x] = r[v == x].mean()
-        return r
-
-    return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
-
-
-def distance_from_neutral(pose, model, skip=()) -> float:
-    return max(math.dist(pose.points[k], model.points[k]) for k in pose.points if k not in skip) / model.inter_ocular
-
-
-def steady_clip(source: Path, folder: Path) -> Path:
-    """blink-smile's first 18 frames (a still, neutral face) played forwards and back to 2 s."""
-    cap = cv2.VideoCapture(str(source))
-    frames = [cap.read()[1] for _ in range(18)]
-    cap.release()
-    loop = (frames + frames[-2:0:-1]) * 2
-    path = folder / "steady.mp4"
-    h, w = loop[0].shape[:2]
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, (w, h))
-    for f in loop:
-        writer.write(f)
-    writer.release()
-    return path
-
-
 def report(name: str, track: Track, raw: Track, frames: dict[str, range]) -> None:
     blinks = detect_blinks(track.frames, well_exposed(track.frames))
     print(f"\n{name}: blinks at frames {list(blinks.ranges)} (open level {blinks.open_level:.3f})")
@@ -128,7 +85,7 @@ def main() -> None:
         path = data / clip
         report(clip, track_clip(path), track_clip(path, smoothing=False), frames)
     with tempfile.TemporaryDirectory() as folder:
-        steady = track_clip(steady_clip(data / "blink-smile.mp4", Path(folder)))
+        steady = track_clip(steady_clip(data / "blink-smile.mp4", Path(folder) / "steady.mp4"))
         blinks = detect_blinks(steady.frames, well_exposed(steady.frames))
         print(f"\nsteady clip ({len(steady.frames)} frames, no blink): {len(blinks.ranges)} blinks found")
 

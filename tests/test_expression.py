@@ -6,11 +6,10 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-import corpus
-import cv2
-import numpy as np
 import pytest
 from conftest import _shared_file
+
+from expression import LIPS, eye_share, opening, spearman, steady_clip
 
 from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
@@ -22,31 +21,6 @@ from toonvec.tracker.reliability import well_exposed
 from toonvec.transform import track_poses
 
 MODELS = ("male", "female")
-LIPS = ("2.2", "2.3", "8.1", "8.2", "8.9", "8.10")
-
-
-def eye_share(pose, model) -> float:
-    p = pose.points
-    return ((p["3.3"][1] - p["3.1"][1]) + (p["3.4"][1] - p["3.2"][1])) / 2.0 / model.parameters.eye_height
-
-
-def opening(pose) -> float:
-    p = pose.points
-    return (p["2.3"][1] - p["2.2"][1]) / (p["8.3"][0] - p["8.4"][0])
-
-
-def spearman(a, b) -> float:
-    def ranks(v):
-        v = np.asarray(v, dtype=float)
-        r = np.empty(len(v))
-        r[v.argsort(kind="stable")] = np.arange(len(v))
-        for x in np.unique(v):
-            r[v == x] = r[v == x].mean()
-        return r
-
-    return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
-
-
 def blinks_of(track: Track):
     return detect_blinks(track.frames, well_exposed(track.frames))
 
@@ -59,11 +33,7 @@ def smile_track() -> Track:
 @pytest.fixture(scope="module")
 def steady_track(tmp_path_factory) -> Track:
     """blink-smile's first 18 frames (a still face, no blink) played forwards and back, 2 s."""
-    cap = cv2.VideoCapture(str(_shared_file("blink-smile.mp4")))
-    frames = [cap.read()[1] for _ in range(18)]
-    cap.release()
-    loop = (frames + frames[-2:0:-1]) * 2
-    return track_clip(corpus.write_clip(Path(tmp_path_factory.mktemp("steady")) / "steady.mp4", loop, fps=30.0))
+    return track_clip(steady_clip(_shared_file("blink-smile.mp4"), Path(tmp_path_factory.mktemp("steady")) / "s.mp4"))
 
 
 @pytest.mark.parametrize("name", MODELS)
