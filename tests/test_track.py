@@ -369,3 +369,11 @@ def test_any_backend_that_names_its_points_can_track(tmp_path: Path) -> None:
         assert obs.points["3.5"] == pytest.approx((160.0, 60.0)) and obs.points["3.6"] == pytest.approx((120.0, 60.0))
         assert obs.eye_distance == pytest.approx(40.0)
         assert (obs.yaw, obs.pitch, obs.roll, obs.confidence) == pytest.approx((1.0, 2.0, 3.0, 0.5))
+
+
+def test_decoding_stops_at_the_frame_limit(obama_clip) -> None:
+    """A clip with more frames than allowed stops while it is decoded, whatever its header said."""
+    from toonvec.errors import UsageError
+
+    with pytest.raises(UsageError, match="more than 20 frames"):
+        track_clip(obama_clip, max_frames=20)

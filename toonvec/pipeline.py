@@ -29,6 +29,7 @@ from .draw.face import draw_face
 from .errors import OptionError
 from .job import (
     MAX_FPS,
+    MAX_FRAMES,
     MIN_FPS,
     STILL_FPS,
     Job,
@@ -70,7 +71,7 @@ def track_source(source: Source, window: Window = Window(), *, face: int = 0, pa
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a partial clip's warning travels in Track.warnings
         return track_clip(source.path, face=face, smoothing=smoothing, progress=progress, partial=partial,
-                          start=window.start, end=window.end, tracker=tracker)
+                          start=window.start, end=window.end, tracker=tracker, max_frames=MAX_FRAMES)
 
 
 def load_source(path: str | os.PathLike[str], **options: Any) -> Track:

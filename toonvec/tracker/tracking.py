@@ -162,8 +162,13 @@ def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Fr
 def track_clip(path: str | os.PathLike[str], *, face: int = 0,
                smoothing: Smoothing | Mapping[str, float] | bool | None = None,
                progress: bool = False, partial: bool = False, start: float | None = None,
-               end: float | None = None, tracker: Tracker | None = None) -> Track:
+               end: float | None = None, tracker: Tracker | None = None,
+               max_frames: int | None = None) -> Track:
     """Track the face in a clip (optionally only between ``start`` and ``end`` seconds).
+
+    ``max_frames`` stops a clip that holds more frames in the window than that, while it is
+    decoded: a container that announces no frame count (or a false one) cannot make a run
+    track without end.
 
     Observation indices are the clip's frame indices. ``Track.clip.frame_count`` is the number
     of frames decoded when the clip was read to its end, else the container's count.
@@ -195,6 +200,9 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
                 if end is not None and frame.time > end + SLACK:
                     reached_end = False
                     break
+                if max_frames is not None and len(raw) >= max_frames:
+                    raise UsageError(f"holds more than {max_frames} frames; toonvec makes at most {max_frames} in "
+                                     "one run: pick a window with --start/--end", path=path)
                 fix = tracker.observe(frame.image)
                 if fix is None:
                     raw.append(Observation.missing(frame.index, frame.time))
