@@ -77,8 +77,7 @@ def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray)
     strip is the eye's middle 70 % of width and 44 % of width in height (where iris and sclera
     are); the skin is a band 0.45-0.65 eye widths below the eye's centre.
     """
-    grey = image.mean(axis=2) if image.ndim == 3 else image.astype(float)
-    height, width = grey.shape[:2]
+    height, width = image.shape[:2]
     values = []
     for eye in (left_eye, right_eye):
         (x0, _), (x1, _) = eye.min(axis=0), eye.max(axis=0)
@@ -90,7 +89,10 @@ def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray)
         def crop(top: float, bottom: float, left: float, right: float) -> np.ndarray:
             t, b = int(max(0, top)), int(min(height, bottom + 1))
             l, r = int(max(0, left)), int(min(width, right + 1))
-            return grey[t:b, l:r] if b > t and r > l else np.zeros(0)
+            if b <= t or r <= l:
+                return np.zeros(0)
+            patch = image[t:b, l:r]  # grey of the two small patches only, not of the whole frame
+            return patch.mean(axis=2) if patch.ndim == 3 else patch.astype(float)
 
         strip = crop(cy - 0.22 * w, cy + 0.22 * w, x0 + 0.15 * w, x1 - 0.15 * w)
         skin = crop(cy + 0.45 * w, cy + 0.65 * w, x0, x1)
