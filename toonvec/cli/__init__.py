@@ -71,37 +71,25 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"toonvec {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    models = commands.add_parser("models", help="list the built-in face models", parents=[common])
-    models.set_defaults(run=run_models)
-
-    draw = commands.add_parser(
-        "draw",
-        help="draw a model's neutral face (frontal or turned) as SVG or PNG",
-        description="Draw a face model's neutral pose. OUT's extension picks the format: .svg or .png.",
-        parents=[common],
+    table = (
+        ("models", "list the built-in face models", None, None, run_models),
+        ("draw", "draw a model's neutral face (frontal or turned) as SVG or PNG",
+         "Draw a face model's neutral pose. OUT's extension picks the format: .svg or .png.",
+         add_draw_arguments, run_draw),
+        ("track", "track the face in a clip and write a track file (points, head pose, confidence per frame)",
+         "Track a talking face: named feature points, head pose and confidence per frame.",
+         add_track_arguments, run_track),
+        ("export", "turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4",
+         "Track the face in a clip, drive a face model with it, and write the animation. The format comes "
+         "from --format, else from OUT's extension (.json lottie, .svg animated SVG, .tgs Telegram sticker, "
+         ".mp4 preview, a folder for frame sequences), else lottie.",
+         add_export_arguments, run_export),
     )
-    add_draw_arguments(draw)
-    draw.set_defaults(run=run_draw)
-
-    track = commands.add_parser(
-        "track",
-        help="track the face in a clip and write a track file (points, head pose, confidence per frame)",
-        description="Track a talking face: named feature points, head pose and confidence per frame.",
-        parents=[common],
-    )
-    add_track_arguments(track)
-    track.set_defaults(run=run_track)
-
-    export = commands.add_parser(
-        "export",
-        help="turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4",
-        description="Track the face in a clip, drive a face model with it, and write the animation. "
-        "The format comes from --format, else from OUT's extension (.json lottie, .svg animated SVG, "
-        ".tgs Telegram sticker, .mp4 preview, a folder for frame sequences), else lottie.",
-        parents=[common],
-    )
-    add_export_arguments(export)
-    export.set_defaults(run=run_export)
+    for name, summary, description, add_arguments, run in table:
+        command = commands.add_parser(name, help=summary, description=description, parents=[common])
+        if add_arguments is not None:
+            add_arguments(command)
+        command.set_defaults(run=run)
     return parser
 
 
