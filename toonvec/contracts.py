@@ -253,6 +253,11 @@ class Animation:
     frames: Callable[[], Iterator[Drawing]]
     title: str = "toonvec"
     source_frames: Callable[[], Iterator[np.ndarray]] | None = None
+    #: The clip the animation was made from ("" when there is none), where its sound is read:
+    #: frame 0 shows the clip at ``start`` seconds, so the sound's window is ``start`` to
+    #: ``start + duration``.
+    clip: str = ""
+    start: float = 0.0
 
     @property
     def duration(self) -> float:

@@ -140,6 +140,8 @@ def animation_from_track(
         frames=frames,
         title=model.name,
         source_frames=source_frames if with_source else None,
+        clip=track.clip.path,
+        start=timeline.start,
     )
 
 

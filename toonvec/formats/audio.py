@@ -1,0 +1,97 @@
+"""The clip's sound for the animation's window: muxed into the MP4 preview, or written beside it.
+
+The window is the animation's own: from ``Animation.start`` (the clip time of
+frame 0) for ``Animation.duration`` seconds, so a Lottie file's ``fr``,
+``ip`` and ``op`` (or an SVG's ``dur``) and the sound cover the same span.
+A clip's AAC stream is copied when the window starts at the clip's start
+(packets cannot be cut finer than 1024 samples, 23 ms at 44.1 kHz: within a
+frame); otherwise it is decoded, cut exactly and encoded to AAC, padded with
+silence if the clip's sound ends early.
+
+The file written beside a vector output is ``.m4a``, AAC in MP4: every
+browser's ``<audio>`` plays it (Safari does not play Opus in every version),
+and it is what most clips already carry, so it is usually copied untouched.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..contracts import Animation, ExportReport, ProgressCallback
+from ..errors import ExportError
+from . import ffmpeg
+
+EXTENSION = ".m4a"
+MIME = "audio/mp4"
+#: AAC bit rate when the sound is encoded: transparent for speech.
+BITRATE = "160k"
+#: A window starting closer than this to the clip's start starts at it (and may be copied).
+AT_START = 1e-6
+
+
+@dataclass(frozen=True, slots=True)
+class AudioOptions:
+    """The sound has no options of its own: its window is the animation's."""
+
+
+@dataclass(frozen=True, slots=True)
+class Sound:
+    """Where an animation's sound comes from: the clip, its first audio stream's codec, the window."""
+
+    clip: str
+    codec: str
+    start: float
+    duration: float
+
+    def inputs(self) -> list[str]:
+        """ffmpeg arguments that read the window of the clip (as its next input)."""
+        seek = ["-ss", f"{self.start:.6f}"] if self.start > AT_START else []
+        return [*seek, "-t", f"{self.duration:.6f}", "-i", ffmpeg.url(self.clip)]
+
+    def codec_arguments(self, *, copy: bool = True) -> list[str]:
+        """Copy AAC from the clip's start; otherwise encode AAC, padded to the window's length."""
+        if copy and self.codec == "aac" and self.start <= AT_START:
+            return ["-c:a", "copy"]
+        return ["-c:a", "aac", "-b:a", BITRATE, "-af", f"apad=whole_dur={self.duration:.6f}"]
+
+
+def sound_of(animation: Animation) -> Sound | None:
+    """The animation's sound, or None when it was made from no clip or from one without sound."""
+    if not animation.clip:
+        return None
+    streams = ffmpeg.probe(animation.clip)
+    if streams is None or not streams.audio:
+        return None
+    return Sound(animation.clip, streams.audio[0], max(0.0, animation.start), animation.duration)
+
+
+def has_sound(clip: str | Path) -> bool:
+    """Whether ``clip`` holds an audio stream ffmpeg can read."""
+    streams = ffmpeg.probe(clip)
+    return streams is not None and bool(streams.audio)
+
+
+def write_sound(sound: Sound, path: str | Path) -> None:
+    """The sound's window as an AAC ``.m4a`` at ``path`` (a private name: the caller places it)."""
+    arguments = [*sound.inputs(), "-map", "0:a:0", "-vn", *sound.codec_arguments(),
+                 "-movflags", "+faststart", "-f", "mp4", ffmpeg.url(path)]
+    ffmpeg.encode(arguments, path)
+
+
+def export_m4a(
+    animation: Animation,
+    path: str | Path,
+    options: AudioOptions = AudioOptions(),
+    progress: ProgressCallback | None = None,
+) -> ExportReport:
+    """Write the clip's sound for the animation's window, to play beside a Lottie, SVG or frame output."""
+    sound = sound_of(animation)
+    if sound is None:
+        where = animation.clip or "the animation"
+        raise ExportError(f"{where} has no sound to write (no audio stream)", path=path)
+    write_sound(sound, path)
+    if progress is not None:
+        progress(animation.frame_count)
+    return ExportReport(format="m4a", path=str(path), frames=animation.frame_count, duration=animation.duration,
+                        bytes=Path(path).stat().st_size)
