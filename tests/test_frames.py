@@ -132,7 +132,7 @@ def test_failed_mp4_leaves_nothing(tmp_path):
 
 def test_registry_by_extension_and_name(tmp_path):
     table = exporters()
-    assert list(table) == ["lottie", "svg", "tgs", "mp4", "svg-frames", "png-frames"]
+    assert list(table) == ["lottie", "svg", "tgs", "mp4", "html", "lottie-html", "m4a", "svg-frames", "png-frames"]
     assert exporters() is not table and exporters() == table
     with pytest.raises(TypeError):
         table["x"] = table["svg"]  # type: ignore[index]
@@ -150,14 +150,17 @@ def test_registry_by_extension_and_name(tmp_path):
 def test_every_exporter_reports(tmp_path):
     anim = talking_animation(10)
     for name, exporter in exporters().items():
-        target = tmp_path / (name if exporter.directory else f"out{exporter.extensions[0]}")
-        report = export(anim, target, format=name, progress=None)
+        if name == "m4a":
+            continue  # the sound of a clip: tests/test_media.py, with real clips
+        target = tmp_path / (name if exporter.directory else f"out-{name}{exporter.extensions[0]}")
+        options = {"player_url": "lottie.min.js"} if name == "lottie-html" else {}
+        report = export(anim, target, format=name, progress=None, **options)
         assert isinstance(report, ExportReport) and report.format == name
         assert report.frames == 10 and report.duration == pytest.approx(10 / 30) and report.bytes > 0
         assert target.exists()
         with pytest.raises(dataclasses.FrozenInstanceError):
             report.bytes = 0  # type: ignore[misc]
-        if name in ("lottie", "svg", "tgs"):
+        if name in ("lottie", "svg", "tgs", "html", "lottie-html"):
             assert report.keyframes_kept <= report.keyframes_total and report.max_error <= 0.25
             assert report.gzipped_bytes > 0
 

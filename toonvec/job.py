@@ -11,6 +11,7 @@ do (counted on the timeline the run will produce, not on the frames decoded).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Mapping
@@ -237,7 +238,7 @@ def choose_format(output: str | os.PathLike[str] | None, source: str | os.PathLi
         exporter.options_from(options)  # an option the format does not take is the first thing to say
         implied = path.suffix.lower()
         owner = next((e for e in exporters().values() if implied in e.extensions), None)
-        if format is not None and owner is not None and owner.name != exporter.name:
+        if format is not None and owner is not None and implied not in exporter.extensions:
             raise UsageError(f"ends in {implied}, which is {owner.name}, but the format asked for is {exporter.name}; "
                              "make them agree", path=path)
     return path, exporter, exporter.options_from(options)
@@ -277,13 +278,14 @@ def make_job(
     partial: bool = False,
     force: bool = False,
     tracker: Tracker | None = None,
+    audio: bool | None = None,
     **options: Any,
 ) -> Job:
     """Check everything a run will need and describe it; raises the first problem found.
 
     ``options`` are the format's own (``tolerance`` for Lottie, SVG and TGS,
     ``side_by_side`` for the MP4 preview, ``limit`` for TGS); one the format
-    does not take is refused. Cheap checks come first: numbers, the format and
+    does not take is refused. ``audio``: see :func:`plan_sound`. Cheap checks come first: numbers, the format and
     its options, then the source's header, the model, and the output path.
     """
     _check_numbers(size, fps, face, neutral_frame, options)
@@ -293,6 +295,9 @@ def make_job(
     path, exporter, chosen = choose_format(output, source, format, options)
     if exporter.name == "tgs" and size not in (None, STICKER_SIZE):
         raise OptionError("size", f"{STICKER_SIZE} for a Telegram sticker (or left out)", size)
+    if exporter.name == "lottie-html" and not (isinstance(chosen.player_url, str) and chosen.player_url.strip()):
+        raise OptionError("player_url", "is needed by a lottie-html page: the URL of lottie-web's player script",
+                          applies=False)
     if opened is None:
         check_output_path(path, force=force)
         opened = open_source(source)
@@ -305,5 +310,44 @@ def make_job(
     refuse_beyond_limit(count, opened.path)
     face_model = model if isinstance(model, FaceModel) else load_model(model)
     inputs = [*source_inputs(opened), *model_inputs(face_model)]
+    chosen, sidecar = plan_sound(path, exporter, chosen, audio, opened)
     written = check_output(path, exporter, chosen, source=opened, inputs=inputs, force=force)
-    return Job(opened, face_model, (written,), window, size, fps, face, neutral_frame, partial, count, tracker)
+    beside = () if sidecar is None else (check_output(sidecar, exporters()["m4a"], exporters()["m4a"].options(),
+                                                      source=opened, inputs=inputs, force=force),)
+    return Job(opened, face_model, (written, *beside), window, size, fps, face, neutral_frame, partial, count,
+               tracker)
+
+
+def sound_clip(source: Source) -> Path | None:
+    """The clip a run's sound comes from: the source clip, or the clip a track file names."""
+    clip = source.path if source.track is None else Path(source.track.clip.path)
+    return None if is_sequence_pattern(os.fspath(clip)) else clip
+
+
+def plan_sound(path: Path, exporter: Exporter, options: Any, audio: bool | None,
+               source: Source) -> tuple[Any, Path | None]:
+    """The format's options with the run's ``audio`` choice, and where the sound goes beside the output.
+
+    ``audio`` None is each format's default: the MP4 preview and the page carry the clip's sound
+    when it has one; nothing else does. True asks for it (beside a Lottie, SVG or frame output,
+    as ``NAME.m4a``), and a clip without sound is then refused; False leaves it out.
+    """
+    from .formats.audio import EXTENSION, has_sound
+
+    if audio is not None and not isinstance(audio, bool):
+        raise OptionError("audio", "on or off (True or False)", audio)
+    if exporter.name == "m4a" and audio is False:
+        raise OptionError("audio", "cannot be off when the output is the sound itself", applies=False)
+    if audio or exporter.name == "m4a":
+        clip = sound_clip(source)
+        if clip is None or not has_sound(clip):
+            raise OptionError("audio", f"needs a clip with sound; {clip or source.path} has none", applies=False)
+    inside = "audio" in exporter.option_names()
+    if inside and audio is False:
+        options = dataclasses.replace(options, audio=False)
+    if not audio or exporter.name in ("mp4", "m4a"):
+        return options, None
+    sidecar = path.with_name(path.name + EXTENSION) if exporter.directory else path.with_suffix(EXTENSION)
+    if "audio_file" in exporter.option_names():
+        options = dataclasses.replace(options, audio_file=sidecar.name)
+    return options, sidecar

@@ -18,7 +18,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("source", metavar="CLIP|TRACK.json", help="a video, a still image, or a track file from 'toonvec track'")
     parser.add_argument("-o", "--output", default=None,
-                        help="output file (.json .svg .tgs .mp4) or folder (frame sequences); default: beside the clip")
+                        help="output file (.json .svg .tgs .mp4 .html .m4a) or folder (frame sequences); default: beside the clip")
     parser.add_argument("--format", choices=list(exporters()), default=None,
                         help="output format (default: from OUT's extension, else lottie)")
     parser.add_argument("--model", default="male", help="built-in model name or a model JSON file (default: male)")
@@ -33,6 +33,11 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--neutral-frame", type=int, default=None, metavar="N",
                         help="calibrate on this clip frame (default: the first frame with a well-exposed face)")
     parser.add_argument("--side-by-side", action="store_true", help="mp4: show the input frame beside the cartoon")
+    parser.add_argument("--audio", action=argparse.BooleanOptionalAction, default=None,
+                        help="the clip's sound: inside mp4 and html (default), beside a lottie, svg, html or frame "
+                        "output as OUT.m4a with --audio; --no-audio leaves it out")
+    parser.add_argument("--player-url", default=None, metavar="URL",
+                        help="lottie-html: where the page loads lottie-web's player from (toonvec never fetches it)")
     parser.add_argument("--partial", action="store_true",
                         help="use the frames decoded before a broken clip's break (with a warning) instead of failing")
     parser.add_argument("-f", "--force", action="store_true", help="overwrite the output if it exists")
@@ -48,7 +53,8 @@ def run_export(args: argparse.Namespace) -> int:
     job = make_job(
         args.source, args.output, format=args.format, model=args.model, size=args.size, fps=args.fps,
         start=args.start, end=args.end, face=args.face, neutral_frame=args.neutral_frame, partial=args.partial,
-        force=args.force, tolerance=args.tolerance, side_by_side=args.side_by_side,
+        force=args.force, tolerance=args.tolerance, side_by_side=args.side_by_side, audio=args.audio,
+        player_url=args.player_url,
     )
     for report in run(job, progress=not args.quiet):
         if not args.quiet:

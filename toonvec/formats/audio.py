@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import atomic_path
 from ..contracts import Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from . import ffmpeg
@@ -90,8 +91,10 @@ def export_m4a(
     if sound is None:
         where = animation.clip or "the animation"
         raise ExportError(f"{where} has no sound to write (no audio stream)", path=path)
-    write_sound(sound, path)
+    with atomic_path(path, suffix=EXTENSION) as tmp:
+        write_sound(sound, tmp)
+        written = tmp.stat().st_size
     if progress is not None:
         progress(animation.frame_count)
     return ExportReport(format="m4a", path=str(path), frames=animation.frame_count, duration=animation.duration,
-                        bytes=Path(path).stat().st_size)
+                        bytes=written)

@@ -59,7 +59,9 @@ class Exporter:
 
 def exporters() -> Mapping[str, Exporter]:
     """Every format, by name, in the order the CLI lists them."""
+    from .audio import AudioOptions, export_m4a
     from .frames import FrameOptions, export_png_frames, export_svg_frames
+    from .html import LottiePageOptions, PageOptions, export_html, export_lottie_html
     from .lottie import export_lottie
     from .plan import KeyframeOptions
     from .svg_anim import export_svg_anim
@@ -70,7 +72,12 @@ def exporters() -> Mapping[str, Exporter]:
         Exporter("lottie", (".json",), export_lottie, KeyframeOptions, "Lottie JSON (lottie-web, rlottie, LottieFiles)"),
         Exporter("svg", (".svg",), export_svg_anim, KeyframeOptions, "one SVG animated with SMIL (browsers, <img>)"),
         Exporter("tgs", (".tgs",), export_tgs, StickerOptions, "Telegram animated sticker (512x512, <= 3 s, <= 64 KB)"),
-        Exporter("mp4", (".mp4",), export_mp4, PreviewOptions, "MP4 preview of the reference raster"),
+        Exporter("mp4", (".mp4",), export_mp4, PreviewOptions, "MP4 preview (H.264) of the reference raster, with the sound"),
+        Exporter("html", (".html", ".htm"), export_html, PageOptions,
+                 "a web page: the animated SVG inline, the clip's sound beside it in sync"),
+        Exporter("lottie-html", (".html", ".htm"), export_lottie_html, LottiePageOptions,
+                 "a web page playing the Lottie with lottie-web from --player-url, with the sound"),
+        Exporter("m4a", (".m4a",), export_m4a, AudioOptions, "the clip's sound (AAC) for the animation's window"),
         Exporter("svg-frames", (), export_svg_frames, FrameOptions, "a folder of frame_00000.svg ...", directory=True),
         Exporter("png-frames", (), export_png_frames, FrameOptions, "a folder of frame_00000.png ...", directory=True),
     )
