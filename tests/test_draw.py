@@ -10,13 +10,16 @@ from poses import eyes_closed_mouth_open
 from toonvec.contracts import Drawing, Op
 from toonvec.draw import Pose, check_topology, draw_face
 from toonvec.draw.drawing import baked
-from toonvec.draw.face import ROUND_VERTICES
 from toonvec.errors import TopologyError
 from toonvec.formats.raster import contours, render_rgba
 from toonvec.formats.svg import drawing_to_svg
 from toonvec.model import builtin_names, load_model
 
-PARTS = ("hair", "right-ear", "left-ear", "face", "nose", "right-eyebrow", "left-eyebrow", "right-eye", "left-eye", "mouth")
+FEATURES = ("nose", "right-eyebrow", "left-eyebrow", "right-eye", "left-eye", "mouth")
+PARTS = {
+    "male": ("body", "hair", "right-ear", "left-ear", "face", *FEATURES),
+    "female": ("body", "hair", "right-ear", "left-ear", "face", "fringe", *FEATURES),
+}
 
 
 def _poses(model):
@@ -34,13 +37,13 @@ def test_every_pose_has_the_same_operations(name: str) -> None:
     drawings.append(draw_face(model, Pose(model.points, roll=12)))
     for d in drawings[1:]:
         check_topology(drawings[0], d)
-    assert drawings[0].parts == PARTS
+    assert drawings[0].parts == PARTS[name]
 
 
-def test_the_two_models_share_topology_except_hair_smoothing() -> None:
+def test_the_two_models_share_topology_except_their_hair_styles() -> None:
+    """The male has a parting, the female a fringe; everything else is drawn with the same operations."""
     male, female = (draw_face(load_model(n)) for n in ("male", "female"))
-    assert [s[:2] for s in male.signature()] == [s[:2] for s in female.signature()]
-    rest = lambda d: [s for s in d.signature() if s[0] != "hair"]
+    rest = lambda d: [s for s in d.signature() if s[0] not in ("hair", "fringe")]
     assert rest(male) == rest(female)
 
 
@@ -61,9 +64,10 @@ def _fields(shape):
 def test_arcs_are_cubics_and_cut_parts_are_polylines() -> None:
     d = draw_face(load_model("female"))
     kinds = {s.name: {op.op for op in s.path[1:-1]} for s in d.shapes}
-    for name in ("face-contour", "nose-bridge", "upper-lip", "lower-lip", "mouth-inside", "right-eye-white", "left-ear-outline"):
+    for name in ("face-contour", "nose-bridge", "upper-lip", "lower-lip", "mouth-inside", "right-eye-white", "left-ear-outline",
+                 "right-eye-iris", "right-eye-catchlight", "neck", "clothes"):
         assert Op.CURVE_TO in kinds[name], name
-    for name in ("hair-outline", "right-eyebrow-outline", "left-eyebrow-outline", "right-eye-iris"):
+    for name in ("hair-outline", "right-eyebrow-outline", "left-eyebrow-outline"):
         assert kinds[name] == {Op.LINE_TO}, name
     # Face contour: 4 arcs of 3, 3, 3 and 5 points = 10 cubic segments.
     face = next(s for s in d.shapes if s.name == "face-contour")
@@ -92,8 +96,8 @@ def test_pupils_stay_inside_the_eye(name: str) -> None:
                 assert outside.sum() <= 0.02 * max(m.sum(), 1) + 3, (eye, inner, outside.sum())
     closed = draw_face(model, eyes_closed_mouth_open(model))
     iris = next(s for s in closed.shapes if s.name == "left-eye-iris")
-    pts = np.array([op.points[0] for op in iris.path if op.points])
-    assert len(pts) == ROUND_VERTICES + 1
+    assert [op.op for op in iris.path] == [Op.MOVE_TO] + [Op.CURVE_TO] * 4 + [Op.CLOSE_PATH]  # a circle: four cubic arcs
+    pts = np.array([p for op in iris.path for p in op.points])
     assert np.ptp(pts[:, 1]) < 1.0  # a closed eye leaves the iris no height
 
 
@@ -133,7 +137,11 @@ def test_roll_is_a_rotation_about_the_pivot() -> None:
     model = load_model("male")
     flat, rolled = draw_face(model), draw_face(model, Pose(model.points, roll=10.0))
     assert rolled.rotation == 10.0 and rolled.pivot == flat.pivot
-    assert [s.path for s in rolled.shapes] == [s.path for s in flat.shapes]  # paths stay upright
+    head = lambda d: [s.path for s in d.shapes if s.part != "body"]
+    assert head(rolled) == head(flat)  # the head's paths stay upright: the roll is the drawing's rotation
+    # The clothes are drawn against the roll, so once it is applied they are where they were.
+    clothes = lambda d: np.array([p for op in next(s for s in d.shapes if s.name == "clothes").path for p in op.points])
+    assert np.allclose(clothes(baked(rolled)), clothes(flat), atol=1e-6)
     flat_paths = baked(rolled)
     assert flat_paths.rotation == 0.0
     chin = lambda d: max(p[1] for op in next(s for s in d.shapes if s.name == "face-contour").path for p in op.points)
@@ -163,7 +171,7 @@ def test_svg_is_valid_labelled_and_deterministic() -> None:
     assert data == drawing_to_svg(d)
     root = etree.fromstring(data, etree.XMLParser(resolve_entities=False, no_network=True))
     groups = root.find(f"{SVG_NS}g[@id='head']").findall(f"{SVG_NS}g")
-    assert [g.get("id") for g in groups] == list(PARTS)
+    assert [g.get("id") for g in groups] == list(PARTS["female"])
     assert all(g.get("{http://www.inkscape.org/namespaces/inkscape}label") == g.get("id") for g in groups)
     ids = [el.get("id") for el in root.iter() if el.get("id")]
     assert len(ids) == len(set(ids))
@@ -184,4 +192,7 @@ def test_svg_escapes_what_it_is_given() -> None:
 def test_every_builtin_draws() -> None:
     for name in builtin_names():
         d = draw_face(load_model(name))
-        assert d.title == name and len(d.shapes) == 22  # 21 shapes and the teeth
+        names = [s.name for s in d.shapes]
+        assert d.title == name and len(names) == 29 and len(set(names)) == 29
+        for optional in ("neck", "clothes", "hair-sheen", "teeth", "left-eye-catchlight", "right-eye-catchlight"):
+            assert optional in names, (name, optional)

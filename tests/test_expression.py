@@ -160,7 +160,7 @@ def test_the_track_file_reports_blinks_and_dark_frames(obama_track, tmp_path) ->
 @pytest.mark.parametrize("name", MODELS)
 def test_teeth_show_when_the_mouth_opens(obama_track, name: str) -> None:
     from toonvec.draw import draw_face
-    from toonvec.draw.face import teeth_depth
+    from toonvec.draw.features import teeth_depth
 
     model = load_model(name)
     poses = list(track_poses(obama_track, model))

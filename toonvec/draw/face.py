@@ -1,53 +1,50 @@
 """The face drawer: seed Algorithms 2.3 (frontal face) and 2.4 (oblique face).
 
-This is the only face-aware drawing code. It takes a model and a pose (the
+This is the only face-aware drawing code (with ``features`` for the inner
+features and ``turn`` for the oblique view). It takes a model and a pose (the
 72 control points, the head turn ``t`` and roll) and returns a
 :class:`Drawing` whose path operations depend on nothing but the model, so
 every frame of an animation morphs into the next vertex by vertex.
 
-Readings of the seed (FACE_MODEL.md fixes its typos):
+Paint order, bottom first: neck, clothes, hair (its sheen and parting), ears,
+face, fringe, nose, eyebrows, eyes, mouth. Ears are painted before the face
+contour, so the contour hides where an ear joins the cheek, and a far ear
+folded behind it disappears. Optional parts are drawn when the model's style
+has them (``neck``, ``clothes``, ``sheen``, ``parting``, ``fringe``,
+``catchlight``, ``teeth``).
 
-* ``arc(P1..Pn)`` is a Catmull-Rom curve through the points, as cubics;
-  eyebrows and (optionally) the hair use Chaikin corner cutting instead.
-* Ears are painted before the face contour, so the contour hides where the
-  ear joins the cheek; otherwise the order is the seed's: hair, face, ears,
-  nose, eyebrows, eyes, mouth.
-* The ear point A uses the model's neutral mid-eye point, so gaze does not
-  move the ears; under a turn A moves with its ear's weight.
-* Eyebrow points: F = (x4.4a, y4.4a + H''eyebrow/1.3), G = (x4.4, y4.4 + H'eyebrow/1.3).
-* Iris and pupil are polygons whose vertices are clamped between the two lid
-  curves, so they stay inside the eye and vanish when it closes.
-* Teeth (models whose style has ``teeth``): the upper row, under the upper
-  inner lip, shown as the mouth opens (``teeth_depth``); a flat shape while it
-  is nearly closed, so every frame has the same operations.
+* The face contour is one closed Catmull-Rom curve through its ten points,
+  so every join is smooth; an ear is a closed curve from where it joins the
+  head (A, under the face) round its top and lobe.
+* Neck and clothes belong to the body: the clothes do not turn with the head
+  and are drawn against the head's roll (so they stay level), and the neck
+  follows the jaw at the top and the body at the bottom.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping
 from functools import partial
 
-import numpy as np
-
-from ..contracts import Drawing, Point, Pose, Shape
+from ..contracts import Drawing, Point, Pose
 from ..geometry import Affine
-from ..model.facemodel import HAIR_POINTS, FaceModel, PartStyle
-from .curves import corner_cut, flatten_cubic, through_bezier
-from .pens import Pen, RecordingPen, TransformPen
+from ..model.facemodel import HAIR_POINTS, FaceModel
+from . import features
+from .curves import corner_cut, through_bezier
+from .features import arcs, line, polyline
+from .painter import Painter
+from .pens import Pen
+from .strokes import draw_segments
+from .turn import clamped_turn, ear_anchor, turned_points
 
-#: Chaikin passes for eyebrows: fixed, so the vertex count never varies.
-BROW_PASSES = 2
-#: Vertices of the iris and pupil polygons.
-ROUND_VERTICES = 16
-#: Samples per lid curve segment when clamping the iris inside the eye.
-LID_SAMPLES = 24
-#: Teeth show once the lips are this share of the mouth width apart, at most ``TEETH_MAX`` deep.
-TEETH_FROM = 0.08
-TEETH_MAX = 0.14
-
-
+CONTOUR = ("11.3", "10.9", "2.13", "2.1", "2.14", "10.10", "11.2", "11.2a", "11.1", "11.3a")
+#: Neck half-width as a share of the jaw's half-width; the top of the shoulders, as a share of
+#: the way from the chin to the canvas's bottom edge; shoulder half-width as a share of the face width.
+NECK_WIDTH = 0.55
+SHOULDER_LINE = 0.55
+SHOULDER_WIDTH = 0.9
+#: The ear's crest: from its top point towards A (share of the way) and up (share of the ear's height).
+EAR_CREST = (0.4, 0.22)
 
 
 def neutral_pose(model: FaceModel, *, turn: float = 0.0) -> Pose:
@@ -63,215 +60,122 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
         raise ValueError(f"pose lacks model points {missing[:5]}")
     scale = 1.0 if size is None else size / model.width
     width, height = round(model.width * scale), round(model.height * scale)
-    limit = model.parameters.max_turn
-    turn = max(-limit, min(limit, pose.turn))
-    pts = _oblique(model, pose.points, turn)
+    turn = clamped_turn(model, pose.turn)
+    pts = turned_points(model, pose.points, turn)
     mid_x, mid_y = model.mid_eye
-    chin_y = model.points["2.1"][1]
+    pivot_model = (mid_x, (mid_y + model.points["2.1"][1]) / 2.0)
     to_canvas = Affine.scale(scale)
-    pivot = to_canvas.apply((mid_x, (mid_y + chin_y) / 2.0))
-    painter = _Painter(model.style, to_canvas)
+    painter = Painter(model.style, to_canvas)
+    level = Affine.rotation(-pose.roll, pivot_model)  # undoes the head's roll for the body
+    if painter.has("neck"):
+        _neck(painter, model, pts, level)
+    if painter.has("clothes"):
+        _clothes(painter, model, level)
     _hair(painter, model, pts)
-    _ears(painter, model, pts, turn)
+    _ears(painter, model, pose.points, pts, turn)
     _face(painter, pts)
-    _nose(painter, pts, mid_y)
-    _eyebrows(painter, model, pts)
-    _eyes(painter, model, pts)
-    _mouth(painter, pts)
-    return Drawing(width, height, tuple(painter.shapes), title=model.name, rotation=pose.roll, pivot=pivot)
+    if painter.has("fringe"):
+        _fringe(painter, pts)
+    features.nose(painter, pts, mid_y)
+    features.eyebrows(painter, model, pts)
+    features.eyes(painter, model, pts)
+    features.mouth(painter, pts)
+    return Drawing(width, height, tuple(painter.shapes), title=model.name, rotation=pose.roll,
+                   pivot=to_canvas.apply(pivot_model))
 
 
-def _oblique(model: FaceModel, points: Mapping[str, Point], turn: float) -> dict[str, Point]:
-    """Algorithm 2.4: each point moves by ``-weight * t`` in x."""
-    w = model.oblique_weights
-    return {name: (x - w.get(name, 0.5) * turn, y) for name, (x, y) in points.items()}
-
-
-@dataclass
-class _Painter:
-    """Collects shapes, drawing each through the model-to-canvas transform."""
-
-    style: Mapping[str, PartStyle]
-    to_canvas: Affine
-    shapes: list[Shape] = field(default_factory=list)
-
-    def add(
-        self,
-        part: str,
-        name: str,
-        style_key: str,
-        build: Callable[[Pen], None],
-        *,
-        fill: bool = True,
-        stroke: bool = True,
-    ) -> None:
-        rec = RecordingPen()
-        build(TransformPen(rec, self.to_canvas))
-        s = self.style[style_key]
-        self.shapes.append(
-            Shape(
-                part=part,
-                name=name,
-                path=rec.recording(),
-                fill=s.fill if fill else None,
-                stroke=s.stroke if stroke else None,
-                stroke_width=s.width * self.to_canvas.mean_scale,
-            )
-        )
-
-
-def _arcs(pen: Pen, arcs: Sequence[Sequence[Point]], *, closed: bool) -> None:
-    """Chain arcs that share end points into one contour of cubics."""
-    pen.move_to(arcs[0][0])
-    for arc in arcs:
-        for _, c1, c2, p in through_bezier(arc):
-            pen.curve_to(c1, c2, p)
-    if closed:
-        pen.close_path()
-
-
-def _polyline(pen: Pen, points: Sequence[Point], *, closed: bool) -> None:
-    """A polygon or polyline; a closed one ends with an explicit segment back to its start."""
-    pen.move_to(points[0])
-    for p in points[1:]:
-        pen.line_to(p)
-    if closed:
-        pen.line_to(points[0])
-        pen.close_path()
-
-
-def _hair(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
+def _hair(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
     outline = [pts[name] for name in HAIR_POINTS]
     passes = model.parameters.hair_smoothing
     if passes:
         outline = corner_cut(outline, passes, closed=True)
-    painter.add("hair", "hair-outline", "hair", partial(_polyline, points=outline, closed=True))
+    painter.add("hair", "hair-outline", "hair", partial(polyline, points=outline, closed=True))
+    top = [pts[f"hair.{i}"] for i in range(6, 13)]
+    centre = (pts["11.1"][0], (pts["11.1"][1] + pts["hair.9"][1]) / 2.0)
+    if painter.has("sheen"):  # a highlight along the crown gives the hair volume
+        inset = [_towards(p, centre, 0.22) for p in corner_cut(top, 1)[1:-1]]
+        line(painter, "hair", "hair-sheen", "sheen", inset, weight=1.0)
+    if painter.has("parting"):  # from the crown down to the hairline above the right brow
+        crown = _towards(pts["hair.8"], centre, 0.15)
+        end = _towards(pts["11.2a"], centre, -0.08)
+        bend = _towards(((crown[0] + end[0]) / 2.0, (crown[1] + end[1]) / 2.0), centre, -0.12)
+        line(painter, "hair", "hair-parting", "parting", corner_cut([crown, bend, end], 1), start=0.0, end=0.7)
 
 
-def _ears(painter: _Painter, model: FaceModel, pts: Mapping[str, Point], turn: float) -> None:
-    mid_x = model.mid_eye[0]
-    w_ear = model.parameters.ear_offset
-    weights = model.oblique_weights
-    for part, top, lobe, side in (("right-ear", "10.2", "10.8", -1.0), ("left-ear", "10.1", "10.7", 1.0)):
-        a = (mid_x + side * w_ear - weights.get(top, 0.5) * turn, (4 * pts[top][1] + pts[lobe][1]) / 5.0)
-        arc = (a, pts[top], pts[lobe])
-
-        def build(pen: Pen, arc: tuple[Point, ...] = arc) -> None:
-            _arcs(pen, [arc], closed=False)
-            pen.line_to(arc[0])
-            pen.close_path()
-
-        painter.add(part, f"{part}-outline", "skin", build)
-
-
-def _face(painter: _Painter, pts: Mapping[str, Point]) -> None:
-    arcs = [
-        [pts[n] for n in ("11.3", "10.9", "2.13")],
-        [pts[n] for n in ("2.13", "2.1", "2.14")],
-        [pts[n] for n in ("2.14", "10.10", "11.2")],
-        [pts[n] for n in ("11.2", "11.2a", "11.1", "11.3a", "11.3")],
+def _fringe(painter: Painter, pts: Mapping[str, Point]) -> None:
+    """A side-swept fringe over the forehead, from the crown's front to the right temple."""
+    (x1, y1), (x2, y2), (x2a, y2a) = pts["11.1"], pts["11.2"], pts["11.2a"]
+    x3a, y3a = pts["11.3a"]
+    cheek_y = pts["10.10"][1]
+    loop = [
+        (x3a + 6.0, y3a - 12.0), (x1, y1 - 10.0), (x2a - 4.0, y2a - 8.0), (x2, y2),
+        (x2 + 4.0, y2 + 0.15 * (cheek_y - y2)), (x2 + 0.4 * (x1 - x2), y2a + 24.0), (x1 + 10.0, y1 + 22.0),
+        (x3a - 6.0, y3a + 8.0),
     ]
-    painter.add("face", "face-contour", "skin", partial(_arcs, arcs=arcs, closed=True))
+    painter.add("fringe", "hair-fringe", "fringe", partial(draw_segments, segments=through_bezier(loop, closed=True),
+                                                       closed=True))
 
 
-def _nose(painter: _Painter, pts: Mapping[str, Point], mid_y: float) -> None:
-    p = pts
-    c = ((p["9.13"][0] + p["9.14"][0]) / 2.0, (p["9.14"][1] + mid_y) / 2.0)
-    (x4, y4), (x5, y5) = p["9.4"], p["9.5"]
-    rise = y4 - p["9.14"][1]
-    d = (x4 + (x5 - x4) / 6.0, y4 + (y5 - y4) / 6.0 - rise / 3.0)
-    e = (x5 + (x4 - x5) / 6.0, y5 + (y4 - y5) / 6.0 - rise / 4.0)
-    for name, arc in (
-        ("nose-bridge", (p["9.6"], c, p["9.14"])),
-        ("nose-right-wing", (p["9.14"], p["9.2"], p["9.4"])),
-        ("nose-left-wing", (p["9.13"], p["9.1"], p["9.5"])),
-        ("nose-bottom", (d, p["9.15"], e)),
-    ):
-        painter.add("nose", name, "nose", partial(_arcs, arcs=[arc], closed=False), fill=False)
+def _ears(painter: Painter, model: FaceModel, neutral: Mapping[str, Point], pts: Mapping[str, Point],
+          turn: float) -> None:
+    for part, top, lobe, side in (("right-ear", "10.2", "10.8", -1.0), ("left-ear", "10.1", "10.7", 1.0)):
+        a = ear_anchor(model, neutral, top, lobe, side, turn)
+        (xt, yt), lobe_point = pts[top], pts[lobe]
+        crest = (xt + (a[0] - xt) * EAR_CREST[0], yt - (lobe_point[1] - yt) * EAR_CREST[1])  # rounds the top
+        loop = (a, crest, (xt, yt), lobe_point, a)
+        painter.add(part, f"{part}-outline", "skin", partial(arcs, chain=[loop], closed=True))
 
 
-def _eyebrows(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
-    h_mid, h_outer = model.parameters.brow_height, model.parameters.brow_height_outer
-    for part, (inner, middle, outer_mid, outer) in (
-        ("right-eyebrow", ("4.2", "4.4", "4.4a", "4.6")),
-        ("left-eyebrow", ("4.1", "4.3", "4.3a", "4.5")),
-    ):
-        f = (pts[outer_mid][0], pts[outer_mid][1] + h_outer / 1.3)
-        g = (pts[middle][0], pts[middle][1] + h_mid / 1.3)
-        top = corner_cut([pts[inner], pts[middle], pts[outer_mid], pts[outer]], BROW_PASSES)
-        bottom = corner_cut([pts[outer], f, g, pts[inner]], BROW_PASSES)
-        outline = top + bottom[1:-1]
-        painter.add(part, f"{part}-outline", "brow", partial(_polyline, points=outline, closed=True))
+def _face(painter: Painter, pts: Mapping[str, Point]) -> None:
+    loop = through_bezier([pts[n] for n in CONTOUR], closed=True)
+    painter.add("face", "face-contour", "skin", partial(draw_segments, segments=loop, closed=True))
 
 
-def _eyes(painter: _Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
-    iris_r, pupil_r = model.parameters.iris_radius, model.parameters.pupil_radius
-    for part, (outer, upper, inner, lower, pupil) in (
-        ("right-eye", ("3.8", "3.2", "3.12", "3.4", "3.6")),
-        ("left-eye", ("3.7", "3.1", "3.11", "3.3", "3.5")),
-    ):
-        top = [pts[outer], pts[upper], pts[inner]]
-        bottom = [pts[inner], pts[lower], pts[outer]]
-        lids = _LidBounds(top, bottom)
-        iris = lids.clamp_circle(pts[pupil], iris_r)
-        dark = lids.clamp_circle(pts[pupil], pupil_r)
-        outline = partial(_arcs, arcs=[top, bottom], closed=True)
-        painter.add(part, f"{part}-white", "eye", outline, stroke=False)
-        painter.add(part, f"{part}-iris", "iris", partial(_polyline, points=iris, closed=True), stroke=False)
-        painter.add(part, f"{part}-pupil", "pupil", partial(_polyline, points=dark, closed=True), stroke=False)
-        painter.add(part, f"{part}-outline", "eye", outline, fill=False)
+def _neck(painter: Painter, model: FaceModel, pts: Mapping[str, Point], level: Affine) -> None:
+    """From under the jaw (moving with the head) down behind the collar (staying with the body)."""
+    half = NECK_WIDTH * (pts["2.13"][0] - pts["2.14"][0]) / 2.0
+    cx = (pts["2.13"][0] + pts["2.14"][0]) / 2.0
+    top_y = pts["10.9"][1]
+    bottom_y = float(model.height)
+    base_x = model.mid_eye[0]
+    left = [(cx - half, top_y), (cx - 0.92 * half, (top_y + pts["2.1"][1]) / 2.0 + 20.0),
+            level.apply((base_x - 1.1 * half, bottom_y))]
+    right = [level.apply((base_x + 1.1 * half, bottom_y)), (cx + 0.92 * half, (top_y + pts["2.1"][1]) / 2.0 + 20.0),
+             (cx + half, top_y)]
+
+    def build(pen: Pen) -> None:
+        arcs(pen, [left], closed=False)
+        pen.line_to(right[0])
+        for _, c1, c2, p in through_bezier(right):
+            pen.curve_to(c1, c2, p)
+        pen.line_to(left[0])
+        pen.close_path()
+
+    painter.add("body", "neck", "neck", build)
 
 
-class _LidBounds:
-    """The eye opening as two functions of x: the upper and the lower lid."""
+def _clothes(painter: Painter, model: FaceModel, level: Affine) -> None:
+    """The top of the shoulders, level whatever the head does, with a round neckline."""
+    m = model.points
+    cx, chin_y, bottom = model.mid_eye[0], m["2.1"][1], float(model.height)
+    collar = 1.25 * NECK_WIDTH * (m["2.13"][0] - m["2.14"][0]) / 2.0
+    shoulder_y = chin_y + SHOULDER_LINE * (bottom - chin_y)
+    reach = SHOULDER_WIDTH * (m["10.9"][0] - m["10.10"][0])
+    drop = bottom - shoulder_y
+    left = [(cx - collar, shoulder_y), (cx - 0.6 * reach, shoulder_y + 0.25 * drop), (cx - reach, bottom)]
+    right = [(cx + reach, bottom), (cx + 0.6 * reach, shoulder_y + 0.25 * drop), (cx + collar, shoulder_y)]
+    neckline = [(cx + collar, shoulder_y), (cx, shoulder_y + 0.45 * drop), (cx - collar, shoulder_y)]
 
-    def __init__(self, top: Sequence[Point], bottom: Sequence[Point]) -> None:
-        self._upper = self._sampled(top)
-        self._lower = self._sampled(bottom)
-        xs = np.concatenate([self._upper[0], self._lower[0]])
-        self._x_range = (float(xs.min()), float(xs.max()))
+    def build(pen: Pen) -> None:
+        arcs(pen, [left], closed=False)
+        pen.line_to(right[0])
+        for arc in (right, neckline):
+            for _, c1, c2, p in through_bezier(arc):
+                pen.curve_to(c1, c2, p)
+        pen.close_path()
 
-    @staticmethod
-    def _sampled(arc: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
-        segs = through_bezier(arc)
-        pts = np.vstack([np.asarray(arc[0])[None]] + [flatten_cubic(s, LID_SAMPLES) for s in segs])
-        order = np.argsort(pts[:, 0], kind="stable")
-        return pts[order, 0], pts[order, 1]
-
-    def clamp_circle(self, centre: Point, radius: float) -> list[Point]:
-        """Vertices of a circle, each pulled inside the lids."""
-        lo, hi = self._x_range
-        out: list[Point] = []
-        for k in range(ROUND_VERTICES):
-            angle = 2.0 * math.pi * k / ROUND_VERTICES
-            x = min(max(centre[0] + radius * math.cos(angle), lo), hi)
-            y_up = float(np.interp(x, *self._upper))
-            y_down = float(np.interp(x, *self._lower))
-            top, bottom = min(y_up, y_down), max(y_up, y_down)
-            y = min(max(centre[1] + radius * math.sin(angle), top), bottom)
-            out.append((x, y))
-        return out
+    painter.add("body", "clothes", "clothes", build, through=level)
 
 
-def teeth_depth(pts: Mapping[str, Point]) -> float:
-    """How far the upper teeth show below the upper inner lip: none until the lips are
-    ``TEETH_FROM`` of the mouth width apart, then half the further opening, at most
-    ``TEETH_MAX`` of the width (a cartoon's upper row; the lower teeth stay behind the lip)."""
-    width = max(pts["8.3"][0] - pts["8.4"][0], 1e-9)
-    gap = pts["2.3"][1] - pts["2.2"][1]
-    return min(max(0.5 * (gap - TEETH_FROM * width), 0.0), TEETH_MAX * width)
-
-
-def _mouth(painter: _Painter, pts: Mapping[str, Point]) -> None:
-    p = pts
-    outer_upper = [[p["8.4"], p["8.9"], p["8.1"]], [p["8.1"], p["8.10"], p["8.3"]]]
-    inner_upper = [p["8.3"], p["2.2"], p["8.4"]]
-    inner_lower = [p["8.4"], p["2.3"], p["8.3"]]
-    outer_lower = [p["8.3"], p["8.2"], p["8.4"]]
-    painter.add("mouth", "mouth-inside", "mouth", partial(_arcs, arcs=[inner_upper, inner_lower], closed=True), stroke=False)
-    if "teeth" in painter.style:  # always drawn, flat while the mouth is nearly closed: topology stays constant
-        edge = (p["2.2"][0], p["2.2"][1] + teeth_depth(p))
-        painter.add("mouth", "teeth", "teeth", partial(_arcs, arcs=[inner_upper, [p["8.4"], edge, p["8.3"]]],
-                                                         closed=True), stroke=False)
-    painter.add("mouth", "lower-lip", "lips", partial(_arcs, arcs=[inner_lower, outer_lower], closed=True))
-    painter.add("mouth", "upper-lip", "lips", partial(_arcs, arcs=[*outer_upper, inner_upper], closed=True))
+def _towards(p: Point, centre: Point, share: float) -> Point:
+    return (p[0] + (centre[0] - p[0]) * share, p[1] + (centre[1] - p[1]) * share)

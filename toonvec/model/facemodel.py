@@ -26,6 +26,9 @@ POINT_NAMES: tuple[str, ...] = (
     HAIR_POINTS + CONTOUR_POINTS + EAR_POINTS + NOSE_POINTS + BROW_POINTS + EYE_POINTS + MOUTH_POINTS
 )
 
+#: The largest head yaw toonvec draws, in degrees: a model's ``max_turn`` is reached there.
+MAX_YAW = 30.0
+
 STYLE_KEYS = ("hair", "skin", "nose", "brow", "eye", "iris", "pupil", "lips", "mouth")
 
 
@@ -110,6 +113,12 @@ class FaceModel:
         """P_mideye: the midpoint of the two pupils."""
         (x1, y1), (x2, y2) = self.points["3.5"], self.points["3.6"]
         return ((x1 + x2) / 2.0, (y1 + y2) / 2.0)
+
+    def turn_for_yaw(self, degrees: float) -> float:
+        """Algorithm 2.4's ``t`` for a head yaw in degrees (positive: the face turns towards the image's
+        left, the subject's right), linear up to ``MAX_YAW``, where ``max_turn`` is reached."""
+        limit = self.parameters.max_turn
+        return limit * max(-1.0, min(1.0, degrees / MAX_YAW))
 
     @property
     def inter_ocular(self) -> float:

@@ -38,7 +38,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from ..contracts import Observation, Point, Pose
-from ..model.facemodel import FaceModel
+from ..model.facemodel import MAX_YAW, FaceModel
 from ..tracker.measures import mouth_ratio
 from ..tracker.reliability import ReliabilitySettings
 from .calibration import Calibration
@@ -53,7 +53,7 @@ class TransformSettings:
     """Knobs of the transformer (the CLI exposes the useful ones)."""
 
     closed_eye_ratio: float = 0.3
-    degrees_for_max_turn: float = 30.0
+    degrees_for_max_turn: float = MAX_YAW
     gaze_limit: float = 0.3
     #: Frames without a face hold the last pose this long, then ease to neutral over ``ease_seconds``.
     hold_seconds: float = 0.25
