@@ -90,12 +90,13 @@ def test_the_contracts_are_a_leaf() -> None:
 @pytest.mark.parametrize(
     ("lower", "forbidden"),
     [
-        (("toonvec.tracker", "toonvec.transform", "toonvec.draw", "toonvec.model"),
+        (("toonvec.tracker", "toonvec.transform", "toonvec.draw", "toonvec.model", "toonvec.rig"),
          ("toonvec.formats", "toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.formats",), ("toonvec.pipeline", "toonvec.job", "toonvec.api", "toonvec.cli")),
         (("toonvec.pipeline", "toonvec.job", "toonvec.api"), ("toonvec.cli",)),
         (("toonvec.tracker",), ("toonvec.transform", "toonvec.draw", "toonvec.model")),
         (("toonvec.transform",), ("toonvec.draw",)),
+        (("toonvec.rig",), ("toonvec.tracker", "toonvec.transform")),
     ],
 )
 def test_data_flows_one_way(lower: tuple[str, ...], forbidden: tuple[str, ...]) -> None:

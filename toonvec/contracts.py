@@ -189,6 +189,9 @@ class Shape:
     ``part`` is the group it belongs to (``hair``, ``face``, ``left-eye``...),
     ``name`` is unique within the drawing. Colours are ``#rrggbb`` or ``None``.
     Strokes have round caps and joins everywhere (OpenCV draws no other).
+    ``opacity`` (0..1) scales fill and stroke alike; a shape of an artist's rig
+    that is swapped out (an open eye under its blink layer, a mouth shape not
+    chosen) keeps its geometry and has opacity 0, so the topology stays.
     """
 
     part: str
@@ -197,6 +200,7 @@ class Shape:
     fill: str | None
     stroke: str | None
     stroke_width: float
+    opacity: float = 1.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -132,7 +132,7 @@ def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarra
         alpha[:] = 1.0
     for shape in drawing.shapes:
         polys = contours(shape.path)
-        if not polys:
+        if not polys or shape.opacity <= 0:
             continue
         layers = []
         if shape.fill:
@@ -144,6 +144,7 @@ def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarra
             if cov is None:
                 continue
             a, x0, y0 = cov
+            a = a * shape.opacity
             h, w = a.shape
             region = (slice(y0, y0 + h), slice(x0, x0 + w))
             # Premultiplied "over": keep colour premultiplied while compositing.

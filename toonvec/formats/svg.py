@@ -67,6 +67,8 @@ def path_data(recording: Recording, places: int = PLACES) -> str:
 def shape_attributes(shape: Shape) -> dict[str, str]:
     """Paint attributes of one shape (shared with the animated SVG backend)."""
     attrs = {"fill": shape.fill or "none"}
+    if shape.opacity < 1:
+        attrs["opacity"] = fmt(shape.opacity, 3)
     if shape.stroke and shape.stroke_width > 0:
         attrs.update(
             {

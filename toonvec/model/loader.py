@@ -42,6 +42,10 @@ def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:
         resource = builtin_path(text)
         return model_from_dict(parse_json(resource.read_bytes(), source=text, error=ModelError), source=text)
     path = Path(text)
+    if path.suffix.lower() == ".svg":  # an artist's drawing, rigged from its own geometry
+        from ..rig.load import load_rig
+
+        return load_rig(path, reference=load_model("male"))
     if not path.exists() and path.suffix != ".json":
         names = ", ".join(builtin_names())
         raise ModelError(f"no such model file, and not a built-in model ({names})", path=text)

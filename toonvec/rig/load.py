@@ -1,0 +1,71 @@
+"""An SVG file to a :class:`RigModel`: parse, name the parts, measure the rig, weigh the art."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections import Counter
+from pathlib import Path
+
+from ..contracts import Shape
+from ..errors import ModelError
+from ..model.facemodel import FaceModel, default_oblique_weights
+from .controls import fitted_parameters, fitted_points
+from .drawer import RigArtwork, eye_clips, rig_shapes
+from .model import RigModel
+from .parse import read_art
+from .parts import EXPECTED, Member, classify, looked_for, present
+
+#: The output group of shapes that belong to no part (they stay put).
+STATIC_PART = "art"
+
+
+def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
+    """The rig of the SVG at ``path``; ``reference`` supplies the points of parts not drawn."""
+    source = os.fspath(path)
+    art = read_art(source)
+    members = [classify(s) for s in art.shapes]
+    found = present(members)
+    if not found:
+        raise ModelError(f"no face part is named in the SVG; toonvec looks for {looked_for()}", path=source)
+    warnings = list(art.warnings)
+    missing = [p for p in EXPECTED if p not in found]
+    if missing:
+        warnings.append(f"no {', '.join(missing)} in the drawing: the rest is animated")
+    loose = [m.shape.key for m in members if m.part is None]
+    if loose:
+        more = f" and {len(loose) - 5} more" if len(loose) > 5 else ""
+        warnings.append(f"{', '.join(loose[:5])}{more} belong to no face part and stay put")
+    for m in members:
+        warnings.extend(f"{m.shape.key}: {problem}" for problem in m.shape.paint.problems)
+    points, scale = fitted_points(members, reference)
+    if not all(math.isfinite(v) for p in points.values() for v in p):
+        raise ModelError("the face parts' geometry gives no usable rig", path=source)
+    if math.dist(points["3.5"], points["3.6"]) <= 1e-6:
+        raise ModelError("the two eyes' pupils coincide", path=source)
+    parameters = fitted_parameters(points, members, reference, scale)
+    shapes = [_shape(m) for m in members]
+    rigged = rig_shapes(members, shapes, points)
+    artwork = RigArtwork(rigged, dict(points), eye_clips(rigged))
+    name = re.sub(r"[^A-Za-z0-9_.-]", "-", Path(source).stem)[:40] or "drawing"
+    return RigModel(name=name, description=f"drawn in {Path(source).name}", width=max(1, round(art.width)),
+                    height=max(1, round(art.height)), points=points, parameters=parameters,
+                    oblique_weights=default_oblique_weights(), style=reference.style, source=source,
+                    artwork=artwork, warnings=tuple(dict.fromkeys(warnings)))
+
+
+def _shape(member: Member) -> Shape:
+    """The contracts' shape of one art element: its paint, in the part it animates with."""
+    s, paint = member.shape, member.shape.paint
+    width = paint.width * s.scale
+    stroke = paint.stroke if paint.stroke and width > 0 else None
+    fill = paint.fill
+    opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)
+    return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke,
+                 stroke_width=width if stroke else 0.0, opacity=opacity)
+
+
+def part_counts(model: RigModel) -> Counter[str]:
+    """How many shapes each part has (for reports and tests)."""
+    return Counter(s.shape.part for s in model.artwork.shapes) if model.artwork else Counter()

@@ -1,0 +1,257 @@
+"""An artist's SVG, read safely, as flat shapes of pen operations with their paint.
+
+The file is untrusted: lxml parses it with entities unresolved, no DTD
+loading and no network, after bounds on its size and element count; a
+document declaring entities is refused. Only geometry and paint are read out
+of it, into :class:`ArtShape` values: no element, attribute or text of the
+input is ever copied to an output, so scripts, event attributes,
+``javascript:`` links and ``foreignObject`` cannot reach one. Group and
+element transforms (nested), ``style=`` and presentation attributes alike
+are resolved here, once.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
+from ..contracts import Recording
+from ..draw.pens import RecordingPen
+from ..errors import ModelError
+from ..geometry import Affine
+from .paint import Paint, inherited_paint
+from .pathdata import (
+    PathSyntaxError,
+    draw_ellipse,
+    draw_path_data,
+    draw_points,
+    draw_rect,
+    numbers,
+    parse_transform,
+)
+
+MAX_SVG_BYTES = 5_000_000
+MAX_ELEMENTS = 20_000
+SVG_NS = "http://www.w3.org/2000/svg"
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+#: Elements that hold no drawing of their own and are passed over quietly.
+QUIET = {"title", "desc", "metadata", "defs", "namedview", "linearGradient", "radialGradient", "stop", "style"}
+DRAWN = {"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"}
+
+
+@dataclass(frozen=True, slots=True)
+class ArtShape:
+    """One drawn element: its path in canvas units, its paint, and the names around it.
+
+    ``names`` are the element's own name first, then its ancestors' (each the
+    ``inkscape:label`` and the ``id``, as written), innermost first.
+    """
+
+    key: str
+    names: tuple[tuple[str, ...], ...]
+    path: Recording
+    paint: Paint
+    #: How much the element's transforms scale it (for its stroke width).
+    scale: float = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class Art:
+    """The parsed document: canvas size, shapes in painting order, and what was not drawn."""
+
+    width: float
+    height: float
+    shapes: tuple[ArtShape, ...]
+    warnings: tuple[str, ...]
+    gradients: Mapping[str, object]
+
+
+def read_art(path: str | os.PathLike[str]) -> Art:
+    """Read and flatten an SVG file (errors are :class:`ModelError` naming the file)."""
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as handle:
+            data = handle.read(MAX_SVG_BYTES + 1)
+    except OSError as exc:
+        raise ModelError(f"cannot read the SVG: {exc.strerror or exc}", path=source) from None
+    if len(data) > MAX_SVG_BYTES:
+        raise ModelError(f"the SVG is larger than {MAX_SVG_BYTES // 1_000_000} MB", path=source)
+    return parse_art(data, source=source)
+
+
+def parse_art(data: bytes, *, source: str) -> Art:
+    """Parse SVG bytes into :class:`Art`."""
+    from lxml import etree
+
+    if re.search(rb"<!ENTITY", data, re.IGNORECASE):
+        raise ModelError("the SVG declares entities, which toonvec does not read", path=source)
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
+                             huge_tree=False, remove_comments=True, remove_pis=True)
+    try:
+        root = etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(f"not well-formed XML: {exc}", path=source) from None
+    if _local(root.tag) != "svg":
+        raise ModelError("the document's root is not <svg>", path=source)
+    count = sum(1 for _ in root.iter())
+    if count > MAX_ELEMENTS:
+        raise ModelError(f"the SVG has {count} elements, more than the {MAX_ELEMENTS} toonvec reads", path=source)
+    width, height, canvas = _canvas(root, source)
+    walker = _Walker(source, _gradients(root))
+    try:
+        walker.walk(root, canvas, Paint(), ())
+    except PathSyntaxError as exc:
+        raise ModelError(f"{walker.where}: {exc}", path=source) from None
+    return Art(width, height, tuple(walker.shapes), tuple(walker.warnings), walker.gradients)
+
+
+def _local(tag: object) -> str:
+    return tag.rpartition("}")[2] if isinstance(tag, str) else ""
+
+
+def _length(text: str | None) -> float | None:
+    if not text or text.strip().endswith("%"):
+        return None
+    values = numbers(re.sub(r"[a-zA-Z]+\s*$", "", text.strip()))
+    return values[0] if len(values) == 1 and values[0] > 0 else None
+
+
+def _canvas(root, source: str) -> tuple[float, float, Affine]:
+    """Canvas size in user units, and the map from the root's user space onto it (viewBox origin at 0)."""
+    box = root.get("viewBox")
+    if box:
+        try:
+            x, y, w, h = numbers(box)
+        except (ValueError, PathSyntaxError):
+            raise ModelError(f"cannot read viewBox {box[:40]!r}", path=source) from None
+        if not (w > 0 and h > 0):
+            raise ModelError("the viewBox has no area", path=source)
+        return w, h, Affine(1, 0, 0, 1, -x, -y)
+    w, h = _length(root.get("width")), _length(root.get("height"))
+    if w is None or h is None:
+        raise ModelError("the SVG has neither a viewBox nor a width and height in user units", path=source)
+    return w, h, Affine()
+
+
+def _gradients(root) -> dict[str, object]:
+    """Gradient definitions by id (resolved by :mod:`toonvec.rig.paint`)."""
+    from .paint import read_gradients
+
+    return read_gradients(root)
+
+
+class _Walker:
+    """Depth-first over the tree, carrying the transform, the inherited paint and the names."""
+
+    def __init__(self, source: str, gradients: dict[str, object]) -> None:
+        self.source = source
+        self.gradients = gradients
+        self.shapes: list[ArtShape] = []
+        self.warnings: list[str] = []
+        self.where = "<svg>"
+        self._keys: set[str] = set()
+
+    def walk(self, element, transform: Affine, paint: Paint, names: tuple[tuple[str, ...], ...]) -> None:
+        for child in element:
+            tag = _local(child.tag)
+            if not tag or tag in QUIET or child.tag.startswith("{http://sodipodi"):
+                continue
+            label = _describe(child)
+            self.where = label
+            if tag not in DRAWN and tag not in ("g", "svg", "a", "switch"):
+                self.warnings.append(f"{label} is not drawn (toonvec draws paths and basic shapes)")
+                continue
+            style = _style(child)
+            if style.get("display") == "none":
+                continue
+            own = parse_transform(child.get("transform", "")) if child.get("transform") else Affine()
+            here = own.then(transform)
+            here_paint = inherited_paint(paint, style, self.gradients, here)
+            here_names = (_names(child), *names)
+            if tag in ("g", "svg", "a", "switch"):
+                self.walk(child, here, here_paint, here_names)
+                continue
+            if style.get("visibility") in ("hidden", "collapse"):
+                continue
+            recording = _geometry(tag, child, here)
+            if recording:
+                self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here.mean_scale))
+
+    def _key(self, element, tag: str) -> str:
+        """A unique, plain identifier for the output (the element's id when it is plain)."""
+        wanted = re.sub(r"[^A-Za-z0-9_.-]", "-", element.get("id") or tag).strip("-")[:60] or tag
+        if not wanted[0].isalpha():
+            wanted = f"{tag}-{wanted}"
+        key, n = wanted, 1
+        while key in self._keys:
+            n += 1
+            key = f"{wanted}-{n}"
+        self._keys.add(key)
+        return key
+
+
+def _describe(element) -> str:
+    tag = _local(element.tag)
+    ident = element.get("id")
+    safe = re.sub(r"[^A-Za-z0-9_.:+ -]", "?", ident)[:40] if ident else ""
+    return f"<{tag} id={safe!r}>" if safe else f"<{tag}> on line {element.sourceline}"
+
+
+def _names(element) -> tuple[str, ...]:
+    out = []
+    for attr in (f"{{{INKSCAPE_NS}}}label", "id", "data-name"):
+        value = element.get(attr)
+        if value:
+            out.append(value[:80])
+    return tuple(out)
+
+
+def _style(element) -> dict[str, str]:
+    """Presentation attributes, overridden by the ``style`` attribute's declarations."""
+    props = {k: v for k, v in element.attrib.items() if isinstance(k, str) and "{" not in k}
+    for declaration in (element.get("style") or "").split(";"):
+        name, _, value = declaration.partition(":")
+        if value.strip():
+            props[name.strip().lower()] = value.replace("!important", "").strip()
+    return props
+
+
+def _geometry(tag: str, element, transform: Affine) -> Recording:
+    pen = RecordingPen()
+    get = element.get
+
+    def num(name: str, default: float = 0.0) -> float:
+        text = get(name)
+        values = numbers(re.sub(r"[a-zA-Z%]+\s*$", "", text.strip())) if text else []
+        return values[0] if values else default
+
+    if tag == "path":
+        draw_path_data(get("d") or "", pen, transform)
+    elif tag == "rect":
+        w, h = num("width"), num("height")
+        if w > 0 and h > 0:
+            rx, ry = get("rx"), get("ry")
+            r_x = num("rx") if rx else num("ry")
+            r_y = num("ry") if ry else r_x
+            draw_rect(pen, transform, num("x"), num("y"), w, h, r_x, r_y)
+    elif tag == "circle":
+        r = num("r")
+        if r > 0:
+            draw_ellipse(pen, transform, num("cx"), num("cy"), r, r)
+    elif tag == "ellipse":
+        rx, ry = num("rx"), num("ry")
+        if rx > 0 and ry > 0:
+            draw_ellipse(pen, transform, num("cx"), num("cy"), rx, ry)
+    elif tag == "line":
+        draw_points(pen, transform, [num("x1"), num("y1"), num("x2"), num("y2")], closed=False)
+    else:
+        draw_points(pen, transform, numbers(get("points") or ""), closed=tag == "polygon")
+    return pen.recording()
+
+
+def iter_names(shape: ArtShape) -> Iterator[str]:
+    """Every name around a shape, innermost first."""
+    for level in shape.names:
+        yield from level
