@@ -1,0 +1,271 @@
+"""The preview and the pages with the clip's sound (#13): H.264 + AAC, the sound beside, played in Chromium.
+
+The clips are obama2s (AAC stereo) and variants made here with the ffmpeg binary
+from its picture: a tone that switches from 300 Hz to 700 Hz at 1 s (so a
+window's cut can be heard where it must be), no sound at all, and the tone
+alone with no picture. Exports replay the session's real track of obama2s
+pointed at each variant, so only the first test pays for dlib.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import re
+import resource
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from imaging import png_to_rgba
+from players import BROWSER_TIMEOUT, JS_DIR, NODE_MODULES, require_chromium
+
+from toonvec.cli import main
+from toonvec.errors import ClipError, ExportError, UsageError
+from toonvec.formats import ffmpeg
+from toonvec.tracker import save_track
+
+RATE = 44_100
+#: The tone's two pitches and when it switches, in seconds of the clip.
+LOW, HIGH, SWITCH = 300.0, 700.0, 1.0
+LOTTIE_WEB = NODE_MODULES / "lottie-web" / "build" / "player" / "lottie.min.js"
+
+
+def _ffmpeg(*arguments: str) -> None:
+    subprocess.run([ffmpeg.executable(), "-v", "error", "-nostdin", "-y", *arguments], check=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def clips(obama_clip: Path, obama_track, tmp_path_factory) -> dict[str, Path]:
+    """Clip variants, and a track file of the real track for each (name -> path; ``NAME.json`` the track)."""
+    folder = tmp_path_factory.mktemp("clips")
+    tone = f"aevalsrc='if(lt(t,{SWITCH}),sin(2*PI*{LOW}*t),sin(2*PI*{HIGH}*t))*0.5':s={RATE}:d=2.2"
+    made = {"obama": obama_clip, "tone": folder / "tone.mp4", "silent": folder / "silent.mp4",
+            "sound-only": folder / "sound-only.m4a"}
+    _ffmpeg("-i", str(obama_clip), "-f", "lavfi", "-i", tone, "-map", "0:v", "-map", "1:a", "-c:v", "copy",
+            "-c:a", "aac", "-shortest", str(made["tone"]))
+    _ffmpeg("-i", str(obama_clip), "-map", "0:v", "-c:v", "copy", str(made["silent"]))
+    _ffmpeg("-f", "lavfi", "-i", tone, "-c:a", "aac", str(made["sound-only"]))
+    for name in ("obama", "tone", "silent"):
+        track = dataclasses.replace(obama_track, clip=dataclasses.replace(obama_track.clip, path=str(made[name])))
+        save_track(track, folder / f"{name}.json")
+        made[f"{name}.json"] = folder / f"{name}.json"
+    return made
+
+
+def _export(*arguments: object) -> int:
+    return main(["export", *map(str, arguments), "-q"])
+
+
+def _pcm(path: Path) -> np.ndarray:
+    """The first audio stream, decoded to mono float samples at RATE."""
+    out = subprocess.run([ffmpeg.executable(), "-v", "error", "-nostdin", "-i", str(path), "-map", "0:a:0", "-ac", "1",
+                          "-ar", str(RATE), "-f", "s16le", "-"], capture_output=True, check=True, timeout=120).stdout
+    return np.frombuffer(out, np.int16).astype(np.float32) / 32768.0
+
+
+def _frames(path: Path) -> int:
+    capture = cv2.VideoCapture(str(path))
+    count = 0
+    while capture.read()[0]:
+        count += 1
+    capture.release()
+    return count
+
+
+def _pitch(samples: np.ndarray) -> float:
+    spectrum = np.abs(np.fft.rfft(samples * np.hanning(len(samples))))
+    return float(np.fft.rfftfreq(len(samples), 1 / RATE)[spectrum.argmax()])
+
+
+def _switch_time(samples: np.ndarray) -> float:
+    """When the tone goes from LOW to HIGH, to 10 ms."""
+    block = RATE // 100
+    for k in range(len(samples) // block - 1):
+        if _pitch(samples[k * block:(k + 2) * block]) > (LOW + HIGH) / 2:
+            return (k + 1) * block / RATE
+    return float("inf")
+
+
+def _top_boxes(path: Path) -> list[str]:
+    """The MP4's top-level box types, in file order."""
+    data, boxes, at = path.read_bytes(), [], 0
+    while at + 8 <= len(data):
+        size, kind = struct.unpack(">I4s", data[at:at + 8])
+        size = struct.unpack(">Q", data[at + 8:at + 16])[0] if size == 1 else size or len(data) - at
+        boxes.append(kind.decode("latin-1"))
+        at += size
+    return boxes
+
+
+def test_the_preview_is_h264_with_the_clips_aac_for_the_whole_clip(clips, tmp_path):
+    out = tmp_path / "preview.mp4"
+    assert _export(clips["obama"], "-o", out, "--side-by-side") == 0
+    streams = ffmpeg.probe(out)
+    assert streams.video == ("h264",) and streams.audio == ("aac",) and streams.layouts == ("stereo",)
+    text = subprocess.run([ffmpeg.executable(), "-hide_banner", "-i", str(out)], capture_output=True, text=True).stderr
+    assert "yuv420p" in text
+    boxes = _top_boxes(out)
+    assert boxes.index("moov") < boxes.index("mdat"), boxes  # +faststart
+    frames, fps = _frames(out), 30000 / 1001
+    assert frames == 60
+    audio = len(_pcm(out)) / RATE
+    assert abs(audio - frames / fps) <= 1 / fps, (audio, frames / fps)
+
+
+def test_a_window_cuts_the_sound_where_it_cuts_the_picture(clips, tmp_path):
+    out = tmp_path / "window.mp4"
+    assert _export(clips["tone.json"], "-o", out, "--start", "0.5", "--end", "1.5") == 0
+    fps = 30000 / 1001
+    frames = _frames(out)
+    samples = _pcm(out)
+    assert abs(len(samples) / RATE - frames / fps) <= 1 / fps, (len(samples) / RATE, frames / fps)
+    first = 15 / fps  # the first frame at or after 0.5 s
+    assert abs(_switch_time(samples) - (SWITCH - first)) <= 1 / fps
+    assert abs(_pitch(samples[: RATE // 4]) - LOW) < 10 and abs(_pitch(samples[-RATE // 4:]) - HIGH) < 10
+
+
+def test_no_audio_and_a_silent_clip_give_a_silent_preview(clips, tmp_path):
+    assert _export(clips["tone.json"], "-o", tmp_path / "muted.mp4", "--no-audio") == 0
+    assert _export(clips["silent.json"], "-o", tmp_path / "silent.mp4") == 0
+    for name in ("muted.mp4", "silent.mp4"):
+        streams = ffmpeg.probe(tmp_path / name)
+        assert streams.video == ("h264",) and streams.audio == (), name
+        assert _frames(tmp_path / name) == 60
+
+
+def test_audio_beside_a_lottie_has_its_timing(clips, tmp_path):
+    out = tmp_path / "talk.json"
+    assert _export(clips["tone.json"], "-o", out, "--audio", "--start", "0.5") == 0
+    document = json.loads(out.read_text())
+    duration = (document["op"] - document["ip"]) / document["fr"]
+    samples = _pcm(tmp_path / "talk.m4a")
+    assert ffmpeg.probe(tmp_path / "talk.m4a").audio == ("aac",)
+    assert abs(len(samples) / RATE - duration) <= 1 / document["fr"], (len(samples) / RATE, duration)
+    assert abs(_switch_time(samples) - (SWITCH - 15 / document["fr"])) <= 1 / document["fr"]
+
+
+def test_the_sound_beside_is_an_output_like_any_other(clips, tmp_path, capsys):
+    import shutil
+
+    frames, beside = tmp_path / "frames", tmp_path / "frames.m4a"
+    run = [clips["tone.json"], "-o", frames, "--audio", "--start", "1.2", "--format", "png-frames"]
+    assert _export(*run) == 0
+    assert beside.is_file() and len(list(frames.glob("frame_*.png"))) == 24
+    kept = beside.read_bytes()
+    shutil.rmtree(frames)
+    capsys.readouterr()
+    assert _export(*run) == UsageError.exit_code  # the sound is there: not replaced without --force
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "frames.m4a: already exists" in err[0], err
+    assert not frames.exists() and beside.read_bytes() == kept
+    assert _export(*run, "--force") == 0 and frames.is_dir()
+    assert _export(clips["tone.json"], "-o", tmp_path / "page.html", "--audio", "--start", "1.2") == 0
+    page = (tmp_path / "page.html").read_text()
+    assert 'src="page.m4a"' in page and "base64" not in page and (tmp_path / "page.m4a").is_file()
+
+
+def test_the_sound_beside_never_replaces_an_input(clips, tmp_path, capsys):
+    clip = tmp_path / "talk.m4a"  # a video with sound, named like the sound an output would put beside it
+    clip.write_bytes(clips["tone"].read_bytes())
+    track = tmp_path / "t.json"
+    data = json.loads(clips["tone.json"].read_text())
+    data["clip"]["path"] = str(clip)
+    track.write_text(json.dumps(data))
+    before = clip.read_bytes()
+    assert _export(track, "-o", tmp_path / "talk.svg", "--audio", "--force") == UsageError.exit_code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is or holds the input" in err[0] and "talk.m4a" in err[0]
+    assert clip.read_bytes() == before and not (tmp_path / "talk.svg").exists()
+
+
+def test_sound_asked_of_a_clip_without_any_is_refused(clips, tmp_path, capsys):
+    assert _export(clips["silent.json"], "-o", tmp_path / "a.json", "--audio") == UsageError.exit_code
+    assert _export(clips["silent.json"], "-o", tmp_path / "a.m4a") == UsageError.exit_code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("--audio needs a clip with sound" in line for line in err), err
+    assert list(tmp_path.iterdir()) == []
+    assert _export(clips["silent.json"], "-o", tmp_path / "silent.html") == 0  # a page without sound is fine
+    assert "<audio" not in (tmp_path / "silent.html").read_text()
+
+
+def test_a_sound_without_picture_is_not_a_clip(clips, tmp_path, capsys):
+    assert _export(clips["sound-only"], "-o", tmp_path / "a.mp4") == ClipError.exit_code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "sound-only.m4a" in err[0], err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("target", ["x.mp4", "x.html", "x.json"])
+def test_a_full_disk_is_an_error_and_leaves_nothing(clips, tmp_path, target):
+    """A file-size limit (as on a full disk): the encoder's failure is one line, exit 8, nothing left."""
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
+    result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(clips["tone.json"]), "-o",
+                             str(tmp_path / target), "--audio", "-q"], capture_output=True, text=True,
+                            preexec_fn=limit, timeout=300, env=env)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == ExportError.exit_code and len(lines) == 1, result.stderr
+    assert str(tmp_path) in lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def _browser(items: list[dict], workdir: Path) -> dict:
+    require_chromium()
+    job = workdir / "media-job.json"
+    job.write_text(json.dumps({"items": items}))
+    result = subprocess.run(["node", str(JS_DIR / "media.js"), str(job)], cwd=JS_DIR, capture_output=True, text=True,
+                            timeout=BROWSER_TIMEOUT, check=False)
+    assert result.returncode == 0, result.stderr[-4000:]
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    assert report["errors"] == []
+    return report
+
+
+def test_chromium_plays_the_preview_and_the_pages_in_step(clips, tmp_path):
+    fps = 30000 / 1001
+    assert _export(clips["obama.json"], "-o", tmp_path / "preview.mp4") == 0
+    assert _export(clips["obama.json"], "-o", tmp_path / "talk.html") == 0
+    assert _export(clips["tone.json"], "-o", tmp_path / "beside.html", "--audio") == 0
+    assert _export(clips["silent.json"], "-o", tmp_path / "silent.html") == 0
+    assert _export(clips["obama.json"], "-o", tmp_path / "lottie.html", "--format", "lottie-html",
+                   "--player-url", LOTTIE_WEB.as_uri()) == 0
+    page = (tmp_path / "talk.html").read_text()
+    assert not re.search(r"(src|href)=\"(https?:|//)", page)  # and media.js aborts any network request
+    seeks = [0.5, 1.2]
+    items = [{"kind": "video", "file": str(tmp_path / "preview.mp4")}]
+    items += [{"kind": "page", "file": str(tmp_path / name), "seeks": seeks, "out": str(tmp_path / name[:-5])}
+              for name in ("talk.html", "beside.html", "silent.html", "lottie.html")]
+    video, talk, beside, silent, lottie = _browser(items, tmp_path)["results"]
+
+    assert video["can"] == "probably" and video["readyState"] == 4, video  # HAVE_ENOUGH_DATA
+    assert video["currentTime"] > 0.3 and video["audioBytes"] > 0 and video["videoBytes"] > 0, video
+    assert (video["width"], video["height"]) == (512, 512)
+
+    for result, clock in ((talk, "svgTime"), (beside, "svgTime"), (lottie, "playerTime")):
+        states = {s["name"]: s for s in result["states"]}
+        assert result["hasAudio"] and result["readyState"] == 4 and abs(result["duration"] - 60 / fps) <= 1 / fps
+        assert states["loaded"][clock] == 0 and states["loaded"]["paused"]
+        playing = states["playing"]
+        assert not playing["paused"] and playing[clock] > 0.2 and abs(playing[clock] - playing["audio"]) <= 1 / fps
+        paused, later = states["paused"], states["still paused"]
+        assert paused["paused"] and later[clock] == paused[clock] and later["audio"] == paused["audio"]
+        for t in seeks:
+            assert abs(states[f"seek {t}"][clock] - t) <= 1 / fps, (result, t)
+        assert abs(states["ended"][clock] - 59 / fps) <= 1 / fps
+        if clock == "svgTime":
+            assert states["playing"]["svgPaused"] is False and paused["svgPaused"] and states["ended"]["svgPaused"]
+    assert talk["src"].startswith("data:audio/mp4;base64,") and beside["src"] == "beside.m4a"
+    shots = [png_to_rgba((tmp_path / f"talk_{k}.png").read_bytes()) for k in range(len(seeks))]
+    assert np.abs(shots[0] - shots[1]).max() > 0.5  # the drawing moved between the two seeks
+
+    assert not silent["hasAudio"]
+    assert silent["states"][1]["svgTime"] > silent["states"][0]["svgTime"] + 0.3  # it animates on its own
