@@ -25,6 +25,7 @@ import numpy as np
 
 from .atomic import placed
 from .contracts import Animation, Drawing, ExportReport, Pose, Track
+from .draw.face import draw_face
 from .errors import OptionError
 from .job import (
     MAX_FPS,
@@ -39,7 +40,6 @@ from .job import (
 )
 from .model.facemodel import FaceModel
 from .progress import Progress
-from .rig.model import draw_pose
 from .tracker.backend import Tracker
 from .tracker.window import window as limit_to
 from .transform import TimedPose, TransformSettings, track_poses
@@ -121,13 +121,13 @@ def animation_from_track(
     timeline = timeline_for(track, fps)
     timed = list(track_poses(track, model, settings, neutral_frame=neutral_frame))
     poses = resample(timed, timeline)
-    first = draw_pose(model, poses[0], size=size)
+    first = draw_face(model, poses[0], size=size)
 
     def frames() -> Iterator[Drawing]:
         # The drawer's operations depend on the model alone; the exporters that morph
         # (keyframes, resampling) check every frame against the first themselves.
         for k, pose in enumerate(poses):
-            yield first if k == 0 else draw_pose(model, pose, size=size)
+            yield first if k == 0 else draw_face(model, pose, size=size)
 
     def source_frames() -> Iterator[np.ndarray]:
         return _source_frames(track, timeline)
@@ -171,11 +171,12 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
     with_source = any(getattr(o.options, "side_by_side", False) for o in job.outputs)
     animation = animation_from_track(track, job.model, size=job.size, fps=job.fps,
                                      neutral_frame=job.neutral_frame, with_source=with_source)
+    model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
     reports = []
     for output in job.outputs:
         with placed(output.path, replace=output.replace, directory=output.exporter.directory) as private:
             with Progress(animation.frame_count, progress, output.exporter.name) as bar:
                 report = output.exporter.export(animation, private, output.options, bar.update)
-        reports.append(replace(report, path=str(output.path), warnings=track.warnings, blinks=track.blinks,
+        reports.append(replace(report, path=str(output.path), warnings=track.warnings + model_warnings, blinks=track.blinks,
                                unreliable=track.unreliable))
     return tuple(reports)

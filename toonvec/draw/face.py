@@ -55,6 +55,9 @@ def neutral_pose(model: FaceModel, *, turn: float = 0.0) -> Pose:
 def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = None) -> Drawing:
     """Draw ``pose`` of ``model`` on a canvas ``size`` pixels wide (default: the model's)."""
     pose = pose or neutral_pose(model)
+    artwork = getattr(model, "artwork", None)
+    if artwork is not None:  # an artist's drawing (toonvec.rig.RigModel): its own art, deformed
+        return artwork.draw(model, pose, size)
     missing = [name for name in model.points if name not in pose.points]
     if missing:
         raise ValueError(f"pose lacks model points {missing[:5]}")

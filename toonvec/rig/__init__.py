@@ -7,6 +7,6 @@ built-ins, carrying the art and its MLS weights; :func:`draw_pose` draws any
 model for a pose (the built-in drawer for the others).
 """
 
-from .model import RigModel, draw_pose
+from .model import RigModel
 
-__all__ = ["RigModel", "draw_pose"]
+__all__ = ["RigModel"]

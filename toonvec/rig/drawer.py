@@ -2,7 +2,7 @@
 
 Each shape's vertices and Bezier handles carry fixed MLS weights over the
 control points of its part (:mod:`toonvec.rig.deform`), so a frame is the
-pose's points (turned by Algorithm 2.4 like the built-in drawer) times the
+pose's points (turned like the built-in drawer's, ``draw.turn``) times the
 weights; the operations never change. Per part:
 
 * hair, face contour, ears, nose, brows: their model points;
@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..contracts import Drawing, Op, PathOp, Point, Pose, Recording, Shape
+from ..draw.turn import turned_points
 from ..geometry import Affine
 from ..model.facemodel import CONTOUR_POINTS, HAIR_POINTS, NOSE_POINTS, FaceModel
 from .controls import BROWS, EYES, contours
@@ -66,12 +67,6 @@ class RiggedShape:
     weights: np.ndarray
     offsets: np.ndarray
     neutral: np.ndarray
-
-
-def oblique_points(model: FaceModel, points: Mapping[str, Point], turn: float) -> dict[str, Point]:
-    """Algorithm 2.4: each point moves by ``-weight * t`` in x."""
-    w = model.oblique_weights
-    return {name: (x - w.get(name, 0.5) * turn, y) for name, (x, y) in points.items()}
 
 
 def teeth_depth(p: Mapping[str, Point]) -> float:
@@ -174,8 +169,7 @@ class RigArtwork:
     def draw(self, model: FaceModel, pose: Pose, size: int | None) -> Drawing:
         scale = 1.0 if size is None else size / model.width
         width, height = round(model.width * scale), round(model.height * scale)
-        limit = model.parameters.max_turn
-        turned = oblique_points(model, pose.points, max(-limit, min(limit, pose.turn)))
+        turned = turned_points(model, pose.points, pose.turn)
         controls = {**turned, **virtual_points(turned)}
         mid_x, mid_y = model.mid_eye
         pivot = (mid_x, (mid_y + model.points["2.1"][1]) / 2.0)
