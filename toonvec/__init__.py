@@ -19,6 +19,7 @@ from .errors import (
     UsageError,
 )
 from .model import FaceModel, builtin_names
+from .photo_model import build_model
 
 __version__ = "0.1.0"
 
@@ -38,6 +39,7 @@ __all__ = [
     "Track",
     "TrackError",
     "UsageError",
+    "build_model",
     "builtin_names",
     "draw_face",
     "draw_model",

@@ -56,6 +56,7 @@ def flag(option: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     from .draw import add_draw_arguments, run_draw, run_models
     from .export import add_export_arguments, run_export
+    from .model import add_model_arguments, run_model
     from .track import add_track_arguments, run_track
 
     common = _Parser(add_help=False)
@@ -84,6 +85,10 @@ def build_parser() -> argparse.ArgumentParser:
          "from --format, else from OUT's extension (.json lottie, .svg animated SVG, .tgs Telegram sticker, "
          ".mp4 preview, a folder for frame sequences), else lottie.",
          add_export_arguments, run_export),
+        ("model", "build a personal face model from one photo (toonvec model PHOTO -o me.json)",
+         "Build a face model from one frontal, neutral photo: the face's proportions, hair outline, ears "
+         "and colours; usable wherever a model is (--model me.json).",
+         add_model_arguments, run_model),
     )
     for name, summary, description, add_arguments, run in table:
         command = commands.add_parser(name, help=summary, description=description, parents=[common])

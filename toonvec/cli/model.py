@@ -1,0 +1,31 @@
+"""``toonvec model PHOTO -o me.json``: a personal face model from one photo."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_model_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("photo", metavar="PHOTO", help="a frontal photo (JPEG, PNG, WebP, BMP, TIFF) or a clip")
+    parser.add_argument("-o", "--output", required=True, help="the model file to write (.json)")
+    parser.add_argument("--face", type=int, default=None,
+                        help="which face, by size (0 is the largest); needed when the photo shows several")
+    parser.add_argument("--base", choices=("male", "female"), default="male",
+                        help="built-in model whose drawing style and canvas to use (default: male)")
+    parser.add_argument("--frame", type=int, default=0, help="for a clip: the frame to build from (default 0)")
+    parser.add_argument("--preview", default=None, help="also draw the model's neutral face here (.png or .svg)")
+    parser.add_argument("--strict", action="store_true",
+                        help="refuse a photo that draws warnings (not neutral, turned, glasses, hair uncertain)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
+    parser.add_argument("-f", "--force", action="store_true", help="overwrite the outputs if they exist")
+
+
+def run_model(args: argparse.Namespace) -> int:
+    from ..photo_model import build_model
+    from . import say
+
+    _, report = build_model(args.photo, args.output, face=args.face, base=args.base, frame=args.frame,
+                            preview=args.preview, strict=args.strict, force=args.force)
+    if not args.quiet:
+        say("", f"{report.summary()} -> {args.output}")
+    return 0

@@ -1,0 +1,81 @@
+"""``toonvec.build_model``: a face model from one photo, written like every other output.
+
+The checks come before any work, as for an export: the output must end in ``.json`` (the
+preview in ``.png`` or ``.svg``), neither may be the photo or each other, and nothing existing
+is replaced without ``force``. Files appear whole (``atomic.placed``) or not at all.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .model import FaceModel
+
+if TYPE_CHECKING:  # the portrait package loads OpenCV; importing toonvec must not
+    from .portrait import PortraitReport
+
+
+def build_model(
+    photo: str | os.PathLike[str],
+    output: str | os.PathLike[str] | None = None,
+    *,
+    face: int | None = None,
+    base: str = "male",
+    frame: int = 0,
+    preview: str | os.PathLike[str] | None = None,
+    strict: bool = False,
+    force: bool = False,
+) -> tuple[FaceModel, PortraitReport]:
+    """Build the face model of the person in ``photo`` (a still, or frame ``frame`` of a clip).
+
+    ``face`` picks a face by size (0 the largest; required when the photo shows several),
+    ``base`` the built-in whose canvas, drawing style and oblique weights the model takes
+    (``male`` or ``female``). With ``output`` the model JSON is written there, with
+    ``preview`` its neutral drawing (``.png`` or ``.svg``). ``strict`` refuses a photo that
+    draws warnings (not neutral, turned, glasses, hair or ears uncertain). Returns the model
+    and a :class:`~toonvec.portrait.PortraitReport` (``report.summary()`` is one line).
+    """
+    from .atomic import check_output_path, placed
+    from .errors import UsageError
+    from .model import dump_model
+    from .portrait import build_portrait
+
+    targets = [(Path(p), kinds) for p, kinds in ((output, (".json",)), (preview, (".png", ".svg"))) if p is not None]
+    for target, kinds in targets:
+        if target.suffix.lower() not in kinds:
+            raise UsageError(f"the output must end in {' or '.join(kinds)}", path=target)
+    if len(targets) == 2 and os.path.realpath(targets[0][0]) == os.path.realpath(targets[1][0]):
+        raise UsageError("the model and its preview must be different files", path=targets[0][0])
+    replace_existing = {}
+    for target, _ in targets:
+        check_output_path(target, force=force, inputs=[Path(photo)])
+        replace_existing[target] = os.path.lexists(target)  # allowed by the check; else created exclusively
+    model, report = build_portrait(os.fspath(photo), face=face, base=base, frame=frame, strict=strict)
+    if output is not None:
+        target = Path(output)
+        with placed(target, replace=replace_existing[target], directory=False) as private:
+            private.write_text(dump_model(model) + "\n", encoding="utf-8")
+        model = replace(model, source=str(target))
+    if preview is not None:
+        _write_preview(model, Path(preview), replace=replace_existing[Path(preview)])
+    return model, report
+
+
+def _write_preview(model: FaceModel, target: Path, *, replace: bool) -> None:
+    from .atomic import placed
+    from .draw import draw_face
+    from .formats.raster import write_png
+    from .formats.svg import write_svg
+
+    drawing = draw_face(model)
+    with placed(target, replace=replace, directory=False) as private:
+        if target.suffix.lower() == ".svg":
+            write_svg(drawing, private)
+        else:
+            write_png(drawing, private, background="#ffffff")
+
+
+__all__ = ["build_model"]

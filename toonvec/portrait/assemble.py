@@ -1,0 +1,210 @@
+"""A face model from one photo: the seed's Section 2.2 put together.
+
+The photo's points are carried into the model's canvas by one similarity (eyes level,
+their distance and midpoint those of the base model, so a person's proportions show
+against the built-ins'); the points dlib does not give come from the photo's regions
+(hairline, hair, ears) or, for the nose bones 9.6/9.13/9.14, from the base model through
+an affine map fitted on the nose and eye corners. The neutral pose is made as far as the
+photo allows: the pupils centred between the lids (the transformer centres the lids on the
+model's pupils), an open mouth closed (the jaw following by the transformer's share), closed
+eyes opened to the base model's proportion. The ratio measures (H'eye, W'mouth, H'mouth,
+lip and brow heights, W_ear) are those of the photo, the way ``transform/calibration.py``
+measures a clip's neutral frame, so a clip drives this face by the ratio principle.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..contracts import Point
+from ..errors import UsageError
+from ..geometry import fit_similarity
+from ..model import FaceModel, load_model, model_from_dict, model_to_dict
+from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
+from .colours import build_style, sample_palette
+from .outline import head_outline, hair_points
+from .photo import WARN_YAW, find_face
+from .segment import WORK_EYES, eye_centres, segment
+
+#: Nearest a point may come to the canvas edge, as a share of the canvas.
+MARGIN = 0.02
+#: The face is shrunk at most this much to keep the head on the canvas; long hair past it is cut.
+MIN_FIT = 0.72
+#: The jaw's share of a mouth opening (as in the transformer): the chin rises by it when the mouth is closed.
+JAW_SHARE = 0.65
+BASES = ("male", "female")
+
+
+@dataclass(frozen=True, slots=True)
+class PortraitReport:
+    """What was found in the photo and chosen for the model."""
+
+    photo: str
+    box: tuple[float, float, float, float]
+    eye_distance: float
+    colours: Mapping[str, str]
+    warnings: tuple[str, ...]
+    bald: bool
+    grey: bool
+
+    def summary(self) -> str:
+        x0, y0, x1, y1 = (round(v) for v in self.box)
+        colours = ", ".join(f"{k} {v}" for k, v in self.colours.items())
+        line = (f"face at {x0},{y0}-{x1},{y1} ({x1 - x0} px wide, eyes {self.eye_distance:.0f} px apart); "
+                f"{'grey ' if self.grey else ''}colours: {colours}{'; bald' if self.bald else ''}")
+        return line + (f"; warnings: {'; '.join(self.warnings)}" if self.warnings else "")
+
+
+def build_portrait(photo: str, *, face: int | None = None, base: str = "male", frame: int = 0,
+                   strict: bool = False) -> tuple[FaceModel, PortraitReport]:
+    """Find the face in ``photo`` and build its model on ``base``'s canvas, style and weights."""
+    if base not in BASES:
+        raise UsageError(f"the base must be one of {', '.join(BASES)}, not {base!r}")
+    sitting = find_face(photo, face=face, frame=frame)
+    base_model = load_model(base)
+    regions = segment(sitting.image, sitting.points, sitting.roll)
+    base_right, base_left = eye_centres(dict(base_model.points))
+    base_unit = float(np.hypot(*(base_left - base_right)))
+    outline = head_outline(regions, base_model.points, base_unit)
+    warnings = expression_warnings(regions.points)
+    if abs(sitting.yaw) > WARN_YAW:
+        warnings.append(f"head turned {sitting.yaw:+.0f} degrees")
+    if glasses_suspected(regions):
+        warnings.append("glasses suspected (lids and brows may be off)")
+    warnings.extend(outline.notes)
+    if strict and warnings:
+        raise UsageError(f"not a neutral frontal photo ({'; '.join(warnings)}); drop --strict to build it anyway",
+                         path=sitting.path)
+    scale = base_unit / WORK_EYES
+    work_mid = (np.mean([regions.points[n] for n in ("3.8", "3.12", "3.7", "3.11")], axis=0))
+    base_mid = (base_left + base_right) / 2.0
+
+    def canvas(p: Point) -> Point:
+        return (float(base_mid[0] + (p[0] - work_mid[0]) * scale), float(base_mid[1] + (p[1] - work_mid[1]) * scale))
+
+    points = {name: canvas(p) for name, p in regions.points.items()}
+    points.update({name: canvas(p) for name, p in outline.hairline.items()})
+    points.update({name: canvas(p) for name, p in outline.ears.items()})
+    points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
+    _neutralise(points, base_model)
+    points.update(_nose_bones(points, base_model.points))
+    fit = _fit(points, base_model, base_mid)
+    points = {n: _clamped((float(base_mid[0] + (x - base_mid[0]) * fit), float(base_mid[1] + (y - base_mid[1]) * fit)),
+                          base_model) for n, (x, y) in points.items()}
+    k = scale * fit
+    palette = sample_palette(regions, bald=outline.bald)
+    brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
+    data = model_to_dict(base_model)
+    data["name"] = _model_name(sitting.path)
+    data["description"] = _description(sitting.path, base)
+    data["points"] = {name: [round(points[name][0], 2), round(points[name][1], 2)] for name in base_model.points}
+    data["parameters"] = _parameters(data["parameters"], points, brows, outline.ear_offset * k,
+                                     base_model, base_unit, fit)
+    data["style"] = build_style(palette, data["style"], grey=sitting.grey, bald=outline.bald)
+    model = model_from_dict(data, source="")
+    report = PortraitReport(sitting.path, sitting.box, sitting.eye_distance, palette, tuple(warnings),
+                            outline.bald, sitting.grey)
+    return model, report
+
+
+def _neutralise(points: dict[str, Point], base: FaceModel) -> None:
+    """Pupils between the lids; an open mouth closed; closed eyes opened to the base's proportion."""
+    if mouth_gap(points) > 0.0:
+        gap = points["2.3"][1] - points["2.2"][1]
+        points["2.3"] = points["2.2"]
+        points["8.2"] = (points["8.2"][0], points["8.2"][1] - gap)
+        for name in ("2.1", "2.13", "2.14"):
+            points[name] = (points[name][0], points[name][1] - JAW_SHARE * gap)
+    closed = lid_gap(points) < 0.12
+    ratio = base.parameters.eye_height / base.inter_ocular
+    unit = float(np.hypot(*np.subtract(*eye_centres(points))))
+    for upper, lower, pupil in (("3.2", "3.4", "3.6"), ("3.1", "3.3", "3.5")):
+        cx = (points[upper][0] + points[lower][0]) / 2.0
+        cy = (points[upper][1] + points[lower][1]) / 2.0
+        half = ratio * unit / 2.0 if closed else (points[lower][1] - points[upper][1]) / 2.0
+        points[pupil] = (cx, cy)
+        points[upper], points[lower] = (cx, cy - half), (cx, cy + half)
+
+
+def _nose_bones(points: Mapping[str, Point], base: Mapping[str, Point]) -> dict[str, Point]:
+    """9.6, 9.13 and 9.14, which no landmark gives: the base model's, through an affine map
+    fitted on the nose and the inner eye corners."""
+    anchors = ("3.12", "3.11", "9.1", "9.2", "9.3", "9.4", "9.5", "9.15")
+    src = np.array([base[n] for n in anchors] + [[0.0, 0.0]])[:-1]
+    dst = np.array([points[n] for n in anchors])
+    design = np.hstack([src, np.ones((len(src), 1))])
+    coef, *_ = np.linalg.lstsq(design, dst, rcond=None)
+    return {n: tuple(float(v) for v in np.array([*base[n], 1.0]) @ coef) for n in ("9.6", "9.13", "9.14")}
+
+
+def _fit(points: Mapping[str, Point], base: FaceModel, centre: np.ndarray) -> float:
+    """The shrink (about the eyes' midpoint) that keeps the head on the canvas, at most to MIN_FIT."""
+    xs, ys = np.array([p[0] for p in points.values()]), np.array([p[1] for p in points.values()])
+    lo_x, hi_x = MARGIN * base.width, (1 - MARGIN) * base.width
+    lo_y, hi_y = MARGIN * base.height, (1 - MARGIN) * base.height
+    head = [n for n in points if not n.startswith("hair.") or n in (f"hair.{i}" for i in range(3, 15))]
+    hy = np.array([points[n][1] for n in head])
+    limits = [1.0]
+    for values, lo, hi, c in ((xs, lo_x, hi_x, centre[0]), (hy, lo_y, hi_y, centre[1])):
+        if values.min() < lo:
+            limits.append((c - lo) / (c - values.min()))
+        if values.max() > hi:
+            limits.append((hi - c) / (values.max() - c))
+    return max(min(limits), MIN_FIT)
+
+
+def _clamped(p: Point, base: FaceModel) -> Point:
+    m = MARGIN
+    return (min(max(p[0], m * base.width), (1 - m) * base.width), min(max(p[1], m * base.height), (1 - m) * base.height))
+
+
+def _parameters(base: dict[str, Any], p: Mapping[str, Point], brows: tuple[Any, Any], ear_offset: float,
+                model: FaceModel, base_unit: float, fit: float) -> dict[str, Any]:
+    """The model side of the ratio principle, measured on the photo (as calibration measures a clip)."""
+    out = dict(base)
+    mouth = ((p["8.3"][0] + p["8.4"][0]) / 2.0, (p["2.2"][1] + p["2.3"][1]) / 2.0)
+    upper = mouth[1] - (p["8.9"][1] + p["8.10"][1]) / 2.0
+    lower = p["8.2"][1] - mouth[1]
+    unit = float(np.hypot(*np.subtract(*eye_centres(dict(p)))))
+    k = unit / base_unit
+    out["eye_height"] = float(np.mean([p["3.4"][1] - p["3.2"][1], p["3.3"][1] - p["3.1"][1]]))
+    out["mouth_width"] = float(p["8.3"][0] - p["8.4"][0])
+    out["upper_lip_height"] = max(float(upper), 0.5)
+    out["lower_lip_height"] = max(float(lower), 0.5)
+    out["mouth_height"] = out["upper_lip_height"] + out["lower_lip_height"]
+    out["mouth_point"] = [float(mouth[0]), float(mouth[1])]
+    measured = [b for b in brows if b is not None]
+    work_to_model = unit / WORK_EYES
+    if measured:
+        middle = float(np.mean([b[0] for b in measured])) * work_to_model
+        outer = float(np.mean([b[1] for b in measured])) * work_to_model
+        out["brow_height"] = min(max(middle, 0.03 * unit), 0.25 * unit)
+        out["brow_height_outer"] = min(max(outer, 0.02 * unit), out["brow_height"])
+    else:
+        out["brow_height"] = model.parameters.brow_height * k
+        out["brow_height_outer"] = model.parameters.brow_height_outer * k
+    out["ear_offset"] = float(ear_offset * fit)
+    eye_width = float(np.mean([p["3.7"][0] - p["3.11"][0], p["3.12"][0] - p["3.8"][0]]))
+    base_eye_width = float(np.mean([model.points["3.7"][0] - model.points["3.11"][0],
+                                    model.points["3.12"][0] - model.points["3.8"][0]]))
+    ratio = eye_width / base_eye_width
+    out["iris_radius"] = min(model.parameters.iris_radius * ratio, 0.45 * out["eye_height"] + 0.3 * model.parameters.iris_radius)
+    out["pupil_radius"] = model.parameters.pupil_radius / model.parameters.iris_radius * out["iris_radius"]
+    return out
+
+
+def _model_name(path: str) -> str:
+    """The photo's file name as a plain-text model name (what the schema allows)."""
+    stem = re.sub(r"[^A-Za-z0-9 _.-]+", "-", Path(path).stem).strip(" -._")[:60]
+    return stem if stem and stem[0].isalnum() else f"photo-{stem}"[:60] if stem else "photo"
+
+
+def _description(path: str, base: str) -> str:
+    name = re.sub(r"[<>&\"\x00-\x1f\x7f]", "?", Path(path).name)[:200]
+    return f"Built from the photo {name} by toonvec model (base {base})."

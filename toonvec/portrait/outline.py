@@ -1,0 +1,241 @@
+"""The head's outline from the regions: hairline (11.x), the 23 hair points and the ears.
+
+All in the work frame (eyes level, :data:`~toonvec.portrait.segment.WORK_EYES` apart):
+
+* **Hairline**: from the eyes' midpoint along the directions the base model's 11.x points
+  lie in, the first step past the landmark face where the skin ends (at hair, a cap or,
+  on a bald head, the background).
+* **Hair, outer edge** (hair.1-16, drawing order from the subject's right): 12 rays over
+  the skull from a point above the eyes, each to the farthest pixel of the head (hair, skin
+  or face, crossing gaps under :data:`GAP`), and on each side two rows down to the lowest
+  hair beside the face, each to its outermost head pixel. Long hair reaches the shoulders,
+  a bald head stays at the skin.
+* **Hair, inner edge** (hair.17-23): a curve hidden inside the face contour (the face is
+  painted over the hair) from one side's lowest hair point, under the hairline, to the
+  other's; beside the neck where hair falls past the chin.
+* **Ears**: the skin beyond the face contour between the eyes' and the nose's height; when
+  hair covers it, the base model's ear, scaled.
+
+When the head cannot be told from the background (rays that run out of the photo or the
+crop, a head taller than :data:`TALLEST_HEAD`), the base model's hair is used, fitted to the
+face, and a warning says so.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..contracts import Point
+from ..geometry import fit_similarity
+from .segment import WORK_EYES, Regions
+
+HAIRLINE = ("11.2", "11.2a", "11.1", "11.3a", "11.3")
+#: Largest gap (eye distances) a ray crosses inside the head (a parting, a highlight).
+GAP = 0.12
+#: Head top farther than this above the eyes (eye distances) means the background leaked in.
+TALLEST_HEAD = 2.3
+#: Share of hair pixels in the head's outline region below which the head is bald.
+BALD_SHARE = 0.04
+#: Face points the base model's hair is fitted on when the photo's hair is uncertain.
+ANCHORS = ("3.8", "3.12", "3.7", "3.11", "4.6", "4.2", "4.1", "4.5", "10.10", "10.9", "2.1")
+
+
+@dataclass(frozen=True, slots=True)
+class Outline:
+    """What the head's outline gives the model, in work pixels."""
+
+    hairline: Mapping[str, Point]
+    hair: tuple[Point, ...]
+    ears: Mapping[str, Point]
+    ear_offset: float
+    bald: bool
+    notes: tuple[str, ...]
+
+
+def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) -> Outline:
+    """Hairline, hair and ears of the photo's head; ``base`` is the base model's points."""
+    pts = regions.points
+    u = WORK_EYES
+    mid = np.mean([pts[n] for n in ("3.8", "3.12", "3.7", "3.11")], axis=0)
+    head = (regions.hair | regions.skin | regions.face) & regions.person
+    size = max(3, round(0.1 * u) | 1)
+    head = cv2.morphologyEx(head, cv2.MORPH_CLOSE, np.ones((size, size), np.uint8))
+    notes: list[str] = []
+    hairline = _hairline(regions, mid, base, base_unit)
+    hair, certain = _hair(regions, head, mid)
+    hair_share = float(regions.hair.sum()) / max(float(head[: round(mid[1])].sum()), 1.0)
+    bald = certain and hair_share < BALD_SHARE
+    if not certain:
+        notes.append("hair region uncertain (a default outline was fitted)")
+        fit = fit_similarity(np.array([base[n] for n in ANCHORS]), np.array([pts[n] for n in ANCHORS]))
+        hair = tuple(fit.apply(base[f"hair.{i}"]) for i in range(1, 24))
+    ears, offset, hidden = _ears(regions, mid, base, base_unit)
+    if hidden:
+        notes.append("ears hidden (drawn as the base model's)")
+    return Outline(hairline, hair, ears, offset, bald, tuple(notes))
+
+
+def _inside(mask: np.ndarray, p: np.ndarray) -> bool:
+    x, y = int(round(p[0])), int(round(p[1]))
+    return 0 <= y < mask.shape[0] and 0 <= x < mask.shape[1] and bool(mask[y, x])
+
+
+def _hairline(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_unit: float) -> dict[str, Point]:
+    """Each 11.x point: along the base model's direction, the first non-skin step past the face."""
+    base_mid = np.mean([base[n] for n in ("3.8", "3.12", "3.7", "3.11")], axis=0)
+    skin = regions.skin | regions.face
+    out: dict[str, Point] = {}
+    for name in HAIRLINE:
+        v = (np.asarray(base[name]) - base_mid) * (WORK_EYES / base_unit)
+        length = float(np.hypot(*v))
+        direction = v / length
+        found = 1.9 * length
+        run = 0
+        left_face = False
+        for step in range(1, round(2.0 * length)):
+            p = mid + direction * step
+            if not left_face:
+                left_face = not _inside(regions.face, p)
+                continue
+            run = 0 if _inside(skin, p) else run + 1
+            if run >= 3:
+                found = step - 2.0
+                break
+        found = min(max(found, 0.6 * length), 1.9 * length)
+        q = mid + direction * found
+        out[name] = (float(q[0]), float(q[1]))
+    return out
+
+
+def _ray(head: np.ndarray, start: np.ndarray, direction: np.ndarray, reach: float) -> tuple[float, bool]:
+    """Distance to the farthest head pixel along a ray (gaps under GAP crossed), and whether the
+    ray ran off the frame while still in the head."""
+    gap = GAP * WORK_EYES
+    last, missing = 0.0, 0.0
+    for step in range(1, round(reach)):
+        p = start + direction * step
+        x, y = int(round(p[0])), int(round(p[1]))
+        if not (0 <= y < head.shape[0] and 0 <= x < head.shape[1]):
+            return last, missing < gap
+        if head[y, x]:
+            last, missing = float(step), 0.0
+        else:
+            missing += 1.0
+            if missing > gap:
+                break
+    return last, False
+
+
+def _row_extent(head: np.ndarray, y: float, x_from: float, side: int) -> float:
+    """Outermost head pixel's x in row ``y``, walking outwards from ``x_from`` (side -1 left, +1 right)."""
+    row = int(min(max(round(y), 0), head.shape[0] - 1))
+    gap = GAP * WORK_EYES
+    x, last, missing = float(x_from), float(x_from), 0.0
+    while 0 <= x + side < head.shape[1]:
+        x += side
+        if head[row, int(x)]:
+            last, missing = x, 0.0
+        else:
+            missing += 1
+            if missing > gap:
+                break
+    return last
+
+
+def _contour_x(pts: Mapping[str, Point], y: float, side: int) -> float:
+    """The face contour's x at height ``y`` on one side (image left -1 / right +1); above the
+    ear-height point it goes straight up, below the chin it is the chin's x."""
+    chain = ("10.10", "2.14", "2.1") if side < 0 else ("10.9", "2.13", "2.1")
+    ys = [pts[n][1] for n in chain]
+    xs = [pts[n][0] for n in chain]
+    return float(np.interp(y, ys, xs))
+
+
+def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray) -> tuple[tuple[Point, ...], bool]:
+    pts = regions.points
+    u = WORK_EYES
+    centre = mid - (0, 0.35 * u)
+    edge_hits = 0
+    directions, distances = [], []
+    for k in range(12):  # hair.3 (image left, level) over the top to hair.14 (image right, level)
+        angle = math.pi + math.pi * k / 11.0
+        directions.append(np.array([math.cos(angle), math.sin(angle)]))
+        distance, off = _ray(head, centre, directions[-1], 3.0 * u)
+        distances.append(max(distance, 0.9 * u))
+        edge_hits += off
+    # One ray stopped short by a strand the segmentation missed is a notch, not the head's shape.
+    steady = [distances[0]] + [float(np.median(distances[k - 1:k + 2])) for k in range(1, 11)] + [distances[11]]
+    top = [(float(q[0]), float(q[1])) for q in (centre + d * r for d, r in zip(directions, steady))]
+    head_top = centre[1] - min(p[1] for p in top)
+    certain = edge_hits <= 2 and head_top + 0.35 * u <= TALLEST_HEAD * u
+    sides: dict[int, list[Point]] = {}
+    bottoms: dict[int, float] = {}
+    hair_y, hair_x = np.nonzero(regions.hair)
+    for side in (-1, 1):
+        beside = (side * (hair_x - np.array([_contour_x(pts, y, side) for y in hair_y])) > 0) & (hair_y > centre[1])
+        lowest = float(np.percentile(hair_y[beside], 98)) if beside.sum() > 0.02 * u * u else centre[1] + 0.3 * u
+        bottom = min(max(lowest, centre[1] + 0.3 * u), regions.hair.shape[0] - 2.0)
+        bottoms[side] = bottom
+        rows = (bottom, (bottom + centre[1]) / 2.0)
+        sides[side] = [(_row_extent(head, y, _contour_x(pts, y, side), side), y) for y in rows]
+    outer = sides[-1] + top + sides[1][::-1]  # hair.1 .. hair.16
+    inner = _inner_edge(pts, mid, bottoms)
+    return tuple(outer + inner), certain
+
+
+def _inner_edge(pts: Mapping[str, Point], mid: np.ndarray, bottoms: Mapping[int, float]) -> list[Point]:
+    """hair.17-23: from the image-right side's lowest hair point, under the hairline, to the left's,
+    inside the face contour (or beside the neck below the chin), so the face hides it."""
+    u = WORK_EYES
+    crown = (float(mid[0]), float(mid[1] - 0.36 * u))
+
+    def inner(side: int) -> Point:
+        y = bottoms[side]
+        if y > pts["2.1"][1]:
+            return (float(mid[0] + side * 0.35 * u), y)
+        return (_contour_x(pts, y, side) - side * 0.15 * u, y)
+
+    def curve(side: int) -> list[Point]:  # quadratic from the side's bottom, via its corner, to the crown
+        (x0, y0), (x2, y2) = inner(side), crown
+        x1, y1 = x0, y2
+        return [((1 - t) ** 2 * x0 + 2 * t * (1 - t) * x1 + t * t * x2, (1 - t) ** 2 * y0 + 2 * t * (1 - t) * y1 + t * t * y2)
+                for t in (0.0, 1 / 3, 2 / 3)]
+
+    return curve(1) + [crown] + curve(-1)[::-1]
+
+
+def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_unit: float
+          ) -> tuple[dict[str, Point], float, bool]:
+    """Ear tops 10.1/10.2 and lobes 10.7/10.8, W_ear, and whether an ear was hidden."""
+    pts = regions.points
+    u = WORK_EYES
+    skin = regions.skin & regions.person
+    rows = np.arange(round(mid[1]), round(pts["9.15"][1]))
+    scale = WORK_EYES / base_unit
+    hidden = False
+    ears: dict[str, Point] = {}
+    offsets = []
+    for side, top, lobe, base_top in ((-1, "10.2", "10.8", "10.2"), (1, "10.1", "10.7", "10.1")):
+        widths = []
+        for y in rows:
+            x0 = _contour_x(pts, float(y), side)
+            widths.append(abs(_row_extent(skin, float(y), x0, side) - x0))
+        width = float(np.percentile(widths, 80)) if len(widths) else 0.0
+        contour = _contour_x(pts, float(mid[1]), side)
+        if width < 0.1 * u or width > 0.6 * u:
+            hidden = True
+            width = abs(base[base_top][0] - base["10.10" if side < 0 else "10.9"][0]) * scale
+        lobe_y = float(mid[1] + 0.7 * u)
+        ears[top] = (contour + side * width, float(mid[1] - 0.05 * u))
+        ears[lobe] = (_contour_x(pts, lobe_y, side) - side * 0.04 * u, lobe_y)
+        offsets.append(abs(contour - mid[0]) - 0.2 * u)
+    return ears, float(np.mean(offsets)), hidden
+
+
+def hair_points(points: Sequence[Point]) -> dict[str, Point]:
+    return {f"hair.{i + 1}": p for i, p in enumerate(points)}

@@ -1,0 +1,174 @@
+"""Background, hair and skin in an upright crop of the photo (the seed's first step of 2.2).
+
+The seed separates the regions by hierarchical bi-level thresholding; toonvec uses today's
+tools for the same three regions, seeded by the landmarks:
+
+* the **person** (head, hair, body) against the background: OpenCV's GrabCut, started from
+  the face polygon as sure foreground, an ellipse over the head as probable foreground and
+  the crop's top and upper sides as sure background;
+* **skin**: a Gaussian colour model (Lab) of the two cheeks; a person pixel within
+  :data:`SKIN_SIGMAS` of it is skin;
+* **hair**: person pixels that are not skin, outside the face polygon, connected to the
+  band over the forehead or the temples, and above ``chin + HAIR_BELOW_CHIN`` (long hair
+  reaches past the jaw; the clothes below do not count).
+
+Everything is computed in the *work frame*: the photo rotated so the eyes are level and
+scaled so they are :data:`WORK_EYES` pixels apart, which keeps GrabCut fast on any photo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..contracts import Point
+
+#: Eye distance in the work frame, pixels.
+WORK_EYES = 48.0
+#: The crop around the eyes' midpoint, in eye distances: half width, above, below.
+HALF_WIDTH, ABOVE, BELOW = 2.8, 2.6, 3.6
+#: Mahalanobis distance (in the cheeks' own spread) within which a colour is skin.
+SKIN_SIGMAS = 3.0
+#: How far below the chin hair may reach, in eye distances.
+HAIR_BELOW_CHIN = 2.2
+
+FACE_OUTLINE = ("10.10", "2.14", "2.1", "2.13", "10.9", "4.5", "4.3", "4.1", "4.2", "4.4", "4.6")
+
+
+@dataclass(frozen=True, slots=True)
+class Regions:
+    """The work frame: its image, the similarity from photo to it, and the masks (uint8 0/1)."""
+
+    image: np.ndarray
+    matrix: np.ndarray  # 2x3, photo -> work
+    valid: np.ndarray
+    person: np.ndarray
+    skin: np.ndarray
+    hair: np.ndarray
+    face: np.ndarray
+    points: dict[str, Point]
+
+    @property
+    def unit(self) -> float:
+        return WORK_EYES
+
+
+def eye_centres(points: dict[str, Point]) -> tuple[np.ndarray, np.ndarray]:
+    """The centres of the subject's right and left eye: the means of each eye's corners."""
+    return (np.mean([points["3.8"], points["3.12"]], axis=0), np.mean([points["3.7"], points["3.11"]], axis=0))
+
+
+def work_matrix(points: dict[str, Point], roll: float) -> tuple[np.ndarray, tuple[int, int]]:
+    """The similarity photo -> work frame (eyes level, :data:`WORK_EYES` apart) and the frame's size."""
+    right, left = eye_centres(points)
+    centre = (right + left) / 2.0
+    scale = WORK_EYES / max(float(np.hypot(*(left - right))), 1e-6)
+    m = cv2.getRotationMatrix2D((float(centre[0]), float(centre[1])), roll, scale)
+    width, height = round(2 * HALF_WIDTH * WORK_EYES), round((ABOVE + BELOW) * WORK_EYES)
+    m[:, 2] += (width / 2.0 - centre[0], ABOVE * WORK_EYES - centre[1])
+    return m, (width, height)
+
+
+def to_work(matrix: np.ndarray, points: dict[str, Point]) -> dict[str, Point]:
+    return {k: (float(matrix[0, 0] * x + matrix[0, 1] * y + matrix[0, 2]),
+                float(matrix[1, 0] * x + matrix[1, 1] * y + matrix[1, 2])) for k, (x, y) in points.items()}
+
+
+def segment(image: np.ndarray, points: dict[str, Point], roll: float) -> Regions:
+    """Warp the photo into the work frame and split it into person, skin and hair."""
+    matrix, (width, height) = work_matrix(points, roll)
+    flags = cv2.INTER_AREA if abs(np.linalg.det(matrix[:, :2])) < 1.0 else cv2.INTER_LINEAR
+    work = cv2.warpAffine(image, matrix, (width, height), flags=flags, borderMode=cv2.BORDER_REPLICATE)
+    valid = cv2.warpAffine(np.ones(image.shape[:2], np.uint8), matrix, (width, height), flags=cv2.INTER_NEAREST)
+    pts = to_work(matrix, points)
+    face = np.zeros((height, width), np.uint8)
+    cv2.fillPoly(face, [np.round([pts[n] for n in FACE_OUTLINE]).astype(np.int32)], 1)
+    person = _person(work, valid, face, pts)
+    skin = _skin(work, pts) & person
+    hair = _hair(person, skin, face, pts)
+    return Regions(work, matrix, valid, person, skin, hair, face, pts)
+
+
+def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+    height, width = work.shape[:2]
+    u = WORK_EYES
+    mask = np.full((height, width), cv2.GC_PR_BGD, np.uint8)
+    mid_x = (pts["10.10"][0] + pts["10.9"][0]) / 2.0
+    half = (pts["10.9"][0] - pts["10.10"][0]) / 2.0
+    brow_y = min(pts["4.4"][1], pts["4.3"][1])
+    head = (round(mid_x), round(brow_y)), (round(1.25 * half), round(1.1 * u))
+    cv2.ellipse(mask, head[0], head[1], 0, 0, 360, cv2.GC_PR_FGD, -1)
+    chin_y = pts["2.1"][1]
+    neck = np.round([(mid_x - 0.5 * half, chin_y - 0.2 * u), (mid_x + 0.5 * half, chin_y + 0.5 * u)]).astype(int)
+    cv2.rectangle(mask, tuple(neck[0]), tuple(neck[1]), cv2.GC_PR_FGD, -1)
+    edge = max(2, round(0.06 * u))
+    mask[:edge, :] = cv2.GC_BGD
+    side_rows = slice(0, max(edge, round(chin_y - 0.3 * u)))
+    mask[side_rows, :edge] = cv2.GC_BGD
+    mask[side_rows, -edge:] = cv2.GC_BGD
+    inner = cv2.erode(face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.05 * u)))
+    mask[inner > 0] = cv2.GC_FGD
+    bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    cv2.grabCut(work, mask, None, bgd, fgd, 5, cv2.GC_INIT_WITH_MASK)
+    person = ((mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)).astype(np.uint8)
+    person &= valid | (np.arange(height)[:, None] > chin_y).astype(np.uint8)  # outside the photo: not hair
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(person, connectivity=4)
+    if count > 1:
+        keep = labels[round(pts["9.3"][1]), round(pts["9.3"][0])]
+        person = (labels == keep).astype(np.uint8) if keep else person
+    return person
+
+
+def cheek_patches(pts: dict[str, Point]) -> list[tuple[float, float, float]]:
+    """Centres and radius (work pixels) of the two cheek patches: under each eye's centre,
+    halfway down to the nose bottom, clear of the nose, the lids' shadow and the smile's fold."""
+    r = 0.16 * WORK_EYES
+    out = []
+    for outer, inner in (("3.8", "3.12"), ("3.7", "3.11")):
+        cx = 0.6 * pts[outer][0] + 0.4 * pts[inner][0]
+        cy = 0.45 * pts[outer][1] + 0.55 * pts["9.15"][1]
+        out.append((cx, cy, r))
+    return out
+
+
+def patch_pixels(image: np.ndarray, patches: list[tuple[float, float, float]]) -> np.ndarray:
+    """The pixels (n, 3) inside the round patches."""
+    mask = np.zeros(image.shape[:2], np.uint8)
+    for cx, cy, r in patches:
+        cv2.circle(mask, (round(cx), round(cy)), max(1, round(r)), 1, -1)
+    return image[mask > 0]
+
+
+def _skin(work: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+    lab = cv2.cvtColor(work, cv2.COLOR_BGR2LAB).astype(np.float64)
+    sample = patch_pixels(lab, cheek_patches(pts))
+    mean = sample.mean(axis=0)
+    # A floor on the spread: a flat-lit face (or a greyscale photo) must not make skin a single colour.
+    cov = np.cov(sample.T) + np.diag([36.0, 9.0, 9.0])
+    inv = np.linalg.inv(cov)
+    diff = lab.reshape(-1, 3) - mean
+    dist = np.sqrt(np.einsum("ij,jk,ik->i", diff, inv, diff)).reshape(work.shape[:2])
+    skin = (dist < SKIN_SIGMAS).astype(np.uint8)
+    return cv2.morphologyEx(skin, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+
+
+def _hair(person: np.ndarray, skin: np.ndarray, face: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+    height, width = person.shape
+    u = WORK_EYES
+    limit = min(height, round(pts["2.1"][1] + HAIR_BELOW_CHIN * u))
+    grown_face = cv2.dilate(face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.04 * u)))
+    hair = person & (1 - skin) & (1 - grown_face)
+    hair[limit:, :] = 0
+    hair = cv2.morphologyEx(hair, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    count, labels = cv2.connectedComponents(hair, connectivity=8)
+    if count <= 1:
+        return hair
+    seeds = np.zeros_like(hair)
+    brow_y = min(pts["4.4"][1], pts["4.3"][1])
+    left, right = round(pts["10.10"][0] - 0.3 * u), round(pts["10.9"][0] + 0.3 * u)
+    seeds[max(0, round(brow_y - 1.6 * u)):max(1, round(brow_y)), max(0, left):max(1, right)] = 1
+    keep = np.unique(labels[(seeds > 0) & (hair > 0)])
+    keep = keep[keep > 0]
+    return np.isin(labels, keep).astype(np.uint8)
