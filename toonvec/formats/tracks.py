@@ -42,6 +42,16 @@ class ShapeTrack:
     shape: Shape
     layout: tuple[ContourLayout, ...]
     points: np.ndarray
+    #: ``opacity[f]``: frame f's opacity (``None``: ``shape.opacity`` in every frame).
+    opacity: np.ndarray | None = None
+
+    def opacity_steps(self) -> tuple[tuple[int, float], ...]:
+        """(first frame, opacity) of every run of frames with one opacity: one pair when it never changes."""
+        if self.opacity is None:
+            return ((0, float(self.shape.opacity)),)
+        values = np.round(self.opacity, 3)
+        starts = [0, *(np.flatnonzero(np.diff(values)) + 1).tolist()]
+        return tuple((int(f), float(values[f])) for f in starts)
 
 
 @dataclass(frozen=True, slots=True)
@@ -153,6 +163,7 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
     reference: Drawing | None = None
     layouts: list[tuple[ContourLayout, ...]] = []
     per_frame: list[list[np.ndarray]] = []
+    opacities: list[list[float]] = []
     angles: list[float] = []
     for index, drawing in enumerate(animation.frames()):
         if reference is None:
@@ -177,14 +188,17 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
                 raise TopologyError(f"shape {shape.name!r} opens or closes contours differently from the first frame", frame=index)
             row.append(pts)
         per_frame.append(row)
+        opacities.append([shape.opacity for shape in drawing.shapes])
         if progress is not None:
             progress(1)
     if reference is None:
         raise ExportError("the animation has no frames")
     if len(per_frame) != animation.frame_count:
         raise ExportError(f"the animation promised {animation.frame_count} frames but gave {len(per_frame)}")
+    alpha = np.array(opacities, dtype=float).reshape(len(per_frame), len(reference.shapes))
     shapes = tuple(
-        ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]))
+        ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]),
+                   None if np.all(alpha[:, k] == shape.opacity) else alpha[:, k])
         for k, shape in enumerate(reference.shapes)
     )
     pivot = (float(reference.pivot[0]), float(reference.pivot[1]))
