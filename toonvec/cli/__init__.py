@@ -80,10 +80,11 @@ def build_parser() -> argparse.ArgumentParser:
         ("track", "track the face in a clip and write a track file (points, head pose, confidence per frame)",
          "Track a talking face: named feature points, head pose and confidence per frame.",
          add_track_arguments, run_track),
-        ("export", "turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4",
+        ("export", "turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4, html",
          "Track the face in a clip, drive a face model with it, and write the animation. The format comes "
          "from --format, else from OUT's extension (.json lottie, .svg animated SVG, .tgs Telegram sticker, "
-         ".mp4 preview, a folder for frame sequences), else lottie.",
+         ".mp4 preview with the clip's sound, .html web page, .m4a the sound alone, a folder for frame sequences), "
+         "else lottie.",
          add_export_arguments, run_export),
         ("model", "build a personal face model from one photo (toonvec model PHOTO -o me.json)",
          "Build a face model from one frontal, neutral photo: the face's proportions, hair outline, ears "
