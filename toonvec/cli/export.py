@@ -27,7 +27,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--start", type=float, default=None, metavar="S", help="first second of the clip to use")
     parser.add_argument("--end", type=float, default=None, metavar="E", help="last second of the clip to use")
     parser.add_argument("--tolerance", type=float, default=None, metavar="PX",
-                        help="lottie, svg, tgs: largest vertex error, in canvas pixels, that keyframe reduction may "
+                        help="lottie, svg, tgs, html: largest vertex error, in canvas pixels, that keyframe reduction may "
                         f"leave (default {DEFAULT_TOLERANCE:g})")
     parser.add_argument("--face", type=int, default=0, metavar="N", help="which face to follow (0 = the largest)")
     parser.add_argument("--neutral-frame", type=int, default=None, metavar="N",
