@@ -1,0 +1,113 @@
+"""An artist's SVG as the face (#11): the round trip, the rig's parts, and what the art does per frame.
+
+The characters come from ``samples/make_rigs.py``; the round trip starts from
+``toonvec draw --model male`` itself. Every check runs the real tracker's
+obama2s track through the real transformer and compares the OpenCV
+reference raster, or the drawings' geometry, frame by frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from imaging import iou
+
+import toonvec
+from toonvec.draw import baked, draw_face
+from toonvec.formats.raster import render_rgba
+from toonvec.pipeline import animation_from_track
+
+RIGS = Path(__file__).resolve().parent.parent / "samples" / "rigs"
+#: Frames of obama2s compared: the blink (23-27), the open mouth (about 32), turns and rolls around them.
+FRAMES = (0, 8, 16, 20, 23, 24, 25, 26, 27, 30, 32, 36, 40, 44, 50, 56, 59)
+
+
+def _mask(drawing) -> np.ndarray:
+    return render_rgba(drawing)[..., 3] >= 0.5
+
+
+def _ious(track, reference: str, rig: str | Path) -> list[float]:
+    a = animation_from_track(track, toonvec.load_model(reference))
+    b = animation_from_track(track, toonvec.load_model(rig))
+    return [iou(_mask(da), _mask(db)) for k, (da, db) in enumerate(zip(a.frames(), b.frames())) if k in FRAMES]
+
+
+def test_the_template_round_trip_matches_the_builtin_model(obama_track, tmp_path: Path) -> None:
+    template = toonvec.draw_model(tmp_path / "male.svg", model="male")
+    model = toonvec.load_model(template)
+    assert model.warnings == ()
+    builtin = toonvec.load_model("male")
+    # The rig is measured on the art: eye corners, lids, pupils and mouth come back where they were drawn.
+    for name in ("3.1", "3.3", "3.5", "3.7", "3.11", "3.2", "3.4", "3.6", "3.8", "3.12", "8.3", "8.4", "8.1", "8.2"):
+        assert math.dist(model.points[name], builtin.points[name]) < 0.6, name
+    assert model.parameters.eye_height == pytest.approx(builtin.parameters.eye_height, abs=0.5)
+    assert model.parameters.mouth_width == pytest.approx(builtin.parameters.mouth_width, abs=0.5)
+    ious = _ious(obama_track, "male", template)
+    assert min(ious) >= 0.97, ious
+
+
+def test_an_inkscape_redraw_of_the_template_animates_like_it(obama_track) -> None:
+    ious = _ious(obama_track, "male", RIGS / "inkscape-male.svg")
+    assert min(ious) >= 0.97, ious
+
+
+def test_the_neutral_frame_is_the_art_as_drawn() -> None:
+    model = toonvec.load_model(RIGS / "animator-face.svg")
+    drawing = draw_face(model)
+    for shape, rigged in zip(drawing.shapes, model.artwork.shapes):
+        got = np.array([p for op in shape.path for p in op.points])
+        assert np.allclose(got, rigged.neutral, atol=1e-6), shape.name
+
+
+def _parts(drawing) -> dict[str, np.ndarray]:
+    return {s.name: np.array([p for op in s.path for p in op.points]) for s in baked(drawing).shapes}
+
+
+def test_character_animator_names_blink_and_visemes(obama_track) -> None:
+    model = toonvec.load_model(RIGS / "animator-face.svg")
+    assert {s.role for s in model.artwork.shapes if s.shape.part == "mouth"} >= {"viseme:neutral", "viseme:ah"}
+    animation = animation_from_track(obama_track, model)
+    drawings = list(animation.frames())
+    opacity = {k: {s.name: s.opacity for s in d.shapes} for k, d in enumerate(drawings)}
+    # The blink layer replaces the open eye during obama2s's blink (frames 23-27), and only then.
+    for side in ("Left", "Right"):
+        shut = [k for k in opacity if opacity[k][f"{side}_Blink"] == 1.0]
+        assert shut and set(shut) <= set(range(22, 29)), (side, shut)
+        assert all(opacity[k][f"{side}_Eyeball"] == 0.0 for k in shut)
+        assert opacity[0][f"{side}_Blink"] == 0.0 and opacity[0][f"{side}_Eyeball"] == 1.0
+    # One mouth shape at a time, the neutral one at rest and the open one when he opens his mouth.
+    role_of = {s.shape.name: s.role for s in model.artwork.shapes}
+    chosen = []
+    for d in drawings:
+        roles = {role_of[s.name] for s in d.shapes if s.part == "mouth" and s.opacity > 0}
+        assert len(roles) == 1, roles
+        chosen.append(roles.pop())
+    assert "viseme:neutral" in chosen and "viseme:ah" in chosen, set(chosen)
+    # Pupils and brows move with the clip; the background, in no part, stays put on the canvas.
+    first, moved = _parts(drawings[0]), [_parts(d) for d in drawings]
+    assert max(float(np.abs(m["Left_Pupil"] - first["Left_Pupil"]).max()) for m in moved) > 0.5
+    assert max(float(np.abs(m["Left_Eyebrow"] - first["Left_Eyebrow"]).max()) for m in moved) > 0.5
+    assert max(float(np.abs(m["Background"] - first["Background"]).max()) for m in moved) < 1e-6
+
+
+def test_pupils_stay_inside_the_eye_white(obama_track) -> None:
+    model = toonvec.load_model(RIGS / "animator-face.svg")
+    for k, d in enumerate(animation_from_track(obama_track, model).frames()):
+        if k not in FRAMES:
+            continue
+        white = replace(d, shapes=tuple(s for s in d.shapes if s.name == "Left_Eyeball"), rotation=0.0)
+        pupil = replace(d, shapes=tuple(s for s in d.shapes if s.name == "Left_Pupil"), rotation=0.0)
+        outside = _mask(pupil) & ~_mask(white)
+        assert outside.sum() <= 4, (k, int(outside.sum()))
+
+
+def test_gradients_are_read_and_painted_with_their_mean_colour() -> None:
+    model = toonvec.load_model(RIGS / "gradient-face.svg")
+    face = next(s.shape for s in model.artwork.shapes if s.shape.name == "Face")
+    plain = next(s.shape for s in toonvec.load_model(RIGS / "animator-face.svg").artwork.shapes if s.shape.name == "Face")
+    assert face.fill not in (None, "#000000", plain.fill)
+    assert face.fill == "#ecbd92"  # midway between #ffe0bd and #d99a66
