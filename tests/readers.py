@@ -72,10 +72,45 @@ def _scalar_at(prop: dict, frame: float) -> float:
     return first(keys[-1])
 
 
+def _values_at(prop: dict, frame: float) -> np.ndarray:
+    """A property of one or more numbers (position, scale, rotation) at ``frame``, linear between keyframes."""
+    if not prop["a"]:
+        return np.atleast_1d(np.asarray(prop["k"], float))
+    keys = prop["k"]
+    value = lambda k: np.atleast_1d(np.asarray(k["s"], float))
+    if frame <= keys[0]["t"]:
+        return value(keys[0])
+    for a, b in itertools.pairwise(keys):
+        if a["t"] <= frame < b["t"]:
+            t = (frame - a["t"]) / (b["t"] - a["t"])
+            return (1 - t) * value(a) + t * value(b)
+    return value(keys[-1])
+
+
+def group_transform(tr: dict, frame: float):
+    """A group's ``tr`` at ``frame`` as a map of points: ``p' = position + R(rotation) S(scale) (p - anchor)``."""
+    assert tr["ty"] == "tr"
+    anchor, position = _values_at(tr["a"], frame)[:2], _values_at(tr["p"], frame)[:2]
+    scale = _values_at(tr["s"], frame)[:2] / 100.0
+    angle = np.radians(_values_at(tr["r"], frame)[0])
+    c, s = np.cos(angle), np.sin(angle)
+
+    def apply(point):
+        x, y = (np.asarray(point, float) - anchor) * scale
+        return (float(c * x - s * y + position[0]), float(s * x + c * y + position[1]))
+
+    return apply
+
+
+def _moved(ops: list[PathOp], apply) -> list[PathOp]:
+    return [PathOp(op.op, tuple(apply(p) for p in op.points)) for op in ops]
+
+
 def lottie_drawing(doc: dict, frame: float) -> Drawing:
     """What a Lottie document of toonvec's shape shows at ``frame``, bottom shape first.
 
     The layer turns about its anchor, which sits on its position: the head's roll about its pivot.
+    A shape's group transform (its rigid motion) moves its paths.
     """
     shapes = []
     (layer_doc,) = doc["layers"]
@@ -98,6 +133,7 @@ def lottie_drawing(doc: dict, frame: float) -> Drawing:
                         fill = _hex(item["c"]["k"])
                     elif item["ty"] == "st":
                         stroke, width = _hex(item["c"]["k"]), float(item["w"]["k"])
+                ops = _moved(ops, group_transform(sub["it"][-1], frame))
                 shapes.append(Shape(part["nm"], sub["nm"], tuple(ops), fill, stroke, width))
     return Drawing(doc["w"], doc["h"], tuple(shapes), "", rotation, (float(anchor[0]), float(anchor[1])))
 

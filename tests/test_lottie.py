@@ -19,7 +19,7 @@ import json
 import numpy as np
 import pytest
 from players import check_capture, rlottie_frame, schema_errors
-from readers import lottie_drawing
+from readers import group_transform, lottie_drawing
 from synthetic import (
     CHECK_FRAMES,
     drawing_at,
@@ -28,7 +28,7 @@ from synthetic import (
     talking_animation,
 )
 
-from toonvec.contracts import Animation, Drawing, Op, PathOp, Shape
+from toonvec.contracts import DEFAULT_TOLERANCE, Animation, Drawing, Op, PathOp, Shape
 from toonvec.draw.drawing import baked
 from toonvec.errors import ExportError, TopologyError
 from toonvec.formats.lottie import export_lottie
@@ -68,6 +68,21 @@ def _paths(doc: dict):
         for item in sub["it"]:
             if item["ty"] == "sh":
                 yield sub["nm"], item
+
+
+def _key_times(sub: dict) -> set[float]:
+    """The frames at which a shape group's path or transform has a keyframe (frame 0 when static)."""
+    props = [item["ks"] for item in sub["it"] if item["ty"] == "sh"]
+    props += [sub["it"][-1][key] for key in ("p", "r", "s")]
+    return {0.0} | {k["t"] for prop in props if prop["a"] for k in prop["k"]}
+
+
+def _first_frame_points(doc: dict, name: str, bez: dict, field: str, index: int) -> np.ndarray:
+    """Vertex ``index`` plus its tangent ``field`` (``i``/``o``) as drawn at frame 0: through the
+    shape group's transform, which carries a shape's rigid motion."""
+    (sub,) = [sub for _, sub in _items(doc) if sub["nm"] == name]
+    move = group_transform(sub["it"][-1], 0)
+    return np.asarray(move(np.asarray(bez["v"][index]) + bez[field][index]))
 
 
 def _deviation(a: Drawing, b: Drawing) -> float:
@@ -173,9 +188,8 @@ def test_closed_contours_drop_the_repeated_vertex(exported):
         assert len(bez["v"]) == drawn - (1 if closed else 0)
         if closed and ops[-2].op == Op.CURVE_TO:
             c1, c2, _ = ops[-2].points
-            last, first = np.asarray(bez["v"][-1]), np.asarray(bez["v"][0])
-            assert np.allclose(last + bez["o"][-1], c1, atol=TIGHT)
-            assert np.allclose(first + bez["i"][0], c2, atol=TIGHT)
+            assert np.allclose(_first_frame_points(doc, name, bez, "o", -1), c1, atol=TIGHT)
+            assert np.allclose(_first_frame_points(doc, name, bez, "i", 0), c2, atol=TIGHT)
 
 
 def test_tangents_are_relative_and_lines_have_none(exported):
@@ -190,7 +204,7 @@ def test_tangents_are_relative_and_lines_have_none(exported):
     (sh,) = [sh for name, sh in _paths(doc) if name == "face-contour"]
     bez = sh["ks"]["k"][0]["s"][0]
     c1 = np.asarray(face.path[1].points[0])
-    assert np.allclose(np.asarray(bez["v"][0]) + bez["o"][0], c1, atol=TIGHT)
+    assert np.allclose(_first_frame_points(doc, "face-contour", bez, "o", 0), c1, atol=TIGHT)
     assert np.abs(bez["o"][0]).max() < 60  # an offset, not an absolute point
 
 
@@ -205,7 +219,7 @@ def test_geometry_stays_within_the_tolerance(exported, exact):
 def test_keyframes_are_reduced(exported):
     report, doc, path = exported["default"]
     assert report.keyframes_total == FRAMES * sum(1 for _ in _items(doc))
-    assert report.keyframes_kept == sum(len(sh["ks"]["k"]) if sh["ks"]["a"] else 1 for _, sh in _paths(doc))
+    assert report.keyframes_kept == sum(len(_key_times(sub)) for _, sub in _items(doc))
     assert report.keyframes_kept < report.keyframes_total / 3
     assert report.bytes == path.stat().st_size
     tight = exported["tight"][0]
@@ -225,8 +239,9 @@ def test_unchanging_paths_are_static(tmp_path):
 def test_linear_motion_needs_two_keyframes(tmp_path):
     report = export_lottie(linear_turn(30), tmp_path / "t.json")
     doc = json.loads((tmp_path / "t.json").read_text())
-    assert {len(sh["ks"]["k"]) for _, sh in _paths(doc)} == {2}
-    assert report.keyframes_kept == 2 * 22 and report.max_error <= 0.25
+    shapes = [sub for _, sub in _items(doc)]
+    assert {len(_key_times(sub)) for sub in shapes} == {2}
+    assert report.keyframes_kept == 2 * len(shapes) and report.max_error <= DEFAULT_TOLERANCE
 
 
 def test_same_input_same_bytes(tmp_path):

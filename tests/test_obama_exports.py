@@ -25,6 +25,7 @@ from players import (
 from readers import lottie_drawing, svg_drawing
 from test_tgs import stricter_problems, tgs_validator_errors
 
+from toonvec.contracts import DEFAULT_TOLERANCE
 from toonvec.draw.drawing import baked
 from toonvec.formats.lottie import export_lottie, lottie_bytes
 from toonvec.formats.plan import plan_keyframes
@@ -71,21 +72,22 @@ def test_geometry_within_the_tolerance(clip):
     anim, drawings, folder, reports = clip
     doc = json.loads((folder / "a.json").read_text())
     svg = (folder / "a.svg").read_bytes()
-    worst = 0.0
+    worst = {"lottie": 0.0, "svg": 0.0}
     for f, exact in enumerate(drawings):
-        for shown in (lottie_drawing(doc, f), svg_drawing(svg, f / anim.fps)):
+        for kind, shown in (("lottie", lottie_drawing(doc, f)), ("svg", svg_drawing(svg, f / anim.fps))):
             for a, b in zip(baked(shown).shapes, baked(exact).shapes):
                 pa, pb = contour_points(a.path)[1], contour_points(b.path)[1]
-                worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
-    assert worst <= 0.25
-    assert reports["lottie"].max_error == pytest.approx(worst, abs=1e-4)  # SMIL keyTimes are written to 6 places
+                worst[kind] = max(worst[kind], float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
+    for kind in worst:  # each format's own plan (Lottie moves rigid shapes through transforms)
+        assert worst[kind] <= DEFAULT_TOLERANCE
+        assert reports[kind].max_error == pytest.approx(worst[kind], abs=1e-4)  # SMIL keyTimes: 6 places
 
 
 @pytest.fixture(scope="module")
 def tight(clip):
     anim = clip[0]
-    plan = plan_keyframes(read_tracks(anim), TIGHT)
-    return json.loads(lottie_bytes(plan)), animated_svg(plan)
+    tracks = read_tracks(anim)
+    return json.loads(lottie_bytes(plan_keyframes(tracks, TIGHT, motion=True))), animated_svg(plan_keyframes(tracks, TIGHT))
 
 
 def test_rlottie_matches_the_reference(clip, tight):

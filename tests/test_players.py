@@ -52,8 +52,9 @@ def session(tmp_path_factory):
     parts = [None, *drawing_at(0, FRAMES).parts]
     files, items = {}, {}
     for name, tol in TOLERANCES.items():
-        plan = plan_keyframes(tracks, tol)
-        doc, svg = json.loads(lottie_bytes(plan)), animated_svg(plan)
+        # Each format as its exporter plans it: Lottie moves rigid shapes through transforms.
+        doc = json.loads(lottie_bytes(plan_keyframes(tracks, tol, motion=True)))
+        svg = animated_svg(plan_keyframes(tracks, tol))
         files[name] = (doc, svg)
         for part in parts if name == "tight" else [None]:
             label = f"{name}-{part or 'all'}"

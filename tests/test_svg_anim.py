@@ -17,10 +17,11 @@ from readers import parse_path, svg_drawing
 from synthetic import drawing_at, linear_turn, mouth_only, talking_animation
 
 from toonvec.draw.drawing import baked
-from toonvec.formats.lottie import export_lottie
+from toonvec.formats.lottie import lottie_bytes
+from toonvec.formats.plan import plan_keyframes
 from toonvec.formats.raster import render_rgba
 from toonvec.formats.svg_anim import export_svg_anim
-from toonvec.formats.tracks import contour_points
+from toonvec.formats.tracks import contour_points, read_tracks
 
 FRAMES = 60
 SVG = "{http://www.w3.org/2000/svg}"
@@ -31,8 +32,9 @@ def exported(tmp_path_factory):
     folder = tmp_path_factory.mktemp("svg")
     report = export_svg_anim(talking_animation(FRAMES), folder / "a.svg")
     data = (folder / "a.svg").read_bytes()
-    export_lottie(talking_animation(FRAMES), folder / "a.json")
-    return report, data, json.loads((folder / "a.json").read_text())
+    # The plan both formats share before Lottie moves rigid shapes through transforms.
+    plain = plan_keyframes(read_tracks(talking_animation(FRAMES)))
+    return report, data, json.loads(lottie_bytes(plain))
 
 
 def _root(data: bytes):

@@ -23,7 +23,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..contracts import Animation, ExportReport, ProgressCallback
-from .plan import KeyframeOptions, KeyframePlan, ShapeKeys, export_plan, part_runs
+from .motion import Motion
+from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
 from .tracks import split_contours
 
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
@@ -184,9 +185,9 @@ class Stroke:
 class GroupTransform:
     TYPE: ClassVar[str] = "tr"
     anchor: Static = Static(value=(0, 0))
-    position: Static = Static(value=(0, 0))
-    scale: Static = Static(value=(100, 100))
-    rotation: Static = Static(value=0)
+    position: Static | Animated = Static(value=(0, 0))
+    scale: Static | Animated = Static(value=(100, 100))
+    rotation: Static | Animated = Static(value=0)
     opacity: Static = Static(value=100)
 
 
@@ -273,8 +274,28 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
         items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
     if shape.fill:
         items.append(Fill(colour=colour(shape.fill)))
-    items.append(GroupTransform())
+    items.append(_motion_transform(keys.motion))
     return Group(name=shape.name, items=items)
+
+
+def _motion_transform(motion: Motion | None) -> GroupTransform:
+    """A shape's rigid motion as its group's transform: the anchor fixed, the rest keyframed."""
+    if motion is None:
+        return GroupTransform()
+
+    def prop(keys: Keys, value: Any) -> Static | Animated:
+        """Static: the value itself (a scalar for the rotation); keyframed: each value as a list."""
+        values = [value(v) for v in keys.values.tolist()]
+        if keys.static:
+            return Static(value=values[0][0] if len(values[0]) == 1 else values[0])
+        return _keyframes(keys.frames, values)
+
+    transform = GroupTransform(anchor=Static(value=motion.anchor), position=prop(motion.position, list))
+    if motion.rotation is not None:
+        transform = dataclasses.replace(transform, rotation=prop(motion.rotation, list))
+    if motion.scale is not None:
+        transform = dataclasses.replace(transform, scale=prop(motion.scale, list))
+    return transform
 
 
 def _keyframes(frames: Sequence[int], values: Sequence[Any]) -> Animated:
@@ -337,4 +358,4 @@ def export_lottie(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as Lottie JSON; keyframes within ``options.tolerance`` px are dropped."""
-    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_bytes)
+    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_bytes, motion=True)

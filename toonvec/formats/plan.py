@@ -10,6 +10,11 @@ The head's roll (``Drawing.rotation`` about ``Drawing.pivot``) is one more
 track, a single angle per frame: a share of the budget goes to it (an angle
 error moves a point by at most the angle times its distance from the pivot),
 the rest to the paths, and the error is measured on the rotated points.
+
+With ``motion`` (Lottie and TGS) a shape may also move as a whole through its
+group transform (:mod:`.motion`); each such candidate is measured like the
+rest and kept only when it stays within the tolerance and is smaller than
+morphing the path. The animated SVG morphs paths only (``motion=False``).
 """
 
 from __future__ import annotations
@@ -27,7 +32,9 @@ from ..atomic import write_bytes_atomic
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from ..geometry import rotate_points
+from .motion import Motion, path_cost, plan_motion, shown
 from .reduction import (
+    Keys,
     deviation,
     interpolate,
     places_for,
@@ -52,23 +59,22 @@ class KeyframeOptions:
     tolerance: float = DEFAULT_TOLERANCE
 
 
-@dataclass(frozen=True, slots=True)
-class Keys:
-    """Kept keyframes: frame numbers and the rounded values at them (the head's roll: degrees)."""
-
-    frames: tuple[int, ...]
-    values: np.ndarray
-
-    @property
-    def static(self) -> bool:
-        return len(self.frames) == 1
+#: Frames whose error is measured at once (bounds the memory a long clip's check takes).
+CHUNK = 1024
 
 
 @dataclass(frozen=True, slots=True)
 class ShapeKeys(Keys):
-    """The keyframes kept for one shape: ``values`` are its rounded control points."""
+    """The keyframes kept for one shape: ``values`` are its rounded control points (in the
+    shape's own frame when ``motion`` moves it, else on the canvas)."""
 
     track: ShapeTrack
+    motion: Motion | None = None
+
+    @property
+    def kept(self) -> int:
+        """Frames at which the path or its transform has a keyframe."""
+        return len(set(self.frames) | (self.motion.frames if self.motion is not None else set()))
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,7 +90,7 @@ class KeyframePlan:
 
     @property
     def kept(self) -> int:
-        return sum(len(s.frames) for s in self.shapes)
+        return sum(s.kept for s in self.shapes)
 
     @property
     def total(self) -> int:
@@ -102,8 +108,11 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     return Keys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
 
 
-def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE) -> KeyframePlan:
-    """Choose keyframes and rounding for every shape and the roll; measure the error actually left."""
+def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, motion: bool = False) -> KeyframePlan:
+    """Choose keyframes and rounding for every shape and the roll; measure the error actually left.
+
+    ``motion`` lets shapes move through their group transform where that is smaller.
+    """
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
     places = places_for(tolerance)
@@ -116,15 +125,38 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE) -> Keyf
     worst = 0.0
     for track in tracks.shapes:
         frames = reduce_keyframes(track.points, path_budget)
-        values = np.round(track.points[list(frames)], places) + 0.0
-        shown = interpolate(frames, values, tracks.frame_count)
-        if rolled:
-            error = rotate_points(shown, radians(shown_angle), tracks.pivot) - rotate_points(track.points, radians(tracks.rotation), tracks.pivot)
+        plain = ShapeKeys(frames, np.round(track.points[list(frames)], places) + 0.0, track)
+        candidates = [] if plain.static or not motion else [
+            ShapeKeys(k.frames, k.values, track, m) for m, k in plan_motion(track.points, path_budget, places)
+        ]
+        candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())
+        chosen, error = plain, None
+        for candidate in (c for c in candidates if path_cost(c) + c.motion.cost() < path_cost(plain)):
+            error = _error(tracks, candidate, shown_angle if rolled else None)
+            if error <= tolerance:
+                chosen = candidate
+                break
         else:
-            error = shown - track.points
-        worst = max(worst, deviation(error))
-        keys.append(ShapeKeys(frames=frames, values=values, track=track))
+            error = _error(tracks, plain, shown_angle if rolled else None)
+        worst = max(worst, error)
+        keys.append(chosen)
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
+
+
+def _error(tracks: Tracks, keys: ShapeKeys, shown_angle: np.ndarray | None) -> float:
+    """The largest distance between what a player draws of ``keys`` and the exact track, in chunks of frames."""
+    worst = 0.0
+    count = tracks.frame_count
+    for start in range(0, count, CHUNK):
+        stop = min(count, start + CHUNK)
+        drawn = shown(keys.motion, keys.frames, keys.values, stop, start)
+        exact = keys.track.points[start:stop]
+        if shown_angle is not None:
+            angle = radians(shown_angle[start:stop])
+            true_angle = radians(tracks.rotation[start:stop])
+            drawn, exact = rotate_points(drawn, angle, tracks.pivot), rotate_points(exact, true_angle, tracks.pivot)
+        worst = max(worst, deviation(drawn - exact))
+    return worst
 
 
 def plan_report(format: str, path: str | os.PathLike[str], plan: KeyframePlan, size: int, gzipped: int) -> ExportReport:
@@ -174,10 +206,12 @@ def export_plan(
     *,
     format: str,
     encode: Callable[[KeyframePlan], bytes],
+    motion: bool = False,
 ) -> ExportReport:
-    """Plan the keyframes of ``animation`` (default options if none), write what ``encode`` makes of them, and report."""
+    """Plan the keyframes of ``animation`` (default options if none; ``motion`` as for
+    :func:`plan_keyframes`), write what ``encode`` makes of them, and report."""
     tolerance = (options or KeyframeOptions()).tolerance
-    plan = plan_keyframes(read_tracks(animation, progress), tolerance)
+    plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=motion)
     data = encode(plan)
     write_bytes_atomic(path, data)
     return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))

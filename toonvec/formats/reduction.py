@@ -11,11 +11,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
+
+
+@dataclass(frozen=True, slots=True)
+class Keys:
+    """Kept keyframes: frame numbers and the rounded values at them."""
+
+    frames: tuple[int, ...]
+    values: np.ndarray
+
+    @property
+    def static(self) -> bool:
+        return len(self.frames) == 1
 
 
 def rounding_error(places: int) -> float:
@@ -86,12 +99,12 @@ def deviation(diff: np.ndarray) -> float:
     return float(np.sqrt((diff**2).sum(axis=-1)).max())
 
 
-def interpolate(frames: Sequence[int], values: np.ndarray, count: int) -> np.ndarray:
-    """What a linear player shows at every frame 0..count-1, from keyframes ``frames``."""
+def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0) -> np.ndarray:
+    """What a linear player shows at frames ``start``..``count``-1, from keyframes ``frames``."""
     if len(frames) == 1:
-        return np.broadcast_to(values[0], (count, *values.shape[1:]))
+        return np.broadcast_to(values[0], (count - start, *values.shape[1:]))
     keys = np.asarray(frames)
-    f = np.arange(count)
+    f = np.arange(start, count)
     j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
     t = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)[:, None, None]
     return values[j] * (1.0 - t) + values[j + 1] * t

@@ -61,7 +61,10 @@ def _animate(
 
 
 def animated_svg(plan: KeyframePlan) -> bytes:
-    """The plan as one SVG document (deterministic: same plan, same bytes)."""
+    """The plan as one SVG document (deterministic: same plan, same bytes); paths morph, so a
+    plan whose shapes move through transforms (``motion=True``) is refused."""
+    if any(keys.motion is not None for keys in plan.shapes):
+        raise ValueError("the animated SVG morphs paths: plan its keyframes with motion=False")
     tracks = plan.tracks
     roll = plan.rotation
     first = Drawing(tracks.width, tracks.height, (), tracks.title, float(roll.values[0]), tracks.pivot)

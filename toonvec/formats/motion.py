@@ -1,0 +1,148 @@
+"""Rigid motion: a shape that moves as a whole is a few numbers per keyframe, not every vertex.
+
+The nose of a nodding head only translates; a brow mostly turns and shifts; an ear narrows as
+the head turns; a pupil translates until a lid covers it. Lottie's group transform (``p' =
+position + R(rotation) S(scale) (p - anchor)``) carries that motion with two, one and two
+numbers per keyframe, and the path keeps only what the transform does not explain (the
+residual, in the shape's own frame), which often never changes. Each property is reduced on
+its own, so it keeps only the frames where it moves.
+
+A candidate is not trusted: the planner measures what a linear player draws of it
+(:func:`shown`) and keeps it only when that stays within the tolerance and is smaller than
+morphing the path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .reduction import Keys, interpolate, reduce_keyframes, rounding_error
+
+#: Decimal places of the rotation (degrees) and the scale (percent): far finer than a pixel.
+ANGLE_PLACES = 3
+SCALE_PLACES = 3
+#: The kinds of motion tried: translation; with rotation and uniform scale; with a scale per axis.
+KINDS = ("translate", "similarity", "stretch")
+#: Shares of a shape's budget given to the transform (the residual path gets the rest).
+SHARES = (0.1, 0.3, 0.5, 0.8)
+#: The scale a transform may take, per axis: a shape squashed flatter (a shut lid) keeps the
+#: smallest and the residual path does the rest, so the residual is never blown up.
+MIN_SCALE, MAX_SCALE = 0.2, 5.0
+#: Rough JSON cost of one keyframe and of one number, in bytes (to choose between candidates).
+KEYFRAME_BYTES = 40
+NUMBER_BYTES = 5
+
+
+@dataclass(frozen=True, slots=True)
+class Motion:
+    """A group transform over the animation: position (px), rotation (degrees), scale (% per axis)."""
+
+    anchor: tuple[float, float]
+    position: Keys
+    rotation: Keys | None = None
+    scale: Keys | None = None
+
+    @property
+    def frames(self) -> set[int]:
+        """Every frame one of the properties has a keyframe at."""
+        keys = [k for k in (self.position, self.rotation, self.scale) if k is not None]
+        return set().union(*(k.frames for k in keys))
+
+    def cost(self) -> int:
+        """Rough JSON bytes of the transform's keyframes."""
+        keys = [k for k in (self.position, self.rotation, self.scale) if k is not None]
+        return sum(len(k.frames) * (KEYFRAME_BYTES + NUMBER_BYTES * k.values[0].size) for k in keys)
+
+
+def path_cost(keys: Keys) -> int:
+    """Rough JSON bytes of a path's keyframes."""
+    return len(keys.frames) * (KEYFRAME_BYTES + NUMBER_BYTES * keys.values[0].size)
+
+
+def shown(motion: Motion | None, frames: tuple[int, ...], values: np.ndarray, count: int, start: int = 0) -> np.ndarray:
+    """The points a linear player draws at frames ``start``..``count``-1: the path's keyframes
+    through the transform (scale, then rotation, about the anchor; then the position)."""
+    local = interpolate(frames, values, count, start)
+    if motion is None:
+        return local
+    rel = local - np.asarray(motion.anchor)
+    if motion.scale is not None:
+        rel = rel * (interpolate(motion.scale.frames, motion.scale.values[:, None, :], count, start) / 100.0)
+    if motion.rotation is not None:
+        angle = np.radians(interpolate(motion.rotation.frames, motion.rotation.values[:, :, None], count, start))
+        cos, sin = np.cos(angle[..., 0]), np.sin(angle[..., 0])
+        rel = np.stack([cos * rel[..., 0] - sin * rel[..., 1], sin * rel[..., 0] + cos * rel[..., 1]], axis=-1)
+    return rel + interpolate(motion.position.frames, motion.position.values[:, None, :], count, start)
+
+
+def _fit(kind: str, rel: np.ndarray, mean: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Per-frame rotation (radians) and scale (frames, 2) taking the mean shape to each frame."""
+    if kind == "translate":
+        return None, None
+    if kind == "similarity":
+        zm = mean[:, 0] + 1j * mean[:, 1]
+        z = rel[..., 0] + 1j * rel[..., 1]
+        denom = float(np.vdot(zm, zm).real)
+        if denom <= 0:
+            return None, None
+        gain = (np.conj(zm)[None, :] * z).sum(axis=1) / denom
+        size = np.clip(np.abs(gain), MIN_SCALE, MAX_SCALE)
+        return np.unwrap(np.angle(gain)), np.stack([size, size], axis=-1)
+    extent = (mean**2).sum(axis=0)  # per axis
+    safe = np.where(extent > 1e-9, extent, 1.0)
+    scale = np.where(extent > 1e-9, (rel * mean[None]).sum(axis=1) / safe, 1.0)
+    return None, np.clip(scale, MIN_SCALE, MAX_SCALE)
+
+
+def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Motion, Keys]]:
+    """Candidate (transform, residual keyframes) pairs for one shape: every kind and share.
+
+    The transform is the least-squares map of the shape's mean outline (centred) onto each
+    frame's; the residual is each frame mapped back through the transform it will be drawn
+    with, so the two together give the frame back exactly. The position is the centroid.
+    Budgets: the transform's share splits evenly over its properties (an angle error of e
+    radians, or a scale error of e, moves a point by at most the shape's radius times e); the
+    residual gets the rest, shrunk by the largest scale, since the transform magnifies it.
+    """
+    fine = places + 1
+    centre = points.mean(axis=1)  # (frames, 2)
+    rel = points - centre[:, None, :]
+    mean = rel.mean(axis=0)
+    anchor = (round(float(centre[0, 0]), fine) + 0.0, round(float(centre[0, 1]), fine) + 0.0)
+    radius = np.abs(mean).max(axis=0) * 1.5 + 1.0  # per axis, with room for frames larger than the mean
+    candidates: list[tuple[Motion, Keys]] = []
+    for kind in KINDS:
+        angle, scale = _fit(kind, rel, mean)
+        if kind != "translate" and scale is None:
+            continue
+        local = rel
+        if angle is not None:
+            cos, sin = np.cos(-angle)[:, None], np.sin(-angle)[:, None]
+            local = np.stack([cos * local[..., 0] - sin * local[..., 1], sin * local[..., 0] + cos * local[..., 1]], axis=-1)
+        if scale is not None:
+            local = local / scale[:, None, :]
+        local = local + np.asarray(anchor)
+        parts = 1 + (angle is not None) + (scale is not None)
+        stretch = 1.0 if scale is None else float(scale.max())
+        for share in SHARES:
+            each = (share * budget - rounding_error(fine)) / parts
+            if each <= 0:
+                continue
+            position = _keys(centre, np.ones(2), each, fine)
+            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, ANGLE_PLACES)
+            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, SCALE_PLACES)
+            motion = Motion(anchor, position, rotation, scaled)
+            frames = reduce_keyframes(local, (1.0 - share) * budget / stretch)
+            candidates.append((motion, Keys(frames, np.round(local[list(frames)], places) + 0.0)))
+    return candidates
+
+
+def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, places: int) -> Keys:
+    """Keyframes of a (frames, d) series whose error of one unit in column j moves a point by
+    ``px_per_unit[j]`` px, within ``budget`` px, rounded to ``places``."""
+    weighted = series * px_per_unit
+    pseudo = weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1)
+    frames = reduce_keyframes(pseudo[:, None, :], budget)
+    return Keys(frames, np.round(series[list(frames)], places) + 0.0)
