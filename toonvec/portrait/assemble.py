@@ -52,6 +52,8 @@ class PortraitReport:
     warnings: tuple[str, ...]
     bald: bool
     grey: bool
+    #: The similarity from photo pixels to model units, as a 2x3 matrix's rows: where each point came from.
+    photo_to_canvas: tuple[tuple[float, float, float], tuple[float, float, float]]
 
     def summary(self) -> str:
         x0, y0, x1, y1 = (round(v) for v in self.box)
@@ -108,8 +110,11 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
                                      base_model, base_unit, fit)
     data["style"] = build_style(palette, data["style"], grey=sitting.grey, bald=outline.bald)
     model = model_from_dict(data, source="")
+    linear = k * regions.matrix[:, :2]
+    shift = base_mid + k * (regions.matrix[:, 2] - work_mid)
+    matrix = tuple(tuple(float(v) for v in (*linear[i], shift[i])) for i in range(2))
     report = PortraitReport(sitting.path, sitting.box, sitting.eye_distance, palette, tuple(warnings),
-                            outline.bald, sitting.grey)
+                            outline.bald, sitting.grey, matrix)
     return model, report
 
 
@@ -119,8 +124,8 @@ def _neutralise(points: dict[str, Point], base: FaceModel) -> None:
         gap = points["2.3"][1] - points["2.2"][1]
         points["2.3"] = points["2.2"]
         points["8.2"] = (points["8.2"][0], points["8.2"][1] - gap)
-        for name in ("2.1", "2.13", "2.14"):
-            points[name] = (points[name][0], points[name][1] - JAW_SHARE * gap)
+        for name, share in (("2.1", JAW_SHARE), ("2.13", JAW_SHARE / 2), ("2.14", JAW_SHARE / 2)):
+            points[name] = (points[name][0], points[name][1] - share * gap)
     closed = lid_gap(points) < 0.12
     ratio = base.parameters.eye_height / base.inter_ocular
     unit = float(np.hypot(*np.subtract(*eye_centres(points))))

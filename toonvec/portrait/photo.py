@@ -20,9 +20,9 @@ from ..contracts import Point
 from ..errors import ClipError, NoFaceError, UsageError
 from .segment import eye_centres
 
-#: Smallest distance between the eye centres, in pixels, a model is built from (below it the
-#: lids and lips are a few pixels each and their measures are noise).
-MIN_EYE_DISTANCE = 32.0
+#: Smallest distance between the eye centres, in pixels, a model is built from (a face about
+#: 90 px wide; below it the lids and lips are a few pixels each and their measures are noise).
+MIN_EYE_DISTANCE = 40.0
 #: Head turn (degrees of yaw) past which a photo is refused; past :data:`WARN_YAW` it is warned of.
 MAX_YAW = 30.0
 WARN_YAW = 12.0

@@ -1,0 +1,274 @@
+"""toonvec model: a face model from one photo (#10), on real public-domain portraits.
+
+Photos, none committed: scikit-image's ``astronaut.png`` (Eileen Collins, NASA; public domain),
+matplotlib's ``grace_hopper.jpg`` (Grace Hopper, US Navy; public domain: glasses and a cap) and
+the shared ``portrait-obama.jpg`` (White House; public domain: smiling with teeth, the
+not-neutral case). Each model must validate, draw, drive the shared clip in every format, put
+its points back on the photo's landmarks, take the photo's skin and hair colours, and the hair
+outlines must differ the way the photos do.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from conftest import SHARED_DATA
+from players import MIN_IOU, agreement, rlottie_frame, schema_errors
+
+import toonvec
+from toonvec.cli import main
+from toonvec.draw import draw_face
+from toonvec.formats.raster import render_rgba
+from toonvec.model import load_model
+
+#: Named points the photo gives unchanged (the lids, pupils, inner lips, lower lip, chin and jaw
+#: angles are made neutral: pupils centred between the lids, an open mouth closed, the jaw up).
+MEASURED = ("3.8", "3.12", "3.7", "3.11", "4.2", "4.4", "4.4a", "4.6", "4.1", "4.3", "4.3a", "4.5",
+            "9.1", "9.2", "9.3", "9.4", "9.5", "9.15", "8.3", "8.4", "8.1", "8.9", "8.10",
+            "10.9", "10.10")
+
+
+def _need(module: str):
+    try:
+        return __import__(module)
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail(f"{module} is missing: the test extra installs it")
+        pytest.skip(f"{module} is not installed (pip install -e '.[test]')")
+
+
+@pytest.fixture(scope="module")
+def photos(tmp_path_factory) -> dict[str, Path]:
+    """The portraits as files: astronaut from scikit-image, Grace Hopper from matplotlib, Obama from ../shared."""
+    _need("skimage")
+    _need("matplotlib")
+    from matplotlib import cbook
+    from skimage import data
+
+    folder = tmp_path_factory.mktemp("photos")
+    cv2.imwrite(str(folder / "astronaut.png"), cv2.cvtColor(data.astronaut(), cv2.COLOR_RGB2BGR))
+    hopper = folder / "grace_hopper.jpg"
+    hopper.write_bytes(Path(cbook.get_sample_data("grace_hopper.jpg", asfileobj=False)).read_bytes())
+    out = {"astronaut": folder / "astronaut.png", "hopper": hopper}
+    obama = SHARED_DATA / "portrait-obama.jpg"
+    if obama.is_file():
+        out["obama"] = obama
+    elif os.environ.get("CI"):
+        pytest.fail(f"{obama} is missing: CI must have ../shared/data")
+    return out
+
+
+@pytest.fixture(scope="module")
+def built(photos, tmp_path_factory) -> dict[str, tuple]:
+    """Each photo's model file, model, report and preview, made through the library entry point."""
+    folder = tmp_path_factory.mktemp("models")
+    out = {}
+    for name, photo in photos.items():
+        model, report = toonvec.build_model(photo, folder / f"{name}.json", preview=folder / f"{name}.png")
+        out[name] = (folder / f"{name}.json", model, report, folder / f"{name}.png")
+    return out
+
+
+def _to_photo(report, point) -> np.ndarray:
+    a = np.array(report.photo_to_canvas)
+    return np.linalg.solve(a[:, :2], np.asarray(point, float) - a[:, 2])
+
+
+def _lab(colour) -> np.ndarray:
+    bgr = np.array([[colour]], np.uint8) if not isinstance(colour, str) else np.array(
+        [[[int(colour[5:7], 16), int(colour[3:5], 16), int(colour[1:3], 16)]]], np.uint8)
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2LAB)[0, 0].astype(float) * (100 / 255, 1, 1) - (0, 128, 128)
+
+
+def test_each_model_validates_loads_and_draws(built):
+    for name, (path, model, report, preview) in built.items():
+        again = load_model(path)  # schema and canvas checks, as for any model file
+        assert again.points == model.points and again.style == model.style, name
+        drawing = draw_face(again)
+        ink = render_rgba(drawing)[..., 3] > 0
+        assert ink.mean() > 0.2, name
+        shown = cv2.imread(str(preview))
+        assert shown is not None and shown.shape[:2] == (again.height, again.width), name
+        assert report.summary().startswith("face at "), name
+
+
+def test_points_lie_on_the_photo_landmarks(built, photos):
+    from toonvec.tracker import track_clip
+
+    for name, (_, model, report, _) in built.items():
+        seen = next(o for o in track_clip(photos[name], smoothing=False).frames if o.found)
+        unit = report.eye_distance
+        errors = {n: float(np.hypot(*(_to_photo(report, model.points[n]) - seen.points[n]))) / unit for n in MEASURED}
+        worst = max(errors, key=errors.get)
+        assert errors[worst] < 0.03, (name, worst, errors[worst])
+
+
+def test_skin_and_hair_colours_are_the_photos(built, photos):
+    for name in ("astronaut", "obama"):
+        if name not in built:
+            continue
+        _, model, report, _ = built[name]
+        image = cv2.imread(str(photos[name]))
+        unit = report.eye_distance
+
+        def patch(point, radius=0.08) -> np.ndarray:
+            x, y = _to_photo(report, point)
+            r = max(2, round(radius * unit))
+            pixels = image[round(y) - r:round(y) + r, round(x) - r:round(x) + r].reshape(-1, 3)
+            return np.median(pixels, axis=0)
+
+        p = model.points
+        for side in (("3.8", "8.4"), ("3.7", "8.3")):  # the cheek: halfway from the eye's corner to the mouth's
+            cheek = ((p[side[0]][0] + p[side[1]][0]) / 2, (p[side[0]][1] + p[side[1]][1]) / 2)
+            distance = np.linalg.norm(_lab(patch(cheek).astype(np.uint8)) - _lab(model.style["skin"].fill))
+            assert distance < 14, (name, "skin", distance)
+        crown = (p["11.1"][0], p["11.1"][1] + 0.35 * (p["hair.9"][1] - p["11.1"][1]))  # above the hairline
+        distance = np.linalg.norm(_lab(patch(crown).astype(np.uint8)) - _lab(model.style["hair"].fill))
+        assert distance < 25, (name, "hair", distance)
+
+
+def _hair_mask(model) -> np.ndarray:
+    return render_rgba(draw_face(model).only("hair"))[..., 3] > 0
+
+
+def test_hair_outlines_differ_as_the_photos_do(built):
+    """Collins' full, rounded hair stands out past her face at the temples; Obama's is cropped close
+    to the skull; Grace Hopper's cap is flat-topped. Checked on the drawn hair."""
+    masks = {name: _hair_mask(model) for name, (_, model, _, _) in built.items()}
+    names = sorted(masks)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            union = (masks[a] | masks[b]).sum()
+            assert (masks[a] & masks[b]).sum() / union < 0.8, (a, b)
+
+    def width_at_brows(name: str) -> float:
+        model = built[name][1]
+        row = round(min(model.points["4.4"][1], model.points["4.3"][1]))
+        cols = np.nonzero(masks[name][row])[0]
+        return (cols.max() - cols.min()) / model.inter_ocular
+
+    if "obama" in built:
+        assert width_at_brows("astronaut") > width_at_brows("obama") + 0.2
+
+
+def test_a_greyscale_photo_gives_a_grey_palette(photos, tmp_path):
+    grey = tmp_path / "grey.png"
+    cv2.imwrite(str(grey), cv2.cvtColor(cv2.imread(str(photos["astronaut"])), cv2.COLOR_BGR2GRAY))
+    model, report = toonvec.build_model(grey)
+    assert report.grey
+    for key, style in model.style.items():
+        for colour in (style.fill, style.stroke):
+            if colour is not None:
+                r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+                assert max(r, g, b) - min(r, g, b) <= 2, (key, colour)
+
+
+def test_warnings_say_what_the_photo_is(built):
+    assert any("mouth open" in w for w in built["astronaut"][2].warnings) is True
+    assert any("glasses" in w for w in built["hopper"][2].warnings)
+    assert not any("glasses" in w for w in built["astronaut"][2].warnings)
+    if "obama" in built:
+        assert any("smiling" in w for w in built["obama"][2].warnings)
+        assert not any("glasses" in w for w in built["obama"][2].warnings)
+
+
+def test_the_model_drives_the_clip_in_every_format(built, obama_track, tmp_path):
+    from toonvec.formats.registry import exporters
+    from toonvec.tracker import save_track
+
+    track = tmp_path / "obama.track.json"
+    save_track(obama_track, track)
+    model_file = built["astronaut"][0]
+    model = load_model(model_file)
+    for exporter in exporters().values():
+        if exporter.name == "m4a":
+            continue  # sound only: no face in it
+        out = tmp_path / (f"out-{exporter.name}" + (exporter.extensions[0] if exporter.extensions else ""))
+        extra = {"player_url": "lottie.min.js"} if exporter.name == "lottie-html" else {}
+        report = toonvec.export(track, out, format=exporter.name, model=str(model_file), **extra)
+        assert out.exists() and report.frames == 60, exporter.name
+    doc = json.loads((tmp_path / "out-lottie.json").read_text())
+    assert schema_errors(doc) == []
+    sticker = json.loads(gzip.decompress((tmp_path / "out-tgs.tgs").read_bytes()))
+    assert schema_errors(sticker) == []
+    from toonvec.pipeline import animation_from_track, load_source
+
+    anim = animation_from_track(load_source(track), model, size=512)
+    reference = render_rgba(list(anim.frames())[40])
+    assert agreement(rlottie_frame(doc, 40, 512, 512), reference) >= MIN_IOU
+    frames = sorted((tmp_path / "out-png-frames").glob("frame_*.png"))
+    assert len(frames) == 60
+    video = cv2.VideoCapture(str(tmp_path / "out-mp4.mp4"))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 60
+    video.release()
+
+
+def test_a_frame_of_a_clip(obama_clip, tmp_path):
+    model, report = toonvec.build_model(obama_clip, frame=48)
+    assert report.eye_distance > 40 and len(model.points) == 72
+
+
+def _run(capsys, *argv) -> tuple[int, list[str]]:
+    code = main(list(map(str, argv)))
+    lines = [line for line in capsys.readouterr().err.splitlines() if line]
+    return code, lines
+
+
+def test_bad_photos_are_one_line_naming_the_photo(photos, tmp_path, capsys):
+    astronaut = cv2.imread(str(photos["astronaut"]))
+    text = tmp_path / "notes.jpg"
+    text.write_text("not a picture")
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((400, 400, 3), 128, np.uint8))
+    small = tmp_path / "small.png"
+    cv2.imwrite(str(small), cv2.resize(astronaut, None, fx=0.88, fy=0.88, interpolation=cv2.INTER_AREA))
+    pair = tmp_path / "pair.png"
+    cv2.imwrite(str(pair), cv2.hconcat([astronaut, astronaut]))
+    cases = [
+        (text, (), 3, "notes.jpg"),
+        (tmp_path / "missing.jpg", (), 3, "no such file"),
+        (blank, (), 4, "no face found"),
+        (small, (), 2, "too small"),
+        (pair, (), 2, "several faces"),
+        (photos["astronaut"], ("--face", "3"), 4, "there is no face 3"),
+        (photos["astronaut"], ("--frame", "2"), 3, "has no frame 2"),
+        (photos["hopper"], ("--strict",), 2, "glasses"),
+    ]
+    for photo, extra, code, words in cases:
+        out = tmp_path / "me.json"
+        got, lines = _run(capsys, "model", photo, "-o", out, *extra)
+        assert got == code and len(lines) == 1, (photo, extra, got, lines)
+        assert str(photo.name) in lines[0] and words in lines[0], lines
+        assert not out.exists() and not list(tmp_path.glob(".*me*")), (photo, extra)
+
+
+def test_several_faces_with_face_picks_one(photos, tmp_path):
+    pair = tmp_path / "pair.png"
+    astronaut = cv2.imread(str(photos["astronaut"]))
+    cv2.imwrite(str(pair), cv2.hconcat([astronaut, astronaut]))
+    _, report = toonvec.build_model(pair, face=1)
+    assert report.box[0] > astronaut.shape[1] or report.box[2] < astronaut.shape[1]
+
+
+def test_outputs_are_checked_before_any_work(photos, tmp_path, capsys):
+    photo = tmp_path / "me.png"
+    photo.write_bytes(photos["astronaut"].read_bytes())
+    before = photo.read_bytes()
+    out = tmp_path / "me.json"
+    out.write_text("mine")
+    code, lines = _run(capsys, "model", photo, "-o", out)
+    assert code == 2 and "already exists" in lines[0] and out.read_text() == "mine"
+    code, lines = _run(capsys, "model", photo, "-o", tmp_path / "new.json", "--preview", photo, "--force")
+    assert code == 2 and "input" in lines[0] and photo.read_bytes() == before
+    assert not (tmp_path / "new.json").exists()
+    code, lines = _run(capsys, "model", photo, "-o", tmp_path / "me.txt")
+    assert code == 2 and ".json" in lines[0]
+    code, lines = _run(capsys, "model", photo, "-o", out, "--force", "--preview", tmp_path / "me.svg")
+    assert code == 0 and len(lines) == 1 and "-> " in lines[0]
+    assert load_model(out).name == "me" and b"<svg" in (tmp_path / "me.svg").read_bytes()
