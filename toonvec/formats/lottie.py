@@ -25,7 +25,7 @@ import numpy as np
 from ..contracts import Animation, ExportReport, ProgressCallback
 from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
-from .tracks import split_contours
+from .tracks import ShapeTrack, split_contours
 
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
 BODYMOVIN_VERSION = "5.7.0"
@@ -188,7 +188,7 @@ class GroupTransform:
     position: Static | Animated = Static(value=(0, 0))
     scale: Static | Animated = Static(value=(100, 100))
     rotation: Static | Animated = Static(value=0)
-    opacity: Static = Static(value=100)
+    opacity: Static | Animated = Static(value=100)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -274,8 +274,22 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
         items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
     if shape.fill:
         items.append(Fill(colour=colour(shape.fill)))
-    items.append(_motion_transform(keys.motion))
+    items.append(dataclasses.replace(_motion_transform(keys.motion), opacity=_opacity(keys.track)))
     return Group(name=shape.name, items=items)
+
+
+def _opacity(track: ShapeTrack) -> Static | Animated:
+    """The shape's opacity in percent; a swap layer's steps are held from one frame to the next."""
+    steps = track.opacity_steps()
+    frames: list[int] = []
+    values: list[list[float]] = []
+    for k, (frame, value) in enumerate(steps):
+        if k and frame - 1 > frames[-1]:  # the old value up to the frame before the swap
+            frames.append(frame - 1)
+            values.append(values[-1])
+        frames.append(frame)
+        values.append([round(value * 100, 1)])
+    return Static(value=values[0][0]) if len(frames) == 1 else _keyframes(frames, values)
 
 
 def _motion_transform(motion: Motion | None) -> GroupTransform:

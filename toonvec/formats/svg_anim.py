@@ -60,6 +60,16 @@ def _animate(
     etree.SubElement(parent, f"{{{SVG_NS}}}{tag}", attrib={**attrib, **keyed})
 
 
+def _animate_opacity(element: etree._Element, keys: ShapeKeys, timing: dict[str, str], frame_count: int) -> None:
+    """A shape shown and hidden in turns (an artist's blink layer, mouth shapes): discrete opacity steps."""
+    steps = keys.track.opacity_steps()
+    if len(steps) > 1:
+        frames = tuple(f for f, _ in steps)
+        values = [fmt(v, 3) for _, v in steps]
+        what = {"attributeName": "opacity", **timing, "calcMode": "discrete"}
+        _animate(element, "animate", what, frames, values, frame_count)
+
+
 def animated_svg(plan: KeyframePlan) -> bytes:
     """The plan as one SVG document (deterministic: same plan, same bytes); paths morph, so a
     plan whose shapes move through transforms (``motion=True``) is refused."""
@@ -84,6 +94,7 @@ def animated_svg(plan: KeyframePlan) -> bytes:
             values = [keyframe_path_data(keys, k, plan.places) for k in range(len(keys.frames))]
             attrs = {"id": shape.name, "d": values[0], **shape_attributes(shape)}
             element = etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
+            _animate_opacity(element, keys, timing, tracks.frame_count)
             if keys.static:
                 continue
             _animate(element, "animate", {"attributeName": "d", **timing}, keys.frames, values, tracks.frame_count)
