@@ -184,6 +184,25 @@ def test_the_sound_beside_never_replaces_an_input(clips, tmp_path, capsys):
     assert clip.read_bytes() == before and not (tmp_path / "talk.svg").exists()
 
 
+def test_a_run_whose_sound_fails_leaves_no_output(clips, tmp_path):
+    """The outputs of one run appear together: the Lottie is not kept when the sound beside it fails."""
+    from toonvec.job import make_job
+    from toonvec.pipeline import run
+
+    clip = tmp_path / "clip.mp4"
+    clip.write_bytes(clips["tone"].read_bytes())
+    track = tmp_path / "t.json"
+    data = json.loads(clips["tone.json"].read_text())
+    data["clip"]["path"] = str(clip)
+    track.write_text(json.dumps(data))
+    job = make_job(track, tmp_path / "talk.json", audio=True)
+    assert [o.path.name for o in job.outputs] == ["talk.json", "talk.m4a"]
+    clip.write_bytes(clips["silent"].read_bytes())  # the sound is gone by the time it is written
+    with pytest.raises(ExportError, match="no sound"):
+        run(job)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["clip.mp4", "t.json"]
+
+
 def test_sound_asked_of_a_clip_without_any_is_refused(clips, tmp_path, capsys):
     assert _export(clips["silent.json"], "-o", tmp_path / "a.json", "--audio") == UsageError.exit_code
     assert _export(clips["silent.json"], "-o", tmp_path / "a.m4a") == UsageError.exit_code
@@ -201,8 +220,9 @@ def test_a_sound_without_picture_is_not_a_clip(clips, tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("target", ["x.mp4", "x.html", "x.json"])
-def test_a_full_disk_is_an_error_and_leaves_nothing(clips, tmp_path, target):
+@pytest.mark.parametrize(("target", "extra"), [("x.mp4", ()), ("x.html", ()), ("x.html", ("--audio",)),
+                                             ("x.json", ("--audio",))])
+def test_a_full_disk_is_an_error_and_leaves_nothing(clips, tmp_path, target, extra):
     """A file-size limit (as on a full disk): the encoder's failure is one line, exit 8, nothing left."""
 
     def limit() -> None:
@@ -210,11 +230,11 @@ def test_a_full_disk_is_an_error_and_leaves_nothing(clips, tmp_path, target):
 
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(clips["tone.json"]), "-o",
-                             str(tmp_path / target), "--audio", "-q"], capture_output=True, text=True,
+                             str(tmp_path / target), *extra, "-q"], capture_output=True, text=True,
                             preexec_fn=limit, timeout=300, env=env)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == ExportError.exit_code and len(lines) == 1, result.stderr
-    assert str(tmp_path) in lines[0]
+    assert lines[0].startswith(f"toonvec: error: {tmp_path}"), lines
     assert list(tmp_path.iterdir()) == []
 
 

@@ -18,6 +18,7 @@ import math
 import os
 import warnings
 from collections.abc import Iterator, Mapping
+from contextlib import ExitStack
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -173,10 +174,14 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
                                      neutral_frame=job.neutral_frame, with_source=with_source)
     model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
     reports = []
-    for output in job.outputs:
-        with placed(output.path, replace=output.replace, directory=output.exporter.directory) as private:
+    # Every output is written under its private name before any is put in place, so a run that
+    # fails part-way (the sound beside a Lottie on a full disk) leaves none of them.
+    with ExitStack() as outputs:
+        for output in job.outputs:
+            private = outputs.enter_context(placed(output.path, replace=output.replace,
+                                                   directory=output.exporter.directory))
             with Progress(animation.frame_count, progress, output.exporter.name) as bar:
                 report = output.exporter.export(animation, private, output.options, bar.update)
-        reports.append(replace(report, path=str(output.path), warnings=track.warnings + model_warnings, blinks=track.blinks,
-                               unreliable=track.unreliable))
+            reports.append(replace(report, path=str(output.path), warnings=track.warnings + model_warnings,
+                                   blinks=track.blinks, unreliable=track.unreliable))
     return tuple(reports)

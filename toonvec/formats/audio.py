@@ -73,11 +73,12 @@ def has_sound(clip: str | Path) -> bool:
     return streams is not None and bool(streams.audio)
 
 
-def write_sound(sound: Sound, path: str | Path) -> None:
-    """The sound's window as an AAC ``.m4a`` at ``path`` (a private name: the caller places it)."""
+def write_sound(sound: Sound, path: str | Path, *, output: str | Path | None = None) -> None:
+    """The sound's window as an AAC ``.m4a`` at ``path`` (a private name: the caller places it);
+    an error names ``output``, the file the user asked for, when the sound is only part of it."""
     arguments = [*sound.inputs(), "-map", "0:a:0", "-vn", *sound.codec_arguments(),
                  "-movflags", "+faststart", "-f", "mp4", ffmpeg.url(path)]
-    ffmpeg.encode(arguments, path)
+    ffmpeg.encode(arguments, path if output is None else output)
 
 
 def export_m4a(

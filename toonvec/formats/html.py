@@ -8,8 +8,9 @@ URL the user gives (toonvec never fetches it).
 
 The sound leads: a few lines of script make the drawing follow the audio
 element's play, pause, seek and end, and correct it whenever it drifts by more
-than a frame; a click on the drawing plays or pauses the sound. A page
-without sound just plays the animation, looping.
+than a frame; a click on the drawing plays or pauses the sound. The page's
+player (``show(t)``, ``time()``, ``play()``, ``pause()``) is ``window.toonvec``,
+for a page's own controls. A page without sound just plays the animation, looping.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ audio.addEventListener("ended", () => { player.pause(); show(LAST); });
 document.getElementById("toonvec-player").addEventListener("click", () => (audio.paused ? audio.play() : audio.pause()));
 player.pause();
 show(0);
+window.toonvec = player;
 """
 
 _SVG_PLAYER = """
@@ -87,7 +89,7 @@ class LottiePageOptions(PageOptions):
     player_url: str = ""
 
 
-def _sound_source(animation: Animation, options: PageOptions) -> str | None:
+def _sound_source(animation: Animation, options: PageOptions, path: Path) -> str | None:
     """The ``src`` of the audio element: the file beside the page, or the sound as a data URI."""
     if not options.audio:
         return None
@@ -98,7 +100,7 @@ def _sound_source(animation: Animation, options: PageOptions) -> str | None:
         return None
     with tempfile.TemporaryDirectory(prefix="toonvec-sound.") as folder:
         file = Path(folder) / f"sound{EXTENSION}"
-        write_sound(sound, file)
+        write_sound(sound, file, output=path)
         data = file.read_bytes()
     return f"data:{MIME};base64,{base64.b64encode(data).decode('ascii')}"
 
@@ -144,7 +146,7 @@ def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, playe
 def export_html(animation: Animation, path: str | Path, options: PageOptions = PageOptions(),
                 progress: ProgressCallback | None = None) -> ExportReport:
     """Write the page with the animated SVG inline (see the module's docstring)."""
-    src = _sound_source(animation, options)
+    src = _sound_source(animation, options, Path(path))
     return export_plan(animation, path, KeyframeOptions(options.tolerance), progress, format="html",
                        encode=lambda plan: svg_page(plan, animation, src))
 
@@ -154,6 +156,6 @@ def export_lottie_html(animation: Animation, path: str | Path, options: LottiePa
     """Write the page that plays the Lottie document with lottie-web from ``options.player_url``."""
     if not options.player_url:
         raise ExportError("a lottie-html page needs the URL of lottie-web's player (--player-url)", path=path)
-    src = _sound_source(animation, options)
+    src = _sound_source(animation, options, Path(path))
     return export_plan(animation, path, KeyframeOptions(options.tolerance), progress, format="lottie-html",
                        encode=lambda plan: lottie_page(plan, animation, src, options.player_url))
