@@ -36,6 +36,9 @@ TEETH_FROM = 0.08
 TEETH_MAX = 0.14
 #: Widest point of a tapered line, as a multiple of its style's stroke width.
 TAPER_WEIGHT = 1.5
+#: Width left at the tips of a tapered line (share of its widest): blunt, like a brush's, never a
+#: sub-pixel point that renderers would anti-alias each their own way.
+TIP = 0.45
 #: The upper lid's line, heavier than the eye's outline.
 LID_WEIGHT = 2.4
 #: The catch-light: radius and offset (up and towards the image's left) as shares of the iris radius.
@@ -78,9 +81,9 @@ def nose(painter: Painter, pts: Mapping[str, Point], mid_y: float) -> None:
     rise = y4 - p["9.14"][1]
     d = (x4 + (x5 - x4) / 6.0, y4 + (y5 - y4) / 6.0 - rise / 3.0)
     e = (x5 + (x4 - x5) / 6.0, y5 + (y4 - y5) / 6.0 - rise / 4.0)
-    line(painter, "nose", "nose-bridge", "nose", (p["9.6"], c, p["9.14"], p["9.2"], p["9.4"]), end=0.35)
-    line(painter, "nose", "nose-left-wing", "nose", (p["9.13"], p["9.1"], p["9.5"]), start=0.2, end=0.35)
-    line(painter, "nose", "nose-bottom", "nose", (d, p["9.15"], e), weight=0.9 * TAPER_WEIGHT)
+    line(painter, "nose", "nose-bridge", "nose", (p["9.6"], c, p["9.14"], p["9.2"], p["9.4"]), start=TIP, end=TIP)
+    line(painter, "nose", "nose-left-wing", "nose", (p["9.13"], p["9.1"], p["9.5"]), start=TIP, end=TIP)
+    line(painter, "nose", "nose-bottom", "nose", (d, p["9.15"], e), start=TIP, end=TIP)
 
 
 def eyebrows(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
@@ -119,7 +122,7 @@ def eyes(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
                 painter.add(part, f"{part}-{name}", style_key, partial(draw_segments, segments=disc, closed=True),
                             stroke=False)
         painter.add(part, f"{part}-outline", "eye", outline, fill=False)
-        line(painter, part, f"{part}-lid", "eye", top, start=0.25, end=0.1, weight=LID_WEIGHT)
+        line(painter, part, f"{part}-lid", "eye", top, start=TIP, end=TIP, weight=LID_WEIGHT)
 
 
 class LidBounds:

@@ -26,6 +26,11 @@ from ..errors import ExportError
 SUPERSAMPLE = 8
 #: Fixed-point bits OpenCV uses for sub-pixel vertex positions.
 SHIFT_BITS = 4
+#: Fills thinner than this on average (pixels; twice the area over the perimeter) take
+#: ``THIN_SUPERSAMPLE`` samples per pixel: a 3 px tapered nose line in resvg went from IoU
+#: 0.944 to 0.98 against this raster (tests/test_render_svg.py, measured).
+THIN_FILL = 6.0
+THIN_SUPERSAMPLE = 24
 #: Longest flattened chord, in output pixels.
 MAX_CHORD = 0.75
 
@@ -91,7 +96,7 @@ def _coverage(shape: Shape, polys: list[tuple[np.ndarray, bool]], kind: str, siz
     y1 = min(height, math.ceil(allpts[:, 1].max() + pad))
     if x1 <= x0 or y1 <= y0:
         return None
-    ss = SUPERSAMPLE if kind == "fill" else _stroke_supersample(shape.stroke_width)
+    ss = _fill_supersample(polys) if kind == "fill" else _stroke_supersample(shape.stroke_width)
     mask = np.zeros(((y1 - y0) * ss, (x1 - x0) * ss), dtype=np.uint8)
     # OpenCV puts pixel centres on integers, SVG and Lottie on half-integers:
     # shift by half a supersampled pixel so both mean the same geometry.
@@ -105,6 +110,15 @@ def _coverage(shape: Shape, polys: list[tuple[np.ndarray, bool]], kind: str, siz
             cv2.polylines(mask, [pts], closed, 255, thickness=thickness, lineType=cv2.LINE_8, shift=SHIFT_BITS)
     small = cv2.resize(mask, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
     return small.astype(np.float32) / 255.0, x0, y0
+
+
+def _fill_supersample(polys: list[tuple[np.ndarray, bool]]) -> int:
+    """More samples for thin fills (a tapered line): OpenCV fills every sample an edge touches,
+    which widens a fill by about half a sample on each side, a share that grows as it thins."""
+    area = sum(abs(cv2.contourArea(p.astype(np.float32))) for p, _ in polys)
+    perimeter = sum(cv2.arcLength(p.astype(np.float32), True) for p, _ in polys)
+    mean_width = 2.0 * area / max(perimeter, 1e-9)
+    return THIN_SUPERSAMPLE if mean_width < THIN_FILL else SUPERSAMPLE
 
 
 def _nearest_odd(value: float) -> int:
