@@ -103,7 +103,10 @@ def draw_model(
     background: str | None = None,
     force: bool = False,
 ) -> Path:
-    """Draw a model's neutral face, frontal or turned by ``turn`` (model units), as SVG or PNG.
+    """Draw a model's neutral face, frontal or turned by ``turn`` degrees of yaw, as SVG or PNG.
+
+    A positive ``turn`` faces the image's left (the subject's right); ``MAX_YAW`` (30)
+    reaches the model's largest turn.
 
     The extension of ``output`` picks the format; ``background`` (``#rrggbb``) fills a PNG.
     """
@@ -114,10 +117,11 @@ def draw_model(
     from .formats.raster import write_png
     from .formats.svg import write_svg
     from .job import check_size, model_inputs
+    from .model.facemodel import MAX_YAW
 
     check_size(size)
-    if not (isinstance(turn, (int, float)) and math.isfinite(turn)):
-        raise OptionError("turn", "a finite number of model units", turn)
+    if not (isinstance(turn, (int, float)) and math.isfinite(turn) and abs(turn) <= MAX_YAW):
+        raise OptionError("turn", f"degrees of head yaw from {-MAX_YAW:g} to {MAX_YAW:g}", turn)
     if background is not None and not _is_colour(background):
         raise OptionError("background", "a colour like #ffffff", background)
     target = Path(output)
@@ -127,7 +131,7 @@ def draw_model(
     face_model = model if isinstance(model, FaceModel) else load_model(model)
     check_output_path(target, force=force, inputs=model_inputs(face_model))
     replace = os.path.lexists(target)  # allowed by the check; otherwise created exclusively
-    drawing = draw_face(face_model, Pose(face_model.points, turn=turn), size=size)
+    drawing = draw_face(face_model, Pose(face_model.points, turn=face_model.turn_for_yaw(turn)), size=size)
     with placed(target, replace=replace, directory=False) as private:
         if suffix == ".svg":
             write_svg(drawing, private)
