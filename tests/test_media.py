@@ -46,12 +46,13 @@ def clips(obama_clip: Path, obama_track, tmp_path_factory) -> dict[str, Path]:
     folder = tmp_path_factory.mktemp("clips")
     tone = f"aevalsrc='if(lt(t,{SWITCH}),sin(2*PI*{LOW}*t),sin(2*PI*{HIGH}*t))*0.5':s={RATE}:d=2.2"
     made = {"obama": obama_clip, "tone": folder / "tone.mp4", "silent": folder / "silent.mp4",
-            "sound-only": folder / "sound-only.m4a"}
+            "sound-only": folder / "sound-only.m4a", "pcm": folder / "pcm.mov"}
     _ffmpeg("-i", str(obama_clip), "-f", "lavfi", "-i", tone, "-map", "0:v", "-map", "1:a", "-c:v", "copy",
             "-c:a", "aac", "-shortest", str(made["tone"]))
+    _ffmpeg("-i", str(made["tone"]), "-map", "0:v", "-map", "0:a", "-c:v", "copy", "-c:a", "pcm_s16le", str(made["pcm"]))
     _ffmpeg("-i", str(obama_clip), "-map", "0:v", "-c:v", "copy", str(made["silent"]))
     _ffmpeg("-f", "lavfi", "-i", tone, "-c:a", "aac", str(made["sound-only"]))
-    for name in ("obama", "tone", "silent"):
+    for name in ("obama", "tone", "silent", "pcm"):
         track = dataclasses.replace(obama_track, clip=dataclasses.replace(obama_track.clip, path=str(made[name])))
         save_track(track, folder / f"{name}.json")
         made[f"{name}.json"] = folder / f"{name}.json"
@@ -128,6 +129,16 @@ def test_a_window_cuts_the_sound_where_it_cuts_the_picture(clips, tmp_path):
     first = 15 / fps  # the first frame at or after 0.5 s
     assert abs(_switch_time(samples) - (SWITCH - first)) <= 1 / fps
     assert abs(_pitch(samples[: RATE // 4]) - LOW) < 10 and abs(_pitch(samples[-RATE // 4:]) - HIGH) < 10
+
+
+def test_a_sound_mp4_cannot_hold_is_encoded_to_aac(clips, tmp_path):
+    out = tmp_path / "from-pcm.mp4"
+    assert ffmpeg.probe(clips["pcm"]).audio == ("pcm_s16le",)
+    assert _export(clips["pcm.json"], "-o", out) == 0
+    assert ffmpeg.probe(out).audio == ("aac",)
+    fps, samples = 30000 / 1001, _pcm(out)
+    assert abs(len(samples) / RATE - 60 / fps) <= 1 / fps
+    assert abs(_switch_time(samples) - SWITCH) <= 1 / fps
 
 
 def test_no_audio_and_a_silent_clip_give_a_silent_preview(clips, tmp_path):
