@@ -42,7 +42,7 @@ def keyframe_path_data(keys: ShapeKeys, index: int, places: int) -> str:
     return pen.data()
 
 
-def key_times(frames: tuple[int, ...], frame_count: int) -> list[float]:
+def key_times(frames: tuple[float, ...], frame_count: int) -> list[float]:
     """keyTimes of the kept frames, plus 1 for the repeated last value."""
     times = [f / frame_count for f in frames]
     if times[-1] < 1.0:
@@ -51,7 +51,7 @@ def key_times(frames: tuple[int, ...], frame_count: int) -> list[float]:
 
 
 def _animate(
-    parent: etree._Element, tag: str, attrib: dict[str, str], frames: tuple[int, ...], values: list[str], frame_count: int
+    parent: etree._Element, tag: str, attrib: dict[str, str], frames: tuple[float, ...], values: list[str], frame_count: int
 ) -> None:
     """A SMIL animation of ``parent`` through ``values`` at the kept ``frames`` (the last value held to the end)."""
     times = key_times(frames, frame_count)
@@ -64,7 +64,9 @@ def _animate_opacity(element: etree._Element, keys: ShapeKeys, timing: dict[str,
     """A shape shown and hidden in turns (an artist's blink layer, mouth shapes): discrete opacity steps."""
     steps = keys.track.opacity_steps()
     if len(steps) > 1:
-        frames = tuple(f for f, _ in steps)
+        # Each step begins half a frame early, so a player seeking to the frame's time (rounded
+        # either way) lands inside it: a discrete animation has no in-between to forgive it.
+        frames = tuple(max(f - 0.5, 0.0) for f, _ in steps)
         values = [fmt(v, 3) for _, v in steps]
         what = {"attributeName": "opacity", **timing, "calcMode": "discrete"}
         _animate(element, "animate", what, frames, values, frame_count)

@@ -1,0 +1,107 @@
+"""Artist's rigs (#11) in the real players: rlottie for Lottie, resvg for the per-frame SVG,
+Chromium for the animated SVG and lottie-web, each held against the OpenCV reference raster.
+
+The characters are animated with obama2s: frame 24 is inside the blink (the
+Character Animator face shows its blink layers), frame 32 has the mouth open
+(its ``Ah`` shape), 45 is turned. Whole face and the moving parts are compared
+by area and colour like the built-ins (tests/players.py; parts on exports at
+0.02 px); for the Character
+Animator face the swapped parts must also show exactly the shape the drawing
+shows, which an ignored opacity would break.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from imaging import PLAYER_ZOOM, downsample, png_to_rgba
+from players import check_capture, only_part, png_file, rlottie_frame, run_browser, svg_only_part
+
+import toonvec
+from toonvec.formats.lottie import export_lottie
+from toonvec.formats.plan import KeyframeOptions
+from toonvec.formats.svg import drawing_to_svg
+from toonvec.formats.svg_anim import export_svg_anim
+from toonvec.pipeline import animation_from_track
+
+RIGS = Path(__file__).resolve().parent.parent / "samples" / "rigs"
+CHECK = (0, 24, 32, 45)
+PARTS = ("face", "left-eye", "right-eye", "mouth", "left-eyebrow")
+CHARACTERS = ("animator-face.svg", "inkscape-male.svg")
+#: Parts are compared on exports this close to the drawings, as tests/test_players.py does.
+TIGHT = KeyframeOptions(tolerance=0.02)
+
+
+@pytest.fixture(scope="module")
+def animations(obama_track):
+    return {name: animation_from_track(obama_track, toonvec.load_model(RIGS / name)) for name in CHARACTERS}
+
+
+def _cases(animations):
+    for name, animation in animations.items():
+        drawings = list(animation.frames())
+        for frame in CHECK:
+            yield name, frame, drawings[frame]
+
+
+@pytest.mark.parametrize("name", CHARACTERS)
+def test_rlottie_plays_the_rig_like_the_reference(animations, tmp_path: Path, name: str) -> None:
+    animation = animations[name]
+    export_lottie(animation, tmp_path / "rig.json")
+    export_lottie(animation, tmp_path / "tight.json", TIGHT)
+    document = json.loads((tmp_path / "rig.json").read_text())
+    tight = json.loads((tmp_path / "tight.json").read_text())
+    drawings = list(animation.frames())
+    failing: dict = {}
+    for frame in CHECK:
+        shown = drawings[frame]
+        check_capture(failing, f"{frame}", rlottie_frame(document, frame, shown.width, shown.height), shown, whole=True)
+        for part in PARTS:
+            capture = rlottie_frame(only_part(tight, part), frame, shown.width, shown.height)
+            check_capture(failing, f"{frame}/{part}", capture, shown.only(part), whole=False)
+    assert not failing, sorted(failing.items())
+
+
+@pytest.mark.parametrize("name", CHARACTERS)
+def test_resvg_draws_every_frame_like_the_reference(animations, name: str) -> None:
+    resvg_py = pytest.importorskip("resvg_py", reason="resvg-py is a test dependency (pip install -e .[test])")
+    drawings = list(animations[name].frames())
+    failing: dict = {}
+    for frame in CHECK:
+        shown = drawings[frame]
+        for part in (None, *PARTS):
+            drawing = shown if part is None else shown.only(part)
+            png = resvg_py.svg_to_bytes(svg_string=drawing_to_svg(drawing).decode(),
+                                        width=drawing.width * PLAYER_ZOOM, height=drawing.height * PLAYER_ZOOM)
+            capture = downsample(png_to_rgba(bytes(png)), drawing.width, drawing.height)
+            check_capture(failing, f"{frame}/{part}", capture, drawing, whole=part is None)
+    assert not failing, sorted(failing.items())
+
+
+def test_chromium_plays_the_rig_in_lottie_web_and_smil(animations, tmp_path: Path) -> None:
+    animation = animations["animator-face.svg"]
+    export_lottie(animation, tmp_path / "rig.json", TIGHT)
+    export_svg_anim(animation, tmp_path / "rig.svg", TIGHT)
+    document = json.loads((tmp_path / "rig.json").read_text())
+    svg = (tmp_path / "rig.svg").read_bytes()
+    drawings = list(animation.frames())
+    items = {}
+    for part in (None, "mouth", "left-eye"):
+        label = part or "whole"
+        (tmp_path / f"{label}.json").write_text(json.dumps(only_part(document, part)))
+        (tmp_path / f"{label}.svg").write_bytes(svg_only_part(svg, part))
+        items[f"lottie-{label}"] = {"kind": "lottie", "file": str(tmp_path / f"{label}.json"), "frames": list(CHECK)}
+        items[f"svg-{label}"] = {"kind": "svg", "file": str(tmp_path / f"{label}.svg"),
+                                 "times": [f / animation.fps for f in CHECK]}
+    run = run_browser(items, tmp_path / "out", animation.width, animation.height)
+    assert run.errors == []
+    failing: dict = {}
+    for key, paths in run.captures.items():
+        part = key.split("-", 1)[1]
+        for frame, path in zip(CHECK, paths):
+            shown = drawings[frame] if part == "whole" else drawings[frame].only(part)
+            check_capture(failing, f"{key}/{frame}", png_file(path, shown.width, shown.height), shown,
+                          whole=part == "whole")
+    assert not failing, sorted(failing.items())
