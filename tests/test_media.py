@@ -300,3 +300,33 @@ def test_chromium_plays_the_preview_and_the_pages_in_step(clips, tmp_path):
 
     assert not silent["hasAudio"]
     assert silent["states"][1]["svgTime"] > silent["states"][0]["svgTime"] + 0.3  # it animates on its own
+
+
+@pytest.mark.parametrize("group", [False, True])
+def test_ctrl_c_mid_preview_leaves_nothing_and_no_encoder(clips, tmp_path, group):
+    """SIGINT to toonvec alone (ffmpeg is stopped by it) or to the whole group, as a terminal sends it."""
+    import signal
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
+    proc = subprocess.Popen([sys.executable, "-m", "toonvec", "export", str(clips["tone.json"]), "-o",
+                             str(tmp_path / "x.mp4"), "--size", "1024", "-q"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
+    children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+    deadline, encoder = time.monotonic() + 120, None
+    while time.monotonic() < deadline and encoder is None:
+        assert proc.poll() is None, proc.communicate()
+        pids = [int(p) for p in children.read_text().split()] if children.exists() else []
+        encoder = next((p for p in pids if "ffmpeg" in Path(f"/proc/{p}/cmdline").read_bytes().decode(errors="replace")), None)
+        time.sleep(0.05)
+    assert encoder is not None, "ffmpeg never started"
+    time.sleep(0.5)
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert list(tmp_path.iterdir()) == []
+    assert not Path(f"/proc/{encoder}").exists() or "ffmpeg" not in Path(f"/proc/{encoder}/cmdline").read_text(errors="replace")
