@@ -1,0 +1,52 @@
+"""``toonvec export --model face.svg`` (#11): every format from an artist's rig, on the command line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from toonvec.tracker import save_track
+
+RIGS = Path(__file__).resolve().parent.parent / "samples" / "rigs"
+OUTPUTS = {"lottie": "out.json", "svg": "out.svg", "tgs": "out.tgs", "svg-frames": "svg", "png-frames": "png",
+           "mp4": "out.mp4"}
+
+
+@pytest.fixture(scope="module")
+def track_file(obama_track, tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("rig-cli") / "obama.track.json"
+    save_track(obama_track, path)
+    return path
+
+
+@pytest.mark.parametrize("fmt", sorted(OUTPUTS))
+def test_every_format_exports_from_an_svg_model(track_file: Path, tmp_path: Path, fmt: str) -> None:
+    out = tmp_path / OUTPUTS[fmt]
+    extra = ["--end", "1.5"] if fmt == "tgs" else ["--no-audio"] if fmt == "mp4" else []
+    result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track_file), "--model",
+                             str(RIGS / "animator-face.svg"), "--format", fmt, "-o", str(out), *extra],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "Background belong to no face part and stay put" in result.stderr  # the rig's warning reaches the user
+    assert out.exists()
+    if fmt == "lottie":
+        doc = json.loads(out.read_text())
+        names = {g["nm"] for g in doc["layers"][0]["shapes"]}
+        assert {"left-eye", "right-eye", "mouth", "face", "art"} <= names
+    if fmt == "svg-frames":
+        frames = sorted(out.glob("frame_*.svg"))
+        assert len(frames) == 60 and b'id="Left_Blink"' in frames[24].read_bytes()
+
+
+def test_the_svg_model_is_an_input_that_force_never_replaces(tmp_path: Path, track_file: Path) -> None:
+    model = tmp_path / "face.svg"
+    model.write_bytes((RIGS / "animator-face.svg").read_bytes())
+    before = model.read_bytes()
+    result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track_file), "--model", str(model),
+                             "--format", "svg", "-o", str(model), "--force"], capture_output=True, text=True, timeout=120)
+    assert result.returncode != 0 and len(result.stderr.strip().splitlines()) == 1
+    assert model.read_bytes() == before
