@@ -109,7 +109,8 @@ def test_the_preview_is_h264_with_the_clips_aac_for_the_whole_clip(clips, tmp_pa
     assert _export(clips["obama"], "-o", out, "--side-by-side") == 0
     streams = ffmpeg.probe(out)
     assert streams.video == ("h264",) and streams.audio == ("aac",) and streams.layouts == ("stereo",)
-    text = subprocess.run([ffmpeg.executable(), "-hide_banner", "-i", str(out)], capture_output=True, text=True).stderr
+    text = subprocess.run([ffmpeg.executable(), "-hide_banner", "-i", str(out)], capture_output=True, text=True,
+                          check=False).stderr  # ffmpeg with no output exits 1 after describing the file
     assert "yuv420p" in text
     boxes = _top_boxes(out)
     assert boxes.index("moov") < boxes.index("mdat"), boxes  # +faststart
@@ -242,7 +243,7 @@ def test_a_full_disk_is_an_error_and_leaves_nothing(clips, tmp_path, target, ext
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(clips["tone.json"]), "-o",
                              str(tmp_path / target), *extra, "-q"], capture_output=True, text=True,
-                            preexec_fn=limit, timeout=300, env=env)
+                            preexec_fn=limit, timeout=300, env=env, check=False)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == ExportError.exit_code and len(lines) == 1, result.stderr
     assert lines[0].startswith(f"toonvec: error: {tmp_path}"), lines
