@@ -1,11 +1,13 @@
 """toonvec: a video of a talking face in, a vector cartoon animation out.
 
-The front door is three functions: :func:`export` (a clip, image or track
-file to Lottie, SVG, TGS, frames or MP4), :func:`track` and :func:`load_model`.
+The front door is a few functions: :func:`export` (a clip, image or track
+file to Lottie, SVG, TGS, frames or MP4), :func:`export_many` (a batch, on all
+cores or a Dask cluster), :func:`track` and :func:`load_model`.
 Importing toonvec loads no model and touches no file.
 """
 
-from .api import draw_model, export, load_model, track
+from .api import draw_model, export, export_many, load_model, track
+from .batch import ExportJob, ExportResult
 from .contracts import Animation, ExportReport, Observation, Track
 from .draw import Drawing, Pose, draw_face, neutral_pose
 from .errors import (
@@ -28,7 +30,9 @@ __all__ = [
     "ClipError",
     "Drawing",
     "ExportError",
+    "ExportJob",
     "ExportReport",
+    "ExportResult",
     "FaceModel",
     "ModelError",
     "NoFaceError",
@@ -44,6 +48,7 @@ __all__ = [
     "draw_face",
     "draw_model",
     "export",
+    "export_many",
     "load_model",
     "neutral_pose",
     "track",

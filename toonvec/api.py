@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -17,6 +17,9 @@ from .contracts import ExportReport, Track
 from .model import FaceModel
 
 if TYPE_CHECKING:  # the tracker package loads OpenCV; importing toonvec must not
+    from concurrent.futures import Executor
+
+    from .batch import ExportJob, ExportResult
     from .tracker.backend import Tracker
 
 
@@ -43,6 +46,26 @@ def export(
 
     job = make_job(source, output, format=format, model=model, **options)
     return run(job, progress=progress)[0]
+
+
+def export_many(
+    jobs: Iterable[ExportJob | str | os.PathLike[str]],
+    *,
+    executor: Executor | None = None,
+    workers: int | None = None,
+) -> Iterator[ExportResult]:
+    """Export many clips at once; yields each :class:`~toonvec.batch.ExportResult` (its report, or
+    the error that stopped it) as it completes, a bad clip failing alone.
+
+    A job is an :class:`~toonvec.batch.ExportJob` (``toonvec.export``'s arguments) or just a
+    source. ``executor`` is any ``concurrent.futures.Executor``, such as a Dask cluster's
+    ``Client.get_executor()``; by default a pool of ``workers`` processes (one per core) that
+    each load the tracker once. A script that uses the default pool needs the usual
+    ``if __name__ == "__main__":`` guard: its workers start as fresh processes.
+    """
+    from .batch import export_many as run_many
+
+    return run_many(jobs, executor=executor, workers=workers)
 
 
 def track(
@@ -151,4 +174,4 @@ def load_model(name_or_path: str | os.PathLike[str]) -> FaceModel:
     return load(name_or_path)
 
 
-__all__ = ["draw_model", "export", "load_model", "track"]
+__all__ = ["draw_model", "export", "export_many", "load_model", "track"]

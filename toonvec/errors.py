@@ -31,6 +31,18 @@ class ToonvecError(Exception):
             where = f"frame {self.frame}: "
         return where + self.message
 
+    def __reduce__(self) -> tuple[object, ...]:
+        # Pickled by state, not by constructor arguments, so every subclass comes back whole
+        # from a batch's worker processes (OptionError's arguments are not its message).
+        return (_rebuilt, (type(self), self.__dict__.copy()))
+
+
+def _rebuilt(cls: type[ToonvecError], state: dict[str, object]) -> ToonvecError:
+    error = cls.__new__(cls)
+    error.__dict__.update(state)
+    Exception.__init__(error, str(error))
+    return error
+
 
 class UsageError(ToonvecError):
     """Bad command-line arguments or option values."""

@@ -116,6 +116,11 @@ def printable(text: str) -> str:
     return "".join(out)
 
 
+def size_text(n: int) -> str:
+    """A byte count as people read it: 812 B, 52.2 KB, 3.1 MB."""
+    return f"{n} B" if n < 1024 else f"{n / 1024:.1f} KB" if n < 1024 * 1024 else f"{n / 1024 / 1024:.1f} MB"
+
+
 #: Longest line toonvec prints; a file's own text (a track's warnings) can be any size.
 MAX_LINE = 1000
 

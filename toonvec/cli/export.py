@@ -7,6 +7,7 @@ checked) and the pipeline runs it; this module only translates and reports.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..contracts import ExportReport
 
@@ -16,9 +17,15 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     from ..contracts import DEFAULT_TOLERANCE
     from ..formats.registry import exporters
 
-    parser.add_argument("source", metavar="CLIP|TRACK.json", help="a video, a still image, or a track file from 'toonvec track'")
+    parser.add_argument("source", nargs="+", metavar="CLIP|TRACK.json",
+                        help="a video, a still image, or a track file from 'toonvec track'; several, a folder of "
+                        "clips or @LIST.txt (one path a line) export a batch into OUT, a folder")
     parser.add_argument("-o", "--output", default=None,
                         help="output file (.json .svg .tgs .mp4 .html .m4a) or folder (frame sequences); default: beside the clip")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="batch: worker processes, each loading the tracker once (default: one per core)")
+    parser.add_argument("--dask", default=None, metavar="ADDRESS",
+                        help="batch: run the clips on a Dask cluster's workers (tcp://scheduler:8786; toonvec[dask])")
     parser.add_argument("--format", choices=list(exporters()), default=None,
                         help="output format (default: from OUT's extension, else lottie)")
     parser.add_argument("--model", default="male", help="built-in model name or a model JSON file (default: male)")
@@ -45,17 +52,15 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run_export(args: argparse.Namespace) -> int:
-    """Export ``args.source`` as an animation; returns the exit code."""
+    """Export ``args.source`` as an animation (or a batch of sources, see ``cli/batch.py``); returns the exit code."""
     from ..job import make_job
     from ..pipeline import run
     from . import say
+    from .batch import is_batch, run_batch
 
-    job = make_job(
-        args.source, args.output, format=args.format, model=args.model, size=args.size, fps=args.fps,
-        start=args.start, end=args.end, face=args.face, neutral_frame=args.neutral_frame, partial=args.partial,
-        force=args.force, tolerance=args.tolerance, side_by_side=args.side_by_side, audio=args.audio,
-        player_url=args.player_url,
-    )
+    if is_batch(args):
+        return run_batch(args, export_options(args))
+    job = make_job(args.source[0], args.output, **export_options(args))
     for report in run(job, progress=not args.quiet):
         if not args.quiet:
             for message in report.warnings:
@@ -64,8 +69,19 @@ def run_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def export_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``make_job``'s keyword arguments from the flags: everything but the source and the output."""
+    return dict(
+        format=args.format, model=args.model, size=args.size, fps=args.fps, start=args.start, end=args.end,
+        face=args.face, neutral_frame=args.neutral_frame, partial=args.partial, force=args.force,
+        tolerance=args.tolerance, side_by_side=args.side_by_side, audio=args.audio, player_url=args.player_url,
+    )
+
+
 def summary(report: ExportReport) -> str:
     """One line: what was written, how long, how big, how exact."""
+    from . import size_text as _size
+
     parts = [f"{report.frames} frames", f"{report.duration:.2f} s", _size(report.bytes)]
     if report.gzipped_bytes is not None:
         parts[-1] += f" ({_size(report.gzipped_bytes)} gzipped)"
@@ -80,7 +96,3 @@ def summary(report: ExportReport) -> str:
         count = sum(b - a + 1 for a, b in report.unreliable)
         parts.append(f"{count} dark or unsure frame{'s' if count > 1 else ''} eased")
     return f"wrote {report.path} ({report.format}): " + ", ".join(parts)
-
-
-def _size(n: int) -> str:
-    return f"{n} B" if n < 1024 else f"{n / 1024:.1f} KB" if n < 1024 * 1024 else f"{n / 1024 / 1024:.1f} MB"

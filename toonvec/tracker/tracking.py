@@ -187,8 +187,7 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
         if tracker is None:
             from toonvec.tracker.dlib import DlibTracker
 
-            # A still image gets one search: make it the thorough one.
-            tracker = DlibTracker(face=face, small_face_every=1 if info.frame_count <= 1 else 4)
+            tracker = DlibTracker.for_clip(info.frame_count, face=face)
         else:
             tracker.reset()
         # Face-less frames the backend may have skipped searching; re-examined when a face appears.

@@ -5,6 +5,7 @@ and reports named fixes (:class:`toonvec.tracker.backend.FaceFix`). dlib itself 
 only when the tracker first looks at a frame, so importing this package needs no dlib.
 """
 
+from toonvec.tracker.dlib.models import DlibModels, load_models
 from toonvec.tracker.dlib.tracker import DlibTracker, fix_from_landmarks
 
-__all__ = ["DlibTracker", "fix_from_landmarks"]
+__all__ = ["DlibModels", "DlibTracker", "fix_from_landmarks", "load_models"]

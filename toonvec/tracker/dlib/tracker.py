@@ -34,7 +34,8 @@ followed by overlap with its predicted box. After a loss it prefers a face overl
 last known box, else ranks again.
 
 The model file is dlib's 68-point predictor from ``face_recognition_models`` (offline), loaded
-lazily, once per tracker. It was trained on iBUG 300-W, whose images are licensed for
+lazily, once per tracker, or handed to it loaded (``models=``, see ``models.py``: a batch worker
+loads it once for all its clips). It was trained on iBUG 300-W, whose images are licensed for
 non-commercial research only.
 """
 
@@ -42,12 +43,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
 
 import cv2
 import numpy as np
 
-from toonvec.errors import ToonvecError, UsageError
+from toonvec.errors import UsageError
 from toonvec.tracker.backend import Box, FaceFix
 from toonvec.tracker.dlib.framing import Calibration, GreyCrop, iou
 from toonvec.tracker.dlib.layout import (
@@ -58,6 +58,7 @@ from toonvec.tracker.dlib.layout import (
     inter_ocular,
     named_points,
 )
+from toonvec.tracker.dlib.models import DlibModels, load_models
 from toonvec.tracker.dlib.pose import head_pose
 
 
@@ -120,7 +121,8 @@ class DlibTracker:
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 15,
                  search_every: int = 5, detect_threshold: float = 0.0, model_path: str | None = None,
-                 box_scales: tuple[float, ...] = (1.0,), small_face_every: int = 4) -> None:
+                 box_scales: tuple[float, ...] = (1.0,), small_face_every: int = 4,
+                 models: DlibModels | None = None) -> None:
         if face < 0:
             raise UsageError(f"face index must be 0 or more, not {face}")
         if detect_width < 80:
@@ -139,9 +141,14 @@ class DlibTracker:
         self.small_face_every = small_face_every
         self.detect_threshold = detect_threshold
         self._model_path = model_path
-        self._detector: Any = None
-        self._predictor: Any = None
+        self._models = models
         self.reset()
+
+    @classmethod
+    def for_clip(cls, frame_count: int, *, face: int = 0, models: DlibModels | None = None) -> DlibTracker:
+        """The tracker ``track_clip`` uses for a clip of ``frame_count`` frames: a still image
+        gets one search, so it is the thorough one."""
+        return cls(face=face, small_face_every=1 if frame_count <= 1 else 4, models=models)
 
     @property
     def history(self) -> int:
@@ -156,24 +163,9 @@ class DlibTracker:
         self._state = _Follow(since_search=self.search_every)  # search on the very first frame
 
     def _load(self) -> None:
-        """Load the detector and the predictor model once, on first use."""
-        if self._predictor is not None:
-            return
-        try:
-            import dlib
-        except ImportError:
-            raise ToonvecError("tracking a clip needs dlib, which is not installed here "
-                               "(pip install dlib-bin); a track file exports without it") from None
-        path = self._model_path
-        if path is None:
-            try:
-                import face_recognition_models
-            except ImportError:
-                raise ToonvecError("tracking a clip needs dlib's landmark model, which is not installed here "
-                                   "(pip install face_recognition_models)") from None
-            path = face_recognition_models.pose_predictor_model_location()
-        self._detector = dlib.get_frontal_face_detector()
-        self._predictor = dlib.shape_predictor(path)
+        """Load the detector and the predictor model on first use, unless they were handed over."""
+        if self._models is None:
+            self._models = load_models(self._model_path)
 
     # --- the per-frame step -----------------------------------------------------------------
 
@@ -328,7 +320,7 @@ class DlibTracker:
     # --- helpers ------------------------------------------------------------------------------
 
     def _detect(self, gray: np.ndarray, threshold: float) -> tuple[list[Box], list[float]]:
-        rects, scores, _ = self._detector.run(gray, 0, threshold)
+        rects, scores, _ = self._models.detector.run(gray, 0, threshold)  # type: ignore[union-attr]
         return [(float(r.left()), float(r.top()), float(r.right()), float(r.bottom())) for r in rects], list(scores)
 
     def _redetect(self, image: np.ndarray, box: Box) -> tuple[Box, float] | None:
@@ -375,7 +367,7 @@ class DlibTracker:
         for scale in self.box_scales:
             w, h = half_w * scale, half_h * scale
             rect = dlib.rectangle(round(cx - w), round(cy - h), round(cx + w), round(cy + h))
-            shape = self._predictor(crop.gray, rect)
+            shape = self._models.predictor(crop.gray, rect)  # type: ignore[union-attr]
             points = np.array([(p.x, p.y) for p in shape.parts()], dtype=np.float64)
             if points.shape != (LANDMARK_COUNT, 2):  # pragma: no cover - a different model file
                 raise UsageError(f"the landmark model gives {points.shape[0]} points, not 68")

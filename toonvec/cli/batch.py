@@ -1,0 +1,201 @@
+"""``toonvec export A.mp4 B.mp4 DIR @LIST.txt -o OUTDIR``: many clips, one output each.
+
+The sources are expanded and named here (nothing is read but a list file and a folder's
+names); each clip is then a job of :func:`toonvec.batch.export_many`, on a local process
+pool (``--jobs``) or a Dask cluster (``--dask``). One progress bar for the batch, a failed
+clip's one line as it fails, a table at the end; the exit code is 0 when every clip was
+written, else the error tree's code when every failure was of one kind, else 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..batch import ExportJob, ExportResult, export_many
+from ..errors import OptionError, ToonvecError, UsageError
+
+#: What a folder given as a source contributes (not recursive): its videos and track files.
+CLIP_SUFFIXES = frozenset({".mp4", ".m4v", ".mov", ".mkv", ".avi", ".webm", ".mpg", ".mpeg", ".gif"})
+#: Largest list file (``@LIST.txt``) read.
+MAX_LIST_BYTES = 1 << 20
+
+
+def is_batch(args: argparse.Namespace) -> bool:
+    """Several sources, a folder, a list file, or a batch flag."""
+    return (len(args.source) > 1 or args.jobs is not None or args.dask is not None
+            or any(text.startswith("@") or _is_folder(text) for text in args.source))
+
+
+def _is_folder(text: str) -> bool:
+    from ..clip import is_sequence_pattern
+
+    return not is_sequence_pattern(text) and os.path.isdir(text)
+
+
+def expand_sources(arguments: Sequence[str]) -> list[Path]:
+    """Every clip named: the paths as given, a folder's clips (sorted), a list file's lines
+    (blank lines and ``#`` comments skipped; paths as if typed here); each clip once."""
+    found: list[Path] = []
+    for text in arguments:
+        if text.startswith("@"):
+            found.extend(_listed(Path(text[1:])))
+        elif _is_folder(text):
+            clips = sorted(p for p in Path(text).iterdir() if not p.name.startswith(".") and _is_clip_name(p))
+            if not clips:
+                raise UsageError(f"holds no clips ({' '.join(sorted(CLIP_SUFFIXES))} or .track.json files)", path=text)
+            found.extend(clips)
+        else:
+            found.append(Path(text))
+    seen: set[str] = set()
+    unique = []
+    for path in found:
+        key = os.path.realpath(path)
+        if key not in seen:
+            seen.add(key)
+            unique.append(path)
+    return unique
+
+
+def _is_clip_name(path: Path) -> bool:
+    return path.is_file() and (path.suffix.lower() in CLIP_SUFFIXES or path.name.lower().endswith(".track.json"))
+
+
+def _listed(listing: Path) -> list[Path]:
+    try:
+        with open(listing, "rb") as stream:
+            data = stream.read(MAX_LIST_BYTES + 1)
+    except OSError as exc:
+        raise UsageError(f"cannot read this list of clips: {exc.strerror or exc}", path=listing) from None
+    if len(data) > MAX_LIST_BYTES:
+        raise UsageError(f"is over {MAX_LIST_BYTES // 1024} KB; a list of clips is one path a line", path=listing)
+    lines = data.decode("utf-8", "surrogateescape").splitlines()
+    paths = [Path(line.strip()) for line in lines if line.strip() and not line.lstrip().startswith("#")]
+    if not paths:
+        raise UsageError("lists no clips (one path a line)", path=listing)
+    return paths
+
+
+def output_names(sources: Sequence[Path], folder: Path | None, format: str | None) -> list[Path]:
+    """One output per source: its default name (``talk.mp4`` -> ``talk.json``) in ``folder``, or
+    beside the source without one. Names that would collide (the same stem twice, compared
+    without case) get ``-2``, ``-3`` ... before the extension, in the order given."""
+    from ..formats.registry import exporters
+    from ..job import default_output
+
+    exporter = exporters()[format or "lottie"]
+    taken: set[str] = set()
+    names = []
+    for source in sources:
+        target = default_output(source, exporter.extensions, exporter.directory)
+        if folder is not None:
+            target = folder / target.name
+        extension = "" if exporter.directory else exporter.extensions[0]
+        stem = target.name[: len(target.name) - len(extension)]
+        number = 1
+        while (key := os.path.normcase(os.path.abspath(target)).casefold()) in taken:
+            number += 1
+            target = target.with_name(f"{stem}-{number}{extension}")
+        taken.add(key)
+        names.append(target)
+    return names
+
+
+def exit_code(results: Sequence[ExportResult]) -> int:
+    """0 when all were written; the failures' code when they share one; else 1."""
+    codes = {r.error.exit_code for r in results if r.error is not None}
+    return 0 if not codes else codes.pop() if len(codes) == 1 else 1
+
+
+def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
+    """Export every source of ``args`` into ``args.output`` (a folder); returns the exit code."""
+    from ..progress import Progress
+    from . import flag, printable, say
+
+    if args.jobs is not None and not 1 <= args.jobs <= 256:
+        raise OptionError("jobs", "from 1 to 256 worker processes", args.jobs)
+    if args.jobs is not None and args.dask is not None:
+        raise UsageError("--jobs is for this machine; a Dask cluster has as many workers as were started there")
+    sources = expand_sources(args.source)
+    folder = None if args.output is None else Path(args.output)
+    if folder is not None and os.path.lexists(folder) and not folder.is_dir():
+        raise UsageError("exists and is not a folder; a batch writes one output per clip into a folder", path=folder)
+    outputs = output_names(sources, folder, options["format"])
+    format, model = options.pop("format"), options.pop("model")
+    if args.dask is not None:  # the paths must mean the same on the workers: shared storage, absolute paths
+        sources, outputs = [Path(os.path.abspath(p)) for p in sources], [Path(os.path.abspath(p)) for p in outputs]
+        model = os.path.abspath(model) if os.path.exists(model) else model
+    jobs = [ExportJob(s, o, format=format, model=model, options=options) for s, o in zip(sources, outputs)]
+    created = folder is not None and not os.path.lexists(folder)
+    if created:
+        assert folder is not None
+        folder.mkdir(parents=True, exist_ok=True)
+    results: dict[int, ExportResult] = {}
+    index = {id(job): k for k, job in enumerate(jobs)}  # a result carries the very job it was given
+    try:
+        with _executor(args.dask) as executor, contextlib.closing(
+                export_many(jobs, executor=executor, workers=args.jobs)) as stream, Progress(
+                len(jobs), not args.quiet, "clips") as bar:
+            frames = 0
+            for result in stream:
+                results[index[id(result.job)]] = result
+                if result.error is not None:
+                    if bar.enabled:
+                        sys.stderr.write("\r\x1b[K")
+                    error = result.error
+                    if isinstance(error, OptionError):
+                        error.option = flag(error.option)
+                    say("error: ", str(error))
+                elif result.report is not None:
+                    frames += result.report.frames
+                bar.label = f"clips ({frames} frames)"
+                bar.update()
+    finally:
+        if created and folder is not None and not any(folder.iterdir()):
+            folder.rmdir()
+    ordered = [results[k] for k in sorted(results)]
+    if not args.quiet:
+        for line in table(ordered):
+            print(printable(line), file=sys.stderr)
+    return exit_code(ordered)
+
+
+@contextlib.contextmanager
+def _executor(address: str | None) -> Iterator[Any]:
+    if address is None:
+        yield None
+        return
+    try:
+        from ..cluster import dask_executor
+    except ImportError:
+        raise UsageError("--dask needs Dask's distributed package: pip install 'toonvec[dask]'") from None
+    with dask_executor(address) as executor:
+        yield executor
+
+
+def table(results: Sequence[ExportResult]) -> list[str]:
+    """The batch's summary: clip, output, frames, size, time, status."""
+    from . import size_text
+
+    rows = [("clip", "output", "frames", "size", "time", "status")]
+    for r in results:
+        if r.report is not None:
+            rows.append((os.fspath(r.job.source), r.report.path, str(r.report.frames), size_text(r.report.bytes),
+                         f"{r.seconds:.1f} s", "ok"))
+        else:
+            error = r.error
+            status = f"failed: {type(error).__name__} (exit {error.exit_code})" if error is not None else "failed"
+            rows.append((os.fspath(r.job.source), os.fspath(r.job.output or "-"), "-", "-", f"{r.seconds:.1f} s",
+                         status))
+    widths = [max(len(row[c]) for row in rows) for c in range(len(rows[0]))]
+    right = {2, 3, 4}
+    failed = sum(r.error is not None for r in results)
+    lines = ["  ".join(cell.rjust(w) if c in right else cell.ljust(w) for c, (cell, w) in enumerate(zip(row, widths)))
+             .rstrip() for row in rows]
+    lines.append(f"{len(results) - failed} of {len(results)} clips written" + (f", {failed} failed" if failed else ""))
+    return lines
