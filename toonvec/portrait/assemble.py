@@ -100,7 +100,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points = {n: _clamped((float(base_mid[0] + (x - base_mid[0]) * fit), float(base_mid[1] + (y - base_mid[1]) * fit)),
                           base_model) for n, (x, y) in points.items()}
     k = scale * fit
-    palette = sample_palette(regions, bald=outline.bald)
+    palette = sample_palette(regions, outline.hairline, bald=outline.bald)
     brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
     data = model_to_dict(base_model)
     data["name"] = _model_name(sitting.path)

@@ -64,7 +64,7 @@ def _polygon(shape: tuple[int, ...], points: list[Point]) -> np.ndarray:
     return mask
 
 
-def sample_palette(regions: Regions, *, bald: bool) -> dict[str, str]:
+def sample_palette(regions: Regions, hairline: Mapping[str, Point], *, bald: bool) -> dict[str, str]:
     """Fill colours of skin, hair, brow, lips and iris sampled from the work image."""
     img, pts = regions.image, regions.points
     lab = cv2.cvtColor(img, cv2.COLOR_BGR2LAB)
@@ -72,7 +72,14 @@ def sample_palette(regions: Regions, *, bald: bool) -> dict[str, str]:
     cheeks = patch_pixels(img, cheek_patches(pts))
     skin = _middle(cheeks, patch_pixels(lab, cheek_patches(pts))[:, 0].astype(float), 25, 90)
     palette = {"skin": hex_colour(skin)}
-    hair = img[regions.hair > 0]
+    # Hair from just above the hairline, where it surely is hair (the outline's edges may hold background).
+    front = np.zeros(img.shape[:2], np.uint8)
+    top_y = hairline["11.1"][1]
+    front[max(0, round(top_y - 0.6 * u)):max(0, round(top_y)),
+          max(0, round(hairline["11.2a"][0])):max(0, round(hairline["11.3a"][0]))] = 1
+    hair = img[(regions.hair > 0) & (front > 0)]
+    if len(hair) < 0.05 * u * u:
+        hair = img[regions.hair > 0]
     palette["hair"] = palette["skin"] if bald or len(hair) < 20 else hex_colour(np.median(hair, axis=0))
     brow_mask = np.zeros(img.shape[:2], np.uint8)
     for names in (("4.2", "4.4", "4.4a", "4.6"), ("4.1", "4.3", "4.3a", "4.5")):

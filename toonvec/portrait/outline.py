@@ -41,6 +41,12 @@ GAP = 0.12
 TALLEST_HEAD = 2.3
 #: Share of hair pixels in the head's outline region below which the head is bald.
 BALD_SHARE = 0.04
+#: How far past the landmark face (eye distances) the hairline search starts: the brows' upper edge.
+BROW_EDGE = 0.12
+#: Shortest stretch of skin (eye distances) along a ray that counts as forehead, not a highlight.
+SKIN_PATCH = 0.15
+#: The hairline's middle reaches at most this much farther (relative to the base model) than its neighbours.
+PEAK = 1.1
 #: Face points the base model's hair is fitted on when the photo's hair is uncertain.
 ANCHORS = ("3.8", "3.12", "3.7", "3.11", "4.6", "4.2", "4.1", "4.5", "10.10", "10.9", "2.1")
 
@@ -88,28 +94,43 @@ def _inside(mask: np.ndarray, p: np.ndarray) -> bool:
 def _hairline(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_unit: float) -> dict[str, Point]:
     """Each 11.x point: along the base model's direction, the first non-skin step past the face."""
     base_mid = np.mean([base[n] for n in ("3.8", "3.12", "3.7", "3.11")], axis=0)
-    skin = regions.skin | regions.face
-    out: dict[str, Point] = {}
+    # The skin ends where hair or the background begins: a highlight or shadow on the forehead
+    # that is neither skin nor hair is no hairline.
+    size = round(0.16 * WORK_EYES) | 1
+    skin = cv2.morphologyEx(regions.skin | regions.face, cv2.MORPH_CLOSE, np.ones((size, size), np.uint8)) > 0
+    beyond = ((regions.hair > 0) | (regions.person == 0)) & ~skin
+    found_at: dict[str, float] = {}
+    directions: dict[str, np.ndarray] = {}
+    patch = SKIN_PATCH * WORK_EYES
     for name in HAIRLINE:
         v = (np.asarray(base[name]) - base_mid) * (WORK_EYES / base_unit)
         length = float(np.hypot(*v))
         direction = v / length
-        found = 1.9 * length
-        run = 0
-        left_face = False
-        for step in range(1, round(2.0 * length)):
+        # The end of the last stretch of skin (a patch of skin, not a highlight) before the ray
+        # leaves the head: a shadowed temple read as hair is not yet the hairline.
+        found, skin_run, left_face, first = None, 0, None, True
+        for step in range(1, round(1.9 * length)):
             p = mid + direction * step
-            if not left_face:
-                left_face = not _inside(regions.face, p)
+            if left_face is None:
+                left_face = None if _inside(regions.face, p) else float(step)
                 continue
-            run = 0 if _inside(skin, p) else run + 1
-            if run >= 3:
-                found = step - 2.0
+            if step < left_face + BROW_EDGE * WORK_EYES:
+                continue  # the brow's upper edge lies above its landmarks
+            if not _inside(regions.person, p):
                 break
-        found = min(max(found, 0.6 * length), 1.9 * length)
-        q = mid + direction * found
-        out[name] = (float(q[0]), float(q[1]))
-    return out
+            skin_run = 0 if _inside(beyond, p) else skin_run + 1
+            first = first and skin_run > 0  # still on the forehead the ray left the face onto
+            if first or skin_run >= patch:
+                found = float(step)
+        found_at[name] = min(max(found or 0.0, 0.6 * length), 1.9 * length) / length
+        directions[name] = direction * length
+    # Mirrored points meet halfway: a hairline is nearly symmetric, misread hair or skin is not.
+    for a, b in (("11.2", "11.3"), ("11.2a", "11.3a")):
+        found_at[a] = found_at[b] = (found_at[a] + found_at[b]) / 2.0
+    # The middle no higher than its neighbours allow: a widow's peak is rare, a misread strand is not.
+    found_at["11.1"] = min(found_at["11.1"], PEAK * found_at["11.2a"])
+    return {name: (float(mid[0] + directions[name][0] * found_at[name]), float(mid[1] + directions[name][1] * found_at[name]))
+            for name in HAIRLINE}
 
 
 def _ray(head: np.ndarray, start: np.ndarray, direction: np.ndarray, reach: float) -> tuple[float, bool]:

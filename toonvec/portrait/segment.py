@@ -86,7 +86,7 @@ def segment(image: np.ndarray, points: dict[str, Point], roll: float) -> Regions
     face = np.zeros((height, width), np.uint8)
     cv2.fillPoly(face, [np.round([pts[n] for n in FACE_OUTLINE]).astype(np.int32)], 1)
     person = _person(work, valid, face, pts)
-    skin = _skin(work, pts) & person
+    skin = _skin(work, person, pts) & person
     hair = _hair(person, skin, face, pts)
     return Regions(work, matrix, valid, person, skin, hair, face, pts)
 
@@ -141,17 +141,41 @@ def patch_pixels(image: np.ndarray, patches: list[tuple[float, float, float]]) -
     return image[mask > 0]
 
 
-def _skin(work: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+def _gaussian(sample: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Mean, inverse covariance and log-determinant of a colour sample (with a floor on the spread)."""
+    cov = np.cov(sample.T) + floor
+    return sample.mean(axis=0), np.linalg.inv(cov), float(np.linalg.slogdet(cov)[1])
+
+
+def _distance(lab: np.ndarray, model: tuple[np.ndarray, np.ndarray, float]) -> np.ndarray:
+    mean, inv, _ = model
+    diff = lab.reshape(-1, 3) - mean
+    return np.sqrt(np.einsum("ij,jk,ik->i", diff, inv, diff)).reshape(lab.shape[:2])
+
+
+def _skin(work: np.ndarray, person: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+    """Skin: near the cheeks' colour, and nearer to it than to the crown's (hair) colour when the
+    crown has one: two colour classes, the way the seed's bi-level thresholds split two regions."""
     lab = cv2.cvtColor(work, cv2.COLOR_BGR2LAB).astype(np.float64)
     sample = patch_pixels(lab, cheek_patches(pts))
-    mean = sample.mean(axis=0)
+    # The cheeks' middle lightness only: a smile's highlight and fold would widen the model into the hair.
+    lo, hi = np.percentile(sample[:, 0], [15, 90])
+    sample = sample[(sample[:, 0] >= lo) & (sample[:, 0] <= hi)]
     # A floor on the spread: a flat-lit face (or a greyscale photo) must not make skin a single colour.
-    cov = np.cov(sample.T) + np.diag([36.0, 9.0, 9.0])
-    inv = np.linalg.inv(cov)
-    diff = lab.reshape(-1, 3) - mean
-    dist = np.sqrt(np.einsum("ij,jk,ik->i", diff, inv, diff)).reshape(work.shape[:2])
-    skin = (dist < SKIN_SIGMAS).astype(np.uint8)
-    return cv2.morphologyEx(skin, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    skin_model = _gaussian(sample, np.diag([36.0, 9.0, 9.0]))
+    d_skin = _distance(lab, skin_model)
+    skin = d_skin < SKIN_SIGMAS
+    u = WORK_EYES
+    brow_y = min(pts["4.4"][1], pts["4.3"][1])
+    crown = np.zeros(skin.shape, bool)
+    crown[max(0, round(brow_y - 2.0 * u)):max(0, round(brow_y - 0.8 * u)),
+          max(0, round(pts["10.10"][0])):max(0, round(pts["10.9"][0]))] = True
+    crown &= (person > 0) & (d_skin > SKIN_SIGMAS)
+    if crown.sum() > 0.1 * u * u:
+        hair_model = _gaussian(lab[crown], np.diag([16.0, 4.0, 4.0]))
+        d_hair = _distance(lab, hair_model)
+        skin &= d_skin ** 2 + skin_model[2] < d_hair ** 2 + hair_model[2]
+    return cv2.morphologyEx(skin.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
 
 
 def _hair(person: np.ndarray, skin: np.ndarray, face: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
