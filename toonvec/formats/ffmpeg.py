@@ -57,7 +57,10 @@ def url(path: str | os.PathLike[str]) -> str:
 
 
 def probe(path: str | os.PathLike[str]) -> Streams | None:
-    """The streams of ``path``, or None when ffmpeg cannot read it as media."""
+    """The streams of ``path``, or None when ffmpeg cannot read it as media (or it is no regular
+    file: a FIFO or a device would block the probe)."""
+    if not os.path.isfile(path):
+        return None
     try:
         result = subprocess.run([executable(), "-hide_banner", "-nostdin", "-i", url(path)], stdin=subprocess.DEVNULL,
                                 capture_output=True, timeout=PROBE_TIMEOUT, check=False)
