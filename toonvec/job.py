@@ -342,12 +342,12 @@ def plan_sound(path: Path, exporter: Exporter, options: Any, audio: bool | None,
         clip = sound_clip(source)
         if clip is None or not has_sound(clip):
             raise OptionError("audio", f"needs a clip with sound; {clip or source.path} has none", applies=False)
-    inside = "audio" in exporter.option_names()
-    if inside and audio is False:
+    names = exporter.option_names()
+    sidecar = None
+    if audio and exporter.name not in ("mp4", "m4a"):
+        sidecar = path.with_name(path.name + EXTENSION) if exporter.directory else path.with_suffix(EXTENSION)
+    if "audio" in names and audio is False:
         options = dataclasses.replace(options, audio=False)
-    if not audio or exporter.name in ("mp4", "m4a"):
-        return options, None
-    sidecar = path.with_name(path.name + EXTENSION) if exporter.directory else path.with_suffix(EXTENSION)
-    if "audio_file" in exporter.option_names():
-        options = dataclasses.replace(options, audio_file=sidecar.name)
+    if "audio_file" in names:  # a page names the sound beside it only when this run writes it
+        options = dataclasses.replace(options, audio_file="" if sidecar is None else sidecar.name)
     return options, sidecar
