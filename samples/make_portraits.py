@@ -1,0 +1,72 @@
+"""The README's row of photos and their cartoons: ``toonvec model`` on public-domain portraits.
+
+The photos ship inside packages, so nothing here is a copied photo: scikit-image's
+``astronaut.png`` (Eileen Collins, NASA), matplotlib's ``grace_hopper.jpg`` (Grace Hopper,
+US Navy) and, when the shared test data sits beside the checkout, ``portrait-obama.jpg``
+(White House). All three are works of the US federal government, in the public domain.
+
+Run from the repo root: ``python samples/make_portraits.py`` (needs ``pip install -e '.[test]'``;
+writes samples/portraits.png).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+import toonvec
+from toonvec.atomic import write_bytes_atomic
+from toonvec.draw import draw_face
+from toonvec.formats.raster import render_bgr
+
+SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "portrait-obama.jpg"
+
+
+def photos(folder: Path) -> list[tuple[str, Path]]:
+    from matplotlib import cbook
+    from skimage import data
+
+    astronaut = folder / "astronaut.png"
+    cv2.imwrite(str(astronaut), cv2.cvtColor(data.astronaut(), cv2.COLOR_RGB2BGR))
+    out = [("astronaut.png (scikit-image)", astronaut),
+           ("grace_hopper.jpg (matplotlib)", Path(cbook.get_sample_data("grace_hopper.jpg", asfileobj=False)))]
+    if SHARED.is_file():
+        out.append(("portrait-obama.jpg", SHARED))
+    return out
+
+
+def head_crop(image: np.ndarray, box: tuple[float, float, float, float], size: int) -> np.ndarray:
+    """A square around the face box, as much of the head as the cartoon shows."""
+    x0, y0, x1, y1 = box
+    side = 2.4 * (x1 - x0)
+    cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0 - 0.15 * side
+    m = np.float32([[size / side, 0, size / 2 - cx * size / side], [0, size / side, size / 2 - cy * size / side]])
+    return cv2.warpAffine(image, m, (size, size), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_CONSTANT,
+                          borderValue=(255, 255, 255))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", default="samples/portraits.png")
+    parser.add_argument("--size", type=int, default=224)
+    args = parser.parse_args()
+    top, bottom = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, photo in photos(Path(tmp)):
+            model, report = toonvec.build_model(photo)
+            print(f"{label}: {report.summary()}")
+            top.append(head_crop(cv2.imread(str(photo)), report.box, args.size))
+            bottom.append(render_bgr(draw_face(model, size=args.size)))
+    sheet = np.vstack([np.hstack(top), np.hstack(bottom)])
+    ok, png = cv2.imencode(".png", sheet, [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    assert ok
+    write_bytes_atomic(args.output, png.tobytes())
+    print(f"wrote {args.output} ({len(png.tobytes()) // 1024} KB)")
+
+
+if __name__ == "__main__":
+    main()
