@@ -331,3 +331,15 @@ def test_ctrl_c_mid_preview_leaves_nothing_and_no_encoder(clips, tmp_path, group
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert list(tmp_path.iterdir()) == []
     assert not Path(f"/proc/{encoder}").exists() or "ffmpeg" not in Path(f"/proc/{encoder}/cmdline").read_text(errors="replace")
+
+
+def test_page_options_are_checked_before_any_work(clips, tmp_path, capsys):
+    assert _export(clips["tone.json"], "-o", tmp_path / "a.html", "--format", "lottie-html") == UsageError.exit_code
+    assert _export(clips["tone.json"], "-o", tmp_path / "a.html", "--format", "svg") == UsageError.exit_code
+    assert _export(clips["tone.json"], "-o", tmp_path / "a.html", "--player-url", "x.js") == UsageError.exit_code
+    assert _export(clips["tone.json"], "-o", tmp_path / "a.json", "--player-url", "x.js") == UsageError.exit_code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 4 and "--player-url is needed by a lottie-html page" in err[0], err
+    assert "ends in .html, which is html, but the format asked for is svg" in err[1]
+    assert all("--player-url does not apply" in line for line in err[2:]), err
+    assert list(tmp_path.iterdir()) == []
