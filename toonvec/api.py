@@ -35,10 +35,12 @@ def export(
     """Turn a clip, a still image or a track file into a cartoon animation; returns what was written.
 
     ``output`` defaults to a file beside the source; its extension picks the
-    format unless ``format`` names one (``lottie``, ``svg``, ``tgs``, ``mp4``,
-    ``svg-frames``, ``png-frames``). ``options``: ``size``, ``fps``, ``start``,
-    ``end``, ``face``, ``neutral_frame``, ``partial``, ``force``, ``tracker`` (a
-    landmark backend other than dlib), and the format's own (``tolerance``; ``side_by_side`` for mp4; ``limit`` for tgs).
+    format unless ``format`` names one (``lottie``, ``svg``, ``tgs``, ``mp4``, ``html``,
+    ``lottie-html``, ``m4a``, ``svg-frames``, ``png-frames``). ``options``: ``size``, ``fps``,
+    ``start``, ``end``, ``face``, ``neutral_frame``, ``partial``, ``force``, ``tracker`` (a
+    landmark backend other than dlib), ``audio`` (the clip's sound: True also writes it beside a
+    vector output as ``.m4a``, False leaves it out of the MP4 and the page), and the format's own
+    (``tolerance``; ``side_by_side`` for mp4; ``limit`` for tgs; ``player_url`` for lottie-html).
     ``progress`` draws a bar on stderr when it is a terminal.
     """
     from .job import make_job
