@@ -109,10 +109,12 @@ def mouth_only(frame_count: int = 30) -> Animation:
     return custom_animation(poses, title="mouth-only")
 
 
-def linear_turn(frame_count: int = 30) -> Animation:
-    """The head turns at a constant rate: every point moves linearly, so two keyframes suffice."""
+def linear_slide(frame_count: int = 30) -> Animation:
+    """The head slides sideways at a constant rate: every point that moves, moves linearly (the
+    clothes belong to the body and stay), so two keyframes suffice."""
 
     def poses(model):
-        return [Pose(model.points, turn=-10.0 + 20.0 * k / (frame_count - 1)) for k in range(frame_count)]
+        return [Pose({n: (x - 10.0 + 20.0 * k / (frame_count - 1), y) for n, (x, y) in model.points.items()})
+                for k in range(frame_count)]
 
-    return custom_animation(poses, title="linear-turn")
+    return custom_animation(poses, title="linear-slide")

@@ -19,6 +19,7 @@ FEATURES = ("nose", "right-eyebrow", "left-eyebrow", "right-eye", "left-eye", "m
 PARTS = {
     "male": ("body", "hair", "right-ear", "left-ear", "face", *FEATURES),
     "female": ("body", "hair", "right-ear", "left-ear", "face", "fringe", *FEATURES),
+    "child": ("body", "hair", "right-ear", "left-ear", "face", "fringe", *FEATURES),
 }
 
 
@@ -30,7 +31,7 @@ def _poses(model):
     yield "all at once, rolled", eyes_closed_mouth_open(model, turn=30, gape=60)
 
 
-@pytest.mark.parametrize("name", ["male", "female"])
+@pytest.mark.parametrize("name", ["male", "female", "child"])
 def test_every_pose_has_the_same_operations(name: str) -> None:
     model = load_model(name)
     drawings = [draw_face(model, pose) for _, pose in _poses(model)]
@@ -79,7 +80,7 @@ def _mask(drawing: Drawing, shape_name: str, threshold: float = 0.02) -> np.ndar
     return render_rgba(only)[..., 3] > threshold
 
 
-@pytest.mark.parametrize("name", ["male", "female"])
+@pytest.mark.parametrize("name", ["male", "female", "child"])
 def test_pupils_stay_inside_the_eye(name: str) -> None:
     model = load_model(name)
     # Gaze pushed far to one side and up: the iris must still be clipped by the lids.
@@ -98,7 +99,8 @@ def test_pupils_stay_inside_the_eye(name: str) -> None:
     iris = next(s for s in closed.shapes if s.name == "left-eye-iris")
     assert [op.op for op in iris.path] == [Op.MOVE_TO] + [Op.CURVE_TO] * 4 + [Op.CLOSE_PATH]  # a circle: four cubic arcs
     pts = np.array([p for op in iris.path for p in op.points])
-    assert np.ptp(pts[:, 1]) < 1.0  # a closed eye leaves the iris no height
+    x, y = pts[:, 0], pts[:, 1]
+    assert abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))) / 2 < 2.0  # a closed eye leaves the iris no area
 
 
 def test_open_mouth_has_a_dark_inside_and_closed_mouth_none() -> None:

@@ -5,9 +5,9 @@ same area as the OpenCV reference raster (IoU >= 0.97, or for thin parts no
 pixel off by more than 1 px from the edge: see players.py), part by part and
 for the whole face, plus the same colours in the same places. Two files are
 checked: one at a tolerance of 0.02 px against the exact drawings (what the
-player does with our geometry), and the default one (0.25 px) against the
+player does with our geometry), and the default one (0.5 px) against the
 geometry the file itself encodes, read back independently (the default
-tolerance may move a 3 px stroke by a quarter pixel, which alone costs a
+tolerance may move a 3 px stroke by half a pixel, which alone costs a
 nose up to 8 % of IoU). The numbers in the default file are held against the
 exact drawings directly, to within the tolerance.
 """
@@ -23,7 +23,7 @@ from readers import group_transform, lottie_drawing
 from synthetic import (
     CHECK_FRAMES,
     drawing_at,
-    linear_turn,
+    linear_slide,
     mouth_only,
     talking_animation,
 )
@@ -44,7 +44,7 @@ def exported(tmp_path_factory) -> dict:
     folder = tmp_path_factory.mktemp("lottie")
     anim = talking_animation(FRAMES)
     out = {}
-    for name, tol in (("default", 0.25), ("tight", TIGHT)):
+    for name, tol in (("default", DEFAULT_TOLERANCE), ("tight", TIGHT)):
         path = folder / f"{name}.json"
         report = export_lottie(anim, path, KeyframeOptions(tolerance=tol))
         out[name] = (report, json.loads(path.read_text()), path)
@@ -209,7 +209,7 @@ def test_tangents_are_relative_and_lines_have_none(exported):
 
 
 def test_geometry_stays_within_the_tolerance(exported, exact):
-    for name, tol in (("default", 0.25), ("tight", TIGHT)):
+    for name, tol in (("default", DEFAULT_TOLERANCE), ("tight", TIGHT)):
         report, doc, _ = exported[name]
         worst = max(_deviation(exact[f], lottie_drawing(doc, f)) for f in range(FRAMES))
         assert worst <= tol + 1e-9
@@ -237,11 +237,12 @@ def test_unchanging_paths_are_static(tmp_path):
 
 
 def test_linear_motion_needs_two_keyframes(tmp_path):
-    report = export_lottie(linear_turn(30), tmp_path / "t.json")
+    report = export_lottie(linear_slide(30), tmp_path / "t.json")
     doc = json.loads((tmp_path / "t.json").read_text())
-    shapes = [sub for _, sub in _items(doc)]
-    assert {len(_key_times(sub)) for sub in shapes} == {2}
-    assert report.keyframes_kept == 2 * len(shapes) and report.max_error <= DEFAULT_TOLERANCE
+    keys = {sub["nm"]: len(_key_times(sub)) for _, sub in _items(doc)}
+    assert keys.pop("clothes") == 1  # the body stays
+    assert set(keys.values()) == {2}
+    assert report.keyframes_kept == 2 * len(keys) + 1 and report.max_error <= DEFAULT_TOLERANCE
 
 
 def test_same_input_same_bytes(tmp_path):

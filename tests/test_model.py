@@ -20,7 +20,7 @@ from toonvec.model import (
 
 
 def test_builtins_are_listed_and_validate_against_the_schema(repo_root: Path) -> None:
-    assert set(builtin_names()) == {"male", "female"}
+    assert set(builtin_names()) == {"male", "female", "child"}
     schema = json.loads((repo_root / "schemas" / "face-model.schema.json").read_text())
     for name in builtin_names():
         raw = json.loads((repo_root / "toonvec" / "model" / "builtin" / f"{name}.json").read_text())

@@ -25,7 +25,7 @@ def _resvg(drawing: Drawing, zoom: int) -> object:
 
 
 def _cases():
-    for name in ("male", "female"):
+    for name in ("male", "female", "child"):
         for turn in (-8, 0, 8):
             yield name, f"turn {turn}"
         yield name, "eyes closed, mouth open"

@@ -14,8 +14,9 @@ import pytest
 from lxml import etree
 from players import MIN_IOU, agreement, png_to_rgba
 from readers import parse_path, svg_drawing
-from synthetic import drawing_at, linear_turn, mouth_only, talking_animation
+from synthetic import drawing_at, linear_slide, mouth_only, talking_animation
 
+from toonvec.contracts import DEFAULT_TOLERANCE
 from toonvec.draw.drawing import baked
 from toonvec.formats.lottie import lottie_bytes
 from toonvec.formats.plan import plan_keyframes
@@ -106,7 +107,7 @@ def test_geometry_stays_within_the_tolerance(exported):
             (la, pa), (lb, pb) = contour_points(a.path), contour_points(b.path)
             assert la == lb
             worst = max(worst, float(np.sqrt(((pa - pb) ** 2).sum(-1)).max()))
-    assert worst <= 0.25
+    assert worst <= DEFAULT_TOLERANCE
     assert report.max_error == pytest.approx(worst, abs=1e-4)  # keyTimes are written to 6 places
 
 
@@ -128,10 +129,14 @@ def test_unchanging_paths_have_no_animation(tmp_path):
 
 
 def test_linear_motion_is_two_values_plus_the_repeat(tmp_path):
-    export_svg_anim(linear_turn(30), tmp_path / "t.svg")
-    for path in _paths((tmp_path / "t.svg").read_bytes()):
+    export_svg_anim(linear_slide(30), tmp_path / "t.svg")
+    paths = _paths((tmp_path / "t.svg").read_bytes())
+    still = [p.get("id") for p in paths if p.find(f"{SVG}animate") is None]
+    assert still == ["clothes"]  # the body stays
+    for path in paths:
         anim = path.find(f"{SVG}animate")
-        assert anim.get("keyTimes") == f"0;{29 / 30:.6f}".rstrip("0") + ";1"
+        if anim is not None:
+            assert anim.get("keyTimes") == f"0;{29 / 30:.6f}".rstrip("0") + ";1"
 
 
 def test_same_input_same_bytes(tmp_path):
