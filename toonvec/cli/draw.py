@@ -6,7 +6,7 @@ import argparse
 
 
 def add_draw_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", default="male", help="built-in model name or a model JSON file (default: male)")
+    parser.add_argument("--model", default="male", help="built-in model name, a model JSON file, or an SVG drawing with named parts (default: male)")
     parser.add_argument("--turn", type=float, default=0.0, help="head turn in degrees of yaw, -30 to 30; positive faces the image's left (default 0)")
     parser.add_argument("--size", type=int, default=None, help="canvas width in pixels (default: the model's)")
     parser.add_argument("--background", default=None, help="PNG background colour #rrggbb (default: transparent)")

@@ -28,7 +28,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         help="batch: run the clips on a Dask cluster's workers (tcp://scheduler:8786; toonvec[dask])")
     parser.add_argument("--format", choices=list(exporters()), default=None,
                         help="output format (default: from OUT's extension, else lottie)")
-    parser.add_argument("--model", default="male", help="built-in model name or a model JSON file (default: male)")
+    parser.add_argument("--model", default="male", help="built-in model name, a model JSON file, or an SVG drawing with named parts (default: male)")
     parser.add_argument("--size", type=int, default=None, metavar="N", help="canvas width in pixels (default: the model's, 512)")
     parser.add_argument("--fps", type=float, default=None, metavar="F", help="output frame rate (default: the clip's)")
     parser.add_argument("--start", type=float, default=None, metavar="S", help="first second of the clip to use")
