@@ -343,3 +343,21 @@ def test_page_options_are_checked_before_any_work(clips, tmp_path, capsys):
     assert "ends in .html, which is html, but the format asked for is svg" in err[1]
     assert all("--player-url does not apply" in line for line in err[2:]), err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_page_holds_the_clips_own_sound(clips, tmp_path):
+    """Embedded from the clip's start, the AAC is the clip's, packet for packet: the same samples decoded."""
+    import base64
+
+    assert _export(clips["obama.json"], "-o", tmp_path / "talk.html") == 0
+    page = (tmp_path / "talk.html").read_text()
+    found = re.search(r'<audio id="toonvec-audio" controls preload="auto" src="data:audio/mp4;base64,([A-Za-z0-9+/=]+)"',
+                      page)
+    assert found is not None
+    sound = tmp_path / "embedded.m4a"
+    sound.write_bytes(base64.b64decode(found[1]))
+    assert ffmpeg.probe(sound).audio == ("aac",) and ffmpeg.probe(sound).layouts == ("stereo",)
+    embedded, clip = _pcm(sound), _pcm(clips["obama"])
+    assert abs(len(embedded) - len(clip)) <= RATE / 30
+    n = min(len(embedded), len(clip))
+    assert np.abs(embedded[:n] - clip[:n]).max() < 1e-3 and np.abs(clip[:n]).max() > 0.05
