@@ -78,6 +78,8 @@ class WorkerState:
     def __init__(self) -> None:
         self._free: list[DlibModels] = []
         self._lock = threading.Lock()
+        #: Sets loaded so far: one per clip running at a time, however many clips ran.
+        self.loads = 0
 
     @contextlib.contextmanager
     def models(self) -> Iterator[DlibModels]:
@@ -87,6 +89,8 @@ class WorkerState:
             models = self._free.pop() if self._free else None
         if models is None:
             models = load_models()
+            with self._lock:
+                self.loads += 1
         try:
             yield models
         finally:
@@ -118,6 +122,12 @@ def start_worker() -> WorkerState:
         setattr(process, _STATE, state)
     state.preload()
     return state
+
+
+def models_loaded() -> int:
+    """How many sets of dlib's models this process loaded as a batch worker (0: it is not one)."""
+    state = getattr(multiprocessing.current_process(), _STATE, None)
+    return 0 if state is None else state.loads
 
 
 def _pool_worker(pids: Any) -> None:
@@ -233,4 +243,4 @@ def _result(future: Future[ExportResult], job: ExportJob) -> ExportResult:
         return ExportResult(job, error=error)
 
 
-__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "start_worker"]
+__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "models_loaded", "start_worker"]
