@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gzip
 import json
 import subprocess
 import sys
@@ -37,6 +38,11 @@ def test_every_format_exports_from_an_svg_model(track_file: Path, tmp_path: Path
         doc = json.loads(out.read_text())
         names = {g["nm"] for g in doc["layers"][0]["shapes"]}
         assert {"left-eye", "right-eye", "mouth", "face", "art"} <= names
+    if fmt in ("lottie", "tgs"):  # the blink layer is shown and hidden by a keyframed opacity
+        data = out.read_bytes()
+        doc = json.loads(gzip.decompress(data) if fmt == "tgs" else data)
+        groups = {g["nm"]: g for part in doc["layers"][0]["shapes"] for g in part["it"] if g["ty"] == "gr"}
+        assert groups["Left_Blink"]["it"][-1]["o"]["a"] == 1 and groups["Left_Eyeball"]["it"][-1]["o"]["a"] == 1
     if fmt == "svg-frames":
         frames = sorted(out.glob("frame_*.svg"))
         assert len(frames) == 60 and b'id="Left_Blink"' in frames[24].read_bytes()

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 
-from ..contracts import Animation, Drawing, PathOp, Shape
+from ..contracts import Animation, Drawing, PathOp
 from ..draw.drawing import check_topology
 from ..draw.pens import transformed
 from ..errors import ExportError
@@ -20,10 +21,8 @@ from ..geometry import Affine
 
 def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:
     """The drawing mapped through ``transform`` onto a ``width`` x ``height`` canvas."""
-    shapes = [
-        Shape(s.part, s.name, transformed(s.path, transform), s.fill, s.stroke, s.stroke_width * transform.mean_scale)
-        for s in drawing.shapes
-    ]
+    shapes = [replace(s, path=transformed(s.path, transform), stroke_width=s.stroke_width * transform.mean_scale)
+              for s in drawing.shapes]
     # A uniform scale and shift commute with a rotation about the moved pivot.
     return Drawing(width, height, tuple(shapes), drawing.title, drawing.rotation, transform.apply(drawing.pivot))
 
@@ -57,7 +56,8 @@ def lerp_drawing(a: Drawing, b: Drawing, t: float) -> Drawing:
             )
             for pa, pb in zip(sa.path, sb.path)
         )
-        shapes.append(Shape(sa.part, sa.name, ops, sa.fill, sa.stroke, sa.stroke_width))
+        # A shape shown or hidden between the two (an artist's swap layer) takes the nearer one's opacity.
+        shapes.append(replace(sa, path=ops, opacity=sa.opacity if t < 0.5 else sb.opacity))
     rotation = a.rotation + (b.rotation - a.rotation) * t
     return Drawing(a.width, a.height, tuple(shapes), a.title, rotation, a.pivot)
 
