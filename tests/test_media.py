@@ -361,3 +361,14 @@ def test_the_page_holds_the_clips_own_sound(clips, tmp_path):
     assert abs(len(embedded) - len(clip)) <= RATE / 30
     n = min(len(embedded), len(clip))
     assert np.abs(embedded[:n] - clip[:n]).max() < 1e-3 and np.abs(clip[:n]).max() > 0.05
+
+
+def test_the_lottie_page_holds_the_lottie_export(clips, tmp_path):
+    assert _export(clips["obama.json"], "-o", tmp_path / "talk.json") == 0
+    assert _export(clips["obama.json"], "-o", tmp_path / "talk.html", "--format", "lottie-html", "--player-url",
+                   "lottie.min.js", "--no-audio") == 0
+    page = (tmp_path / "talk.html").read_text()
+    found = re.search(r'<script id="toonvec-lottie" type="application/json">(.*?)</script>', page, re.S)
+    assert found is not None and "<" not in found[1]
+    assert json.loads(found[1]) == json.loads((tmp_path / "talk.json").read_text())
+    assert '<script src="lottie.min.js"></script>' in page and "<audio" not in page

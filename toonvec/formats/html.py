@@ -135,7 +135,8 @@ def svg_page(plan: KeyframePlan, animation: Animation, src: str | None) -> bytes
 
 
 def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, player_url: str) -> bytes:
-    """The page with the Lottie document inline, played by lottie-web from ``player_url``."""
+    """The page with the Lottie document inline (what ``export_lottie`` writes, shapes moved through
+    their group transforms), played by lottie-web from ``player_url``."""
     document = lottie_bytes(plan).decode("utf-8").replace("<", "\\u003c")  # no "</script>" inside the script
     after = (f'<script id="toonvec-lottie" type="application/json">{document}</script>\n'
              f'<script src="{html.escape(player_url, quote=True)}"></script>\n')
@@ -158,4 +159,4 @@ def export_lottie_html(animation: Animation, path: str | Path, options: LottiePa
         raise ExportError("a lottie-html page needs the URL of lottie-web's player (--player-url)", path=path)
     src = _sound_source(animation, options, Path(path))
     return export_plan(animation, path, KeyframeOptions(options.tolerance), progress, format="lottie-html",
-                       encode=lambda plan: lottie_page(plan, animation, src, options.player_url))
+                       encode=lambda plan: lottie_page(plan, animation, src, options.player_url), motion=True)
