@@ -93,7 +93,12 @@ def encode(arguments: Sequence[str], path: str | os.PathLike[str], frames: Itera
     file ffmpeg did not finish is never taken for a written one.
     """
     command = [executable(), "-hide_banner", "-nostdin", "-loglevel", "error", "-y", *arguments]
-    with tempfile.TemporaryFile() as log:  # a file, not a pipe: ffmpeg never blocks on its own messages
+    try:
+        log = tempfile.TemporaryFile()  # a file, not a pipe: ffmpeg never blocks on its own messages
+    except OSError as exc:
+        raise ExportError(f"cannot make a temporary file for ffmpeg's messages: {exc.strerror or exc}",
+                          path=path) from None
+    with log:
         try:
             process = subprocess.Popen(command, stdin=subprocess.PIPE if frames is not None else subprocess.DEVNULL,
                                        stdout=subprocess.DEVNULL, stderr=log)
