@@ -98,10 +98,13 @@ def _sound_source(animation: Animation, options: PageOptions, path: Path) -> str
     sound = sound_of(animation)
     if sound is None:
         return None
-    with tempfile.TemporaryDirectory(prefix="toonvec-sound.") as folder:
-        file = Path(folder) / f"sound{EXTENSION}"
-        write_sound(sound, file, output=path)
-        data = file.read_bytes()
+    try:
+        with tempfile.TemporaryDirectory(prefix="toonvec-sound.") as folder:
+            file = Path(folder) / f"sound{EXTENSION}"
+            write_sound(sound, file, output=path)
+            data = file.read_bytes()
+    except OSError as exc:
+        raise ExportError(f"cannot encode the sound in a temporary folder: {exc.strerror or exc}", path=path) from None
     return f"data:{MIME};base64,{base64.b64encode(data).decode('ascii')}"
 
 
