@@ -272,3 +272,28 @@ def test_outputs_are_checked_before_any_work(photos, tmp_path, capsys):
     code, lines = _run(capsys, "model", photo, "-o", out, "--force", "--preview", tmp_path / "me.svg")
     assert code == 0 and len(lines) == 1 and "-> " in lines[0]
     assert load_model(out).name == "me" and b"<svg" in (tmp_path / "me.svg").read_bytes()
+
+
+def test_a_photo_cut_through_the_hair_gets_the_fitted_default(photos, tmp_path):
+    """The head runs off the photo's top: the hair cannot be traced, so the base model's hair is
+    fitted to the face, and the summary says so."""
+    cut = tmp_path / "cut.png"
+    cv2.imwrite(str(cut), cv2.imread(str(photos["astronaut"]))[60:, 100:400])
+    model, report = toonvec.build_model(cut, tmp_path / "cut.json")
+    assert any("hair region uncertain" in w for w in report.warnings)
+    hair = _hair_mask(load_model(tmp_path / "cut.json"))
+    above = round(model.points["11.1"][1])
+    assert hair[:above].sum() > 0.5 * model.inter_ocular ** 2  # a head of hair over the forehead
+
+
+def test_exaggerate_moves_every_point_away_from_the_mean_face(photos, tmp_path, capsys):
+    mean = {n: np.mean([load_model(b).points[n] for b in ("male", "female")], axis=0) for n in MEASURED}
+    plain, _ = toonvec.build_model(photos["astronaut"])
+    caricature, _ = toonvec.build_model(photos["astronaut"], exaggerate=1.5)
+
+    def spread(model) -> float:
+        return float(sum(np.hypot(*(np.asarray(model.points[n]) - mean[n])) for n in MEASURED))
+
+    assert spread(caricature) > 1.3 * spread(plain)
+    code, lines = _run(capsys, "model", photos["astronaut"], "-o", tmp_path / "k.json", "--exaggerate", "9")
+    assert code == 2 and "--exaggerate" in lines[0] and not (tmp_path / "k.json").exists()

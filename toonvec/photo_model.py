@@ -27,6 +27,7 @@ def build_model(
     frame: int = 0,
     preview: str | os.PathLike[str] | None = None,
     strict: bool = False,
+    exaggerate: float = 1.0,
     force: bool = False,
 ) -> tuple[FaceModel, PortraitReport]:
     """Build the face model of the person in ``photo`` (a still, or frame ``frame`` of a clip).
@@ -37,6 +38,7 @@ def build_model(
     ``preview`` its neutral drawing (``.png`` or ``.svg``). ``strict`` refuses a photo that
     draws warnings (not neutral, turned, glasses, hair or ears uncertain). Returns the model
     and a :class:`~toonvec.portrait.PortraitReport` (``report.summary()`` is one line).
+    ``exaggerate`` K > 1 makes a caricature (each point's offset from the mean face times K).
     """
     from .atomic import check_output_path, placed
     from .errors import UsageError
@@ -53,7 +55,8 @@ def build_model(
     for target, _ in targets:
         check_output_path(target, force=force, inputs=[Path(photo)])
         replace_existing[target] = os.path.lexists(target)  # allowed by the check; else created exclusively
-    model, report = build_portrait(os.fspath(photo), face=face, base=base, frame=frame, strict=strict)
+    model, report = build_portrait(os.fspath(photo), face=face, base=base, frame=frame, strict=strict,
+                                   exaggerate=exaggerate)
     if output is not None:
         target = Path(output)
         with placed(target, replace=replace_existing[target], directory=False) as private:

@@ -16,6 +16,8 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preview", default=None, help="also draw the model's neutral face here (.png or .svg)")
     parser.add_argument("--strict", action="store_true",
                         help="refuse a photo that draws warnings (not neutral, turned, glasses, hair uncertain)")
+    parser.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
+                        help="a caricature: each point's offset from the average face times K (default 1)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
     parser.add_argument("-f", "--force", action="store_true", help="overwrite the outputs if they exist")
 
@@ -25,7 +27,8 @@ def run_model(args: argparse.Namespace) -> int:
     from . import say
 
     _, report = build_model(args.photo, args.output, face=args.face, base=args.base, frame=args.frame,
-                            preview=args.preview, strict=args.strict, force=args.force)
+                            preview=args.preview, strict=args.strict, exaggerate=args.exaggerate,
+                            force=args.force)
     if not args.quiet:
         say("", f"{report.summary()} -> {args.output}")
     return 0

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..contracts import Point
-from ..errors import UsageError
+from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
 from ..model import FaceModel, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
@@ -39,6 +39,11 @@ MIN_FIT = 0.72
 #: The jaw's share of a mouth opening (as in the transformer): the chin rises by it when the mouth is closed.
 JAW_SHARE = 0.65
 BASES = ("male", "female")
+#: The hair's inner edge lies this share of the way from the forehead's outline to the face's middle,
+#: and beside the neck this many eye distances from the chin's middle.
+SHRINK, NECK = 0.25, 0.45
+#: The caricature factors accepted (beyond them the face leaves its canvas or folds over).
+EXAGGERATE = (0.5, 2.5)
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,10 +69,16 @@ class PortraitReport:
 
 
 def build_portrait(photo: str, *, face: int | None = None, base: str = "male", frame: int = 0,
-                   strict: bool = False) -> tuple[FaceModel, PortraitReport]:
-    """Find the face in ``photo`` and build its model on ``base``'s canvas, style and weights."""
+                   strict: bool = False, exaggerate: float = 1.0) -> tuple[FaceModel, PortraitReport]:
+    """Find the face in ``photo`` and build its model on ``base``'s canvas, style and weights.
+
+    ``exaggerate`` K makes a caricature: every point's offset from the mean face (the built-ins'
+    average) times K; 1 is the person as measured.
+    """
     if base not in BASES:
-        raise UsageError(f"the base must be one of {', '.join(BASES)}, not {base!r}")
+        raise OptionError("base", f"one of {', '.join(BASES)}", base)
+    if not (isinstance(exaggerate, (int, float)) and EXAGGERATE[0] <= exaggerate <= EXAGGERATE[1]):
+        raise OptionError("exaggerate", f"a number from {EXAGGERATE[0]:g} to {EXAGGERATE[1]:g}", exaggerate)
     sitting = find_face(photo, face=face, frame=frame)
     base_model = load_model(base)
     regions = segment(sitting.image, sitting.points, sitting.roll)
@@ -96,6 +107,9 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
+    if exaggerate != 1.0:
+        points = _caricature(points, float(exaggerate))
+    points.update(inner_hair(points))
     fit = _fit(points, base_model, base_mid)
     points = {n: _clamped((float(base_mid[0] + (x - base_mid[0]) * fit), float(base_mid[1] + (y - base_mid[1]) * fit)),
                           base_model) for n, (x, y) in points.items()}
@@ -135,6 +149,39 @@ def _neutralise(points: dict[str, Point], base: FaceModel) -> None:
         half = ratio * unit / 2.0 if closed else (points[lower][1] - points[upper][1]) / 2.0
         points[pupil] = (cx, cy)
         points[upper], points[lower] = (cx, cy - half), (cx, cy + half)
+
+
+def _caricature(points: Mapping[str, Point], k: float) -> dict[str, Point]:
+    """Each point's offset from the mean face (the built-ins' average, same canvas) times ``k``."""
+    models = [load_model(name) for name in BASES]
+    mean = {n: np.mean([m.points[n] for m in models], axis=0) for n in points}
+    return {n: (float(mean[n][0] + k * (x - mean[n][0])), float(mean[n][1] + k * (y - mean[n][1])))
+            for n, (x, y) in points.items()}
+
+
+def inner_hair(points: Mapping[str, Point]) -> dict[str, Point]:
+    """hair.17-23, the hair's inner edge, which the face is painted over: from beside the
+    image-right side's lowest hair point, under the forehead's outline (11.3 .. 11.2, a
+    quarter of the way to the face's middle), to the image-left side's. Where hair falls
+    past the chin, its ends sit beside the neck, so hair shows there."""
+    unit = float(np.hypot(*np.subtract(*eye_centres(dict(points)))))
+    centre = np.mean([points["3.5"], points["3.6"], points["9.15"]], axis=0)
+    chin = points["2.1"][1]
+
+    def inwards(p: Point, share: float = SHRINK) -> Point:
+        return (float(p[0] + (centre[0] - p[0]) * share), float(p[1] + (centre[1] - p[1]) * share))
+
+    def end(bottom: Point, chain: tuple[str, ...], side: float) -> Point:
+        if bottom[1] > chin:
+            return (float(points["2.1"][0] + side * NECK * unit), float(bottom[1]))
+        ys = [points[n][1] for n in chain]
+        xs = [points[n][0] for n in chain]
+        return inwards((float(np.interp(bottom[1], ys, xs)), float(bottom[1])))
+
+    right = end(points["hair.16"], ("11.3", "10.9", "2.13", "2.1"), 1.0)
+    left = end(points["hair.1"], ("11.2", "10.10", "2.14", "2.1"), -1.0)
+    middle = [inwards(points[n]) for n in ("11.3", "11.3a", "11.1", "11.2a", "11.2")]
+    return {f"hair.{17 + i}": p for i, p in enumerate([right, *middle, left])}
 
 
 def _nose_bones(points: Mapping[str, Point], base: Mapping[str, Point]) -> dict[str, Point]:

@@ -10,9 +10,8 @@ All in the work frame (eyes level, :data:`~toonvec.portrait.segment.WORK_EYES` a
   or face, crossing gaps under :data:`GAP`), and on each side two rows down to the lowest
   hair beside the face, each to its outermost head pixel. Long hair reaches the shoulders,
   a bald head stays at the skin.
-* **Hair, inner edge** (hair.17-23): a curve hidden inside the face contour (the face is
-  painted over the hair) from one side's lowest hair point, under the hairline, to the
-  other's; beside the neck where hair falls past the chin.
+* **Hair, inner edge** (hair.17-23): made on the model's canvas, hidden under the face
+  (``assemble.inner_hair``).
 * **Ears**: the skin beyond the face contour between the eyes' and the nose's height; when
   hair covers it, the base model's ear, scaled.
 
@@ -56,7 +55,7 @@ class Outline:
     """What the head's outline gives the model, in work pixels."""
 
     hairline: Mapping[str, Point]
-    hair: tuple[Point, ...]
+    hair: tuple[Point, ...]  # hair.1-16, the outer edge
     ears: Mapping[str, Point]
     ear_offset: float
     bald: bool
@@ -79,7 +78,7 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     if not certain:
         notes.append("hair region uncertain (a default outline was fitted)")
         fit = fit_similarity(np.array([base[n] for n in ANCHORS]), np.array([pts[n] for n in ANCHORS]))
-        hair = tuple(fit.apply(base[f"hair.{i}"]) for i in range(1, 24))
+        hair = tuple(fit.apply(base[f"hair.{i}"]) for i in range(1, 17))
     ears, offset, hidden = _ears(regions, mid, base, base_unit)
     if hidden:
         notes.append("ears hidden (drawn as the base model's)")
@@ -133,15 +132,16 @@ def _hairline(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base
             for name in HAIRLINE}
 
 
-def _ray(head: np.ndarray, start: np.ndarray, direction: np.ndarray, reach: float) -> tuple[float, bool]:
+def _ray(head: np.ndarray, valid: np.ndarray, start: np.ndarray, direction: np.ndarray, reach: float
+         ) -> tuple[float, bool]:
     """Distance to the farthest head pixel along a ray (gaps under GAP crossed), and whether the
-    ray ran off the frame while still in the head."""
+    ray ran off the photo or the work frame while still in the head."""
     gap = GAP * WORK_EYES
     last, missing = 0.0, 0.0
     for step in range(1, round(reach)):
         p = start + direction * step
         x, y = int(round(p[0])), int(round(p[1]))
-        if not (0 <= y < head.shape[0] and 0 <= x < head.shape[1]):
+        if not (0 <= y < head.shape[0] and 0 <= x < head.shape[1]) or not valid[y, x]:
             return last, missing < gap
         if head[y, x]:
             last, missing = float(step), 0.0
@@ -186,7 +186,7 @@ def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray) -> tuple[tuple[Po
     for k in range(12):  # hair.3 (image left, level) over the top to hair.14 (image right, level)
         angle = math.pi + math.pi * k / 11.0
         directions.append(np.array([math.cos(angle), math.sin(angle)]))
-        distance, off = _ray(head, centre, directions[-1], 3.0 * u)
+        distance, off = _ray(head, regions.valid, centre, directions[-1], 3.0 * u)
         distances.append(max(distance, 0.9 * u))
         edge_hits += off
     # One ray stopped short by a strand the segmentation missed is a notch, not the head's shape.
@@ -195,39 +195,14 @@ def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray) -> tuple[tuple[Po
     head_top = centre[1] - min(p[1] for p in top)
     certain = edge_hits <= 2 and head_top + 0.35 * u <= TALLEST_HEAD * u
     sides: dict[int, list[Point]] = {}
-    bottoms: dict[int, float] = {}
     hair_y, hair_x = np.nonzero(regions.hair)
     for side in (-1, 1):
         beside = (side * (hair_x - np.array([_contour_x(pts, y, side) for y in hair_y])) > 0) & (hair_y > centre[1])
         lowest = float(np.percentile(hair_y[beside], 98)) if beside.sum() > 0.02 * u * u else centre[1] + 0.3 * u
         bottom = min(max(lowest, centre[1] + 0.3 * u), regions.hair.shape[0] - 2.0)
-        bottoms[side] = bottom
         rows = (bottom, (bottom + centre[1]) / 2.0)
         sides[side] = [(_row_extent(head, y, _contour_x(pts, y, side), side), y) for y in rows]
-    outer = sides[-1] + top + sides[1][::-1]  # hair.1 .. hair.16
-    inner = _inner_edge(pts, mid, bottoms)
-    return tuple(outer + inner), certain
-
-
-def _inner_edge(pts: Mapping[str, Point], mid: np.ndarray, bottoms: Mapping[int, float]) -> list[Point]:
-    """hair.17-23: from the image-right side's lowest hair point, under the hairline, to the left's,
-    inside the face contour (or beside the neck below the chin), so the face hides it."""
-    u = WORK_EYES
-    crown = (float(mid[0]), float(mid[1] - 0.36 * u))
-
-    def inner(side: int) -> Point:
-        y = bottoms[side]
-        if y > pts["2.1"][1]:
-            return (float(mid[0] + side * 0.35 * u), y)
-        return (_contour_x(pts, y, side) - side * 0.15 * u, y)
-
-    def curve(side: int) -> list[Point]:  # quadratic from the side's bottom, via its corner, to the crown
-        (x0, y0), (x2, y2) = inner(side), crown
-        x1, y1 = x0, y2
-        return [((1 - t) ** 2 * x0 + 2 * t * (1 - t) * x1 + t * t * x2, (1 - t) ** 2 * y0 + 2 * t * (1 - t) * y1 + t * t * y2)
-                for t in (0.0, 1 / 3, 2 / 3)]
-
-    return curve(1) + [crown] + curve(-1)[::-1]
+    return tuple(sides[-1] + top + sides[1][::-1]), certain  # hair.1 .. hair.16
 
 
 def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_unit: float
