@@ -372,3 +372,15 @@ def test_the_lottie_page_holds_the_lottie_export(clips, tmp_path):
     assert found is not None and "<" not in found[1]
     assert json.loads(found[1]) == json.loads((tmp_path / "talk.json").read_text())
     assert '<script src="lottie.min.js"></script>' in page and "<audio" not in page
+
+
+def test_the_sound_alone_covers_the_animations_window(clips, tmp_path):
+    import toonvec
+
+    out = tmp_path / "voice.m4a"
+    report = toonvec.export(clips["tone.json"], out, start=0.5, end=1.5)
+    assert report.format == "m4a" and report.frames == 30  # clip frames 15-44
+    assert ffmpeg.probe(out) is not None and ffmpeg.probe(out).video == () and ffmpeg.probe(out).audio == ("aac",)
+    fps, samples = 30000 / 1001, _pcm(out)
+    assert abs(len(samples) / RATE - report.duration) <= 1 / fps
+    assert abs(_switch_time(samples) - (SWITCH - 15 / fps)) <= 1 / fps
