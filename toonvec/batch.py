@@ -15,6 +15,7 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Iterable, Iterator, Mapping
@@ -62,6 +63,8 @@ class ExportResult:
     error: ToonvecError | None = None
     #: Wall time the worker spent on the job, checks included.
     seconds: float = 0.0
+    #: The worker process's peak resident memory so far, in bytes (0 where it cannot be known).
+    peak_memory: int = 0
 
     @property
     def ok(self) -> bool:
@@ -165,8 +168,17 @@ def export_one(job: ExportJob) -> ExportResult:
                 checked = replace(checked, tracker=tracker)
             (report,) = run(checked, progress=False)
     except ToonvecError as error:
-        return ExportResult(job, error=error, seconds=time.perf_counter() - began)
-    return ExportResult(job, report=report, seconds=time.perf_counter() - began)
+        return ExportResult(job, error=error, seconds=time.perf_counter() - began, peak_memory=_peak_memory())
+    return ExportResult(job, report=report, seconds=time.perf_counter() - began, peak_memory=_peak_memory())
+
+
+def _peak_memory() -> int:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not POSIX
+        return 0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak if sys.platform == "darwin" else peak * 1024  # macOS counts bytes, Linux kilobytes
 
 
 def default_workers() -> int:

@@ -115,26 +115,13 @@ def exit_code(results: Sequence[ExportResult]) -> int:
 def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
     """Export every source of ``args`` into ``args.output`` (a folder); returns the exit code."""
     from ..progress import Progress
-    from . import flag, printable, say
+    from . import printable
 
-    if args.jobs is not None and not 1 <= args.jobs <= 256:
-        raise OptionError("jobs", "from 1 to 256 worker processes", args.jobs)
-    if args.jobs is not None and args.dask is not None:
-        raise UsageError("--jobs is for this machine; a Dask cluster has as many workers as were started there")
-    sources = expand_sources(args.source)
     folder = None if args.output is None else Path(args.output)
-    if folder is not None and os.path.lexists(folder) and not folder.is_dir():
-        raise UsageError("exists and is not a folder; a batch writes one output per clip into a folder", path=folder)
-    outputs = output_names(sources, folder, options["format"])
-    format, model = options.pop("format"), options.pop("model")
-    if args.dask is not None:  # the paths must mean the same on the workers: shared storage, absolute paths
-        sources, outputs = [Path(os.path.abspath(p)) for p in sources], [Path(os.path.abspath(p)) for p in outputs]
-        model = os.path.abspath(model) if os.path.exists(model) else model
-    jobs = [ExportJob(s, o, format=format, model=model, options=options) for s, o in zip(sources, outputs)]
+    jobs = batch_jobs(args, options, folder)
     created = folder is not None and not os.path.lexists(folder)
-    if created:
-        assert folder is not None
-        folder.mkdir(parents=True, exist_ok=True)
+    if folder is not None and created:
+        folder.mkdir(parents=True)
     results: dict[int, ExportResult] = {}
     index = {id(job): k for k, job in enumerate(jobs)}  # a result carries the very job it was given
     try:
@@ -144,25 +131,62 @@ def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
             frames = 0
             for result in stream:
                 results[index[id(result.job)]] = result
-                if result.error is not None:
-                    if bar.enabled:
-                        sys.stderr.write("\r\x1b[K")
-                    error = result.error
-                    if isinstance(error, OptionError):
-                        error.option = flag(error.option)
-                    say("error: ", str(error))
-                elif result.report is not None:
-                    frames += result.report.frames
+                if bar.enabled:
+                    sys.stderr.write("\r\x1b[K")  # a line said now starts where the bar was
+                frames += _tell(result, quiet=args.quiet)
                 bar.label = f"clips ({frames} frames)"
                 bar.update()
     finally:
-        if created and folder is not None and not any(folder.iterdir()):
-            folder.rmdir()
+        if folder is not None and created and not any(folder.iterdir()):
+            folder.rmdir()  # nothing was written: leave no trace of the batch
     ordered = [results[k] for k in sorted(results)]
     if not args.quiet:
         for line in table(ordered):
             print(printable(line), file=sys.stderr)
     return exit_code(ordered)
+
+
+def batch_jobs(args: argparse.Namespace, options: dict[str, Any], folder: Path | None) -> list[ExportJob]:
+    """One job per source, checked as far as can be without reading a clip."""
+    from ..formats.registry import exporters
+    from ..job import check_size, check_window
+
+    if args.jobs is not None and not 1 <= args.jobs <= 256:
+        raise OptionError("jobs", "from 1 to 256 worker processes", args.jobs)
+    if args.jobs is not None and args.dask is not None:
+        raise UsageError("--jobs is for this machine; a Dask cluster has as many workers as were started there")
+    check_window(options["start"], options["end"])  # said once, not once per clip
+    check_size(options["size"])
+    if folder is not None and os.path.lexists(folder) and not folder.is_dir():
+        raise UsageError("exists and is not a folder; a batch writes one output per clip into a folder", path=folder)
+    if folder is not None and not os.path.lexists(folder) and any(
+            folder.suffix.lower() in e.extensions for e in exporters().values()):
+        raise UsageError("looks like a file; a batch writes one output per clip into a folder (-o OUTDIR)",
+                         path=folder)
+    sources = expand_sources(args.source)
+    outputs = output_names(sources, folder, options["format"])
+    options = dict(options)
+    format, model = options.pop("format"), options.pop("model")
+    if args.dask is not None:  # the paths must mean the same on the workers: shared storage, absolute paths
+        sources, outputs = [Path(os.path.abspath(p)) for p in sources], [Path(os.path.abspath(p)) for p in outputs]
+        model = os.path.abspath(model) if os.path.exists(model) else model
+    return [ExportJob(s, o, format=format, model=model, options=options) for s, o in zip(sources, outputs)]
+
+
+def _tell(result: ExportResult, *, quiet: bool) -> int:
+    """Say how a clip ended (its error always, its warnings unless quiet); the frames it wrote."""
+    from . import flag, say
+
+    if result.error is not None:
+        if isinstance(result.error, OptionError):
+            result.error.option = flag(result.error.option)
+        say("error: ", str(result.error))
+        return 0
+    assert result.report is not None
+    if not quiet:
+        for message in result.report.warnings:
+            say("warning: ", message)  # it names the clip
+    return result.report.frames
 
 
 @contextlib.contextmanager
