@@ -43,6 +43,8 @@ CONTOUR = ("11.3", "10.9", "2.13", "2.1", "2.14", "10.10", "11.2", "11.2a", "11.
 NECK_WIDTH = 0.55
 SHOULDER_LINE = 0.55
 SHOULDER_WIDTH = 0.9
+#: Chaikin passes for the fringe.
+FRINGE_PASSES = 3
 #: The ear's crest: from its top point towards A (share of the way) and up (share of the ear's height).
 EAR_CREST = (0.4, 0.22)
 
@@ -106,7 +108,7 @@ def _hair(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
 
 
 def _fringe(painter: Painter, pts: Mapping[str, Point]) -> None:
-    """A side-swept fringe over the forehead, from the crown's front to the right temple."""
+    """A side-swept fringe over the forehead, from the crown's front to the right temple, by corner cutting."""
     (x1, y1), (x2, y2), (x2a, y2a) = pts["11.1"], pts["11.2"], pts["11.2a"]
     x3a, y3a = pts["11.3a"]
     cheek_y = pts["10.10"][1]
@@ -115,8 +117,8 @@ def _fringe(painter: Painter, pts: Mapping[str, Point]) -> None:
         (x2 + 4.0, y2 + 0.15 * (cheek_y - y2)), (x2 + 0.4 * (x1 - x2), y2a + 24.0), (x1 + 10.0, y1 + 22.0),
         (x3a - 6.0, y3a + 8.0),
     ]
-    painter.add("fringe", "hair-fringe", "fringe", partial(draw_segments, segments=through_bezier(loop, closed=True),
-                                                       closed=True))
+    outline = corner_cut(loop, FRINGE_PASSES, closed=True)  # cut like the hair it belongs to
+    painter.add("fringe", "hair-fringe", "fringe", partial(polyline, points=outline, closed=True))
 
 
 def _ears(painter: Painter, model: FaceModel, neutral: Mapping[str, Point], pts: Mapping[str, Point],
