@@ -230,8 +230,12 @@ def test_bad_photos_are_one_line_naming_the_photo(photos, tmp_path, capsys):
     cv2.imwrite(str(small), cv2.resize(astronaut, None, fx=0.88, fy=0.88, interpolation=cv2.INTER_AREA))
     pair = tmp_path / "pair.png"
     cv2.imwrite(str(pair), cv2.hconcat([astronaut, astronaut]))
+    tilted = tmp_path / "tilted.png"
+    turn = cv2.getRotationMatrix2D((227, 125), 40, 1.0)  # about Collins' face
+    cv2.imwrite(str(tilted), cv2.warpAffine(astronaut, turn, astronaut.shape[1::-1], borderMode=cv2.BORDER_REPLICATE))
     cases = [
         (text, (), 3, "notes.jpg"),
+        (tilted, (), 2, "tilted"),
         (tmp_path / "missing.jpg", (), 3, "no such file"),
         (blank, (), 4, "no face found"),
         (small, (), 2, "too small"),

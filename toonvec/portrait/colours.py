@@ -58,6 +58,11 @@ def _middle(pixels: np.ndarray, key: np.ndarray, lo: float, hi: float) -> np.nda
     return (chosen if len(chosen) else pixels).mean(axis=0)
 
 
+def _or(colour: np.ndarray | None, fallback: str) -> str:
+    """A sampled colour, or (a part too small to sample) one derived from another part's."""
+    return fallback if colour is None else hex_colour(colour)
+
+
 def _polygon(shape: tuple[int, ...], points: list[Point]) -> np.ndarray:
     mask = np.zeros(shape[:2], np.uint8)
     cv2.fillPoly(mask, [np.round(points).astype(np.int32)], 1)
@@ -87,11 +92,11 @@ def sample_palette(regions: Regions, hairline: Mapping[str, Point], *, bald: boo
         band = top + [(x, y + 0.12 * u) for x, y in reversed(top)]
         brow_mask |= _polygon(img.shape, band)
     brows = img[brow_mask > 0]
-    palette["brow"] = hex_colour(_middle(brows, lab[brow_mask > 0][:, 0].astype(float), 0, 45))
+    palette["brow"] = _or(_middle(brows, lab[brow_mask > 0][:, 0].astype(float), 0, 45), darker(palette["hair"], 0.9))
     outer = _polygon(img.shape, [pts[n] for n in ("8.4", "8.9", "8.1", "8.10", "8.3", "8.2")])
     inner = _polygon(img.shape, [pts[n] for n in ("8.4", "2.2", "8.3", "2.3")])
     lips = (outer > 0) & (inner == 0)
-    palette["lips"] = hex_colour(_middle(img[lips], lab[lips][:, 1].astype(float), 50, 100))
+    palette["lips"] = _or(_middle(img[lips], lab[lips][:, 1].astype(float), 50, 100), darker(palette["skin"], 0.8))
     iris = np.zeros(img.shape[:2], np.uint8)
     eye_hole = np.zeros(img.shape[:2], np.uint8)
     for pupil, outline in (("3.6", ("3.8", "3.2", "3.12", "3.4")), ("3.5", ("3.7", "3.1", "3.11", "3.3"))):
@@ -100,7 +105,7 @@ def sample_palette(regions: Regions, hairline: Mapping[str, Point], *, bald: boo
     inside = (iris > 0) & (eye_hole > 0)
     if inside.sum() < 4:
         inside = iris > 0
-    palette["iris"] = hex_colour(_middle(img[inside], lab[inside][:, 0].astype(float), 20, 60))
+    palette["iris"] = _or(_middle(img[inside], lab[inside][:, 0].astype(float), 20, 60), darker(palette["brow"], 0.8))
     body = np.zeros(img.shape[:2], np.uint8)  # below the chin and the neck, either side of it: the clothes
     top, mid_x = round(pts["2.1"][1] + 1.0 * u), pts["2.1"][0]
     for side in (-1, 1):
