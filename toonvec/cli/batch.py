@@ -129,6 +129,7 @@ def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
                 export_many(jobs, executor=executor, workers=args.jobs)) as stream, Progress(
                 len(jobs), not args.quiet, "clips") as bar:
             frames = 0
+            bar.update(0)  # the bar from the start, not from the first clip done
             for result in stream:
                 results[index[id(result.job)]] = result
                 if bar.enabled:
