@@ -199,9 +199,14 @@ def test_the_model_drives_the_clip_in_every_format(built, obama_track, tmp_path)
     assert schema_errors(sticker) == []
     from toonvec.pipeline import animation_from_track, load_source
 
-    anim = animation_from_track(load_source(track), model, size=512)
-    reference = render_rgba(list(anim.frames())[40])
-    assert agreement(rlottie_frame(doc, 40, 512, 512), reference) >= MIN_IOU
+    for name, (path, _, _, _) in built.items():  # every photo's model, as Lottie, against the reference raster
+        lottie = tmp_path / f"{name}.json"
+        toonvec.export(track, lottie, model=str(path))
+        doc = json.loads(lottie.read_text())
+        assert schema_errors(doc) == [], name
+        anim = animation_from_track(load_source(track), load_model(path), size=512)
+        reference = render_rgba(list(anim.frames())[40])
+        assert agreement(rlottie_frame(doc, 40, 512, 512), reference) >= MIN_IOU, name
     frames = sorted((tmp_path / "out-png-frames").glob("frame_*.png"))
     assert len(frames) == 60
     video = cv2.VideoCapture(str(tmp_path / "out-mp4.mp4"))
