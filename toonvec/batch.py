@@ -203,6 +203,11 @@ def export_many(jobs: Iterable[ExportJob | str | os.PathLike[str]], *, executor:
     todo = [job if isinstance(job, ExportJob) else ExportJob(job) for job in jobs]
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise UsageError(f"workers must be a whole number, 1 or more, not {workers!r}")
+    if workers is not None and executor is not None:
+        raise UsageError("workers sizes the default process pool; an executor given has its own workers")
+    if executor is None and any(isinstance(job.model, FaceModel) for job in todo):
+        raise UsageError("a FaceModel object does not cross to worker processes: give the model's name or "
+                         "file, or pass a thread pool as the executor")
     if not todo:
         return
     if executor is not None:
