@@ -306,3 +306,19 @@ def test_exaggerate_moves_every_point_away_from_the_mean_face(photos, tmp_path, 
     assert spread(caricature) > 1.3 * spread(plain)
     code, lines = _run(capsys, "model", photos["astronaut"], "-o", tmp_path / "k.json", "--exaggerate", "9")
     assert code == 2 and "--exaggerate" in lines[0] and not (tmp_path / "k.json").exists()
+
+
+def test_ratio_measures_are_the_photos(built, photos):
+    """H'eye and W'mouth over the eye distance are the photo's, as the tracker measures them."""
+    from toonvec.tracker import track_clip
+
+    for name, (_, model, _, _) in built.items():
+        seen = next(o for o in track_clip(photos[name], smoothing=False).frames if o.found).points
+        model_unit = float(np.hypot(*np.subtract(np.mean([model.points["3.8"], model.points["3.12"]], axis=0),
+                                                 np.mean([model.points["3.7"], model.points["3.11"]], axis=0))))
+        unit = float(np.hypot(*np.subtract(np.mean([seen["3.8"], seen["3.12"]], axis=0),
+                                           np.mean([seen["3.7"], seen["3.11"]], axis=0))))
+        mouth = np.hypot(*np.subtract(seen["8.3"], seen["8.4"])) / unit
+        eye = np.mean([np.hypot(*np.subtract(seen[a], seen[b])) for a, b in (("3.2", "3.4"), ("3.1", "3.3"))]) / unit
+        assert model.parameters.mouth_width / model_unit == pytest.approx(mouth, rel=0.03), name
+        assert model.parameters.eye_height / model_unit == pytest.approx(eye, rel=0.1), name

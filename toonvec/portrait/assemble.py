@@ -120,7 +120,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     data["name"] = _model_name(sitting.path)
     data["description"] = _description(sitting.path, base)
     data["points"] = {name: [round(points[name][0], 2), round(points[name][1], 2)] for name in base_model.points}
-    data["parameters"] = _parameters(data["parameters"], points, brows, outline.ear_offset * k,
+    data["parameters"] = _parameters(data["parameters"], points, brows, outline.ear_offset * scale,
                                      base_model, base_unit, fit)
     data["style"] = build_style(palette, data["style"], grey=sitting.grey, bald=outline.bald)
     model = model_from_dict(data, source="")
