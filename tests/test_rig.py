@@ -105,9 +105,18 @@ def test_pupils_stay_inside_the_eye_white(obama_track) -> None:
         assert outside.sum() <= 4, (k, int(outside.sum()))
 
 
-def test_gradients_are_read_and_painted_with_their_mean_colour() -> None:
+def test_gradients_are_placed_on_the_canvas_with_their_stops() -> None:
     model = toonvec.load_model(RIGS / "gradient-face.svg")
-    face = next(s.shape for s in model.artwork.shapes if s.shape.name == "Face")
-    plain = next(s.shape for s in toonvec.load_model(RIGS / "animator-face.svg").artwork.shapes if s.shape.name == "Face")
-    assert face.fill not in (None, "#000000", plain.fill)
-    assert face.fill == "#ecbd92"  # midway between #ffe0bd and #d99a66
+    shapes = {s.shape.name: s.shape for s in model.artwork.shapes}
+    face, hair = shapes["Face"], shapes["Hair"]
+    # Radial, in the face ellipse's bounding box (cx 0.45, cy 0.4, r 0.7 of 264 x 320 from (124, 120)).
+    assert face.fill_gradient.kind == "radial"
+    assert face.fill_gradient.start == pytest.approx((124 + 0.45 * 264, 120 + 0.4 * 320), abs=0.5)
+    assert face.fill_gradient.end[0] - face.fill_gradient.start[0] == pytest.approx(0.7 * 264, abs=0.5)
+    assert [c for _, c, _ in face.fill_gradient.stops] == ["#ffe0bd", "#d99a66"]
+    assert face.fill == "#ecbd92"  # the plain colour is the gradient's mean, for a backend without gradients
+    assert hair.fill_gradient.kind == "linear" and hair.fill_gradient.start[1] == pytest.approx(72, abs=0.5)
+    # The raster paints them: the face is lighter at the gradient's centre than at its edge.
+    rgba = render_rgba(draw_face(model))
+    centre, edge = rgba[248, 243, :3], rgba[420, 256, :3]
+    assert centre.mean() > edge.mean() + 0.1

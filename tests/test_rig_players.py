@@ -29,7 +29,7 @@ from toonvec.pipeline import animation_from_track
 RIGS = Path(__file__).resolve().parent.parent / "samples" / "rigs"
 CHECK = (0, 24, 32, 45)
 PARTS = ("face", "left-eye", "right-eye", "mouth", "left-eyebrow")
-CHARACTERS = ("animator-face.svg", "inkscape-male.svg")
+CHARACTERS = ("animator-face.svg", "inkscape-male.svg", "gradient-face.svg")
 #: Parts are compared on exports this close to the drawings, as tests/test_players.py does.
 TIGHT = KeyframeOptions(tolerance=0.02)
 

@@ -183,6 +183,22 @@ Recording = tuple[PathOp, ...]
 
 
 @dataclass(frozen=True, slots=True)
+class Gradient:
+    """A gradient paint in canvas coordinates: linear from ``start`` to ``end``, or radial, a circle
+    centred on ``start`` through ``end``. ``stops`` are (offset 0..1, ``#rrggbb``, opacity 0..1) in
+    order; beyond the ends the end colours hold (SVG's pad)."""
+
+    kind: str
+    start: Point
+    end: Point
+    stops: tuple[tuple[float, str, float], ...]
+
+    def mapped(self, move: Callable[[Point], Point]) -> Gradient:
+        """The gradient with its two points moved (a similarity keeps a radial one circular)."""
+        return replace(self, start=move(self.start), end=move(self.end))
+
+
+@dataclass(frozen=True, slots=True)
 class Shape:
     """One path of a face part, painted with one fill and/or stroke.
 
@@ -192,6 +208,8 @@ class Shape:
     ``opacity`` (0..1) scales fill and stroke alike; a shape of an artist's rig
     that is swapped out (an open eye under its blink layer, a mouth shape not
     chosen) keeps its geometry and has opacity 0, so the topology stays.
+    ``fill_gradient``/``stroke_gradient`` paint with a gradient instead of the
+    colour, which stays as the gradient's mean for a backend that has none.
     """
 
     part: str
@@ -201,6 +219,8 @@ class Shape:
     stroke: str | None
     stroke_width: float
     opacity: float = 1.0
+    fill_gradient: Gradient | None = None
+    stroke_gradient: Gradient | None = None
 
 
 @dataclass(frozen=True, slots=True)

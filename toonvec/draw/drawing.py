@@ -20,7 +20,10 @@ def baked(drawing: Drawing) -> Drawing:
     if drawing.rotation == 0.0:
         return drawing
     t = head_transform(drawing)
-    shapes = tuple(replace(s, path=transformed(s.path, t)) for s in drawing.shapes)
+    shapes = tuple(replace(s, path=transformed(s.path, t),
+                           fill_gradient=s.fill_gradient and s.fill_gradient.mapped(t.apply),
+                           stroke_gradient=s.stroke_gradient and s.stroke_gradient.mapped(t.apply))
+                   for s in drawing.shapes)
     return replace(drawing, shapes=shapes, rotation=0.0)
 
 

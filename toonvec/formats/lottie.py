@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..contracts import Animation, ExportReport, ProgressCallback
+from ..contracts import Animation, ExportReport, Gradient, ProgressCallback
 from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
 from .tracks import ShapeTrack, split_contours
@@ -45,11 +45,16 @@ LOTTIE_KEYS: Mapping[str, str] = MappingProxyType(
         "blend_mode": "bm",
         "cap": "lc",
         "closed": "c",
+        "colours": "g",
         "colour": "c",
         "ease_in": "i",
         "ease_out": "o",
+        "end": "e",
         "fps": "fr",
+        "gradient_type": "t",
         "height": "h",
+        "highlight": "h",
+        "highlight_angle": "a",
         "in_point": "ip",
         "in_tangents": "i",
         "index": "ind",
@@ -70,6 +75,7 @@ LOTTIE_KEYS: Mapping[str, str] = MappingProxyType(
         "shapes": "shapes",
         "start": "s",
         "start_time": "st",
+        "stop_count": "p",
         "stretch": "sr",
         "tgs": "tgs",
         "three_d": "ddd",
@@ -182,6 +188,43 @@ class Stroke:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class GradientColours:
+    """A gradient's stops: ``stop_count`` colour stops [offset, r, g, b ...], then opacity stops [offset, a ...]."""
+
+    stop_count: int
+    value: Static
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GradientFill:
+    TYPE: ClassVar[str] = "gf"
+    opacity: Static = Static(value=100)
+    rule: int = 1
+    gradient_type: int  # 1 linear, 2 radial
+    start: Static
+    end: Static
+    colours: GradientColours
+    highlight: Static | None = None
+    highlight_angle: Static | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GradientStroke:
+    TYPE: ClassVar[str] = "gs"
+    opacity: Static = Static(value=100)
+    width: Static
+    cap: int = 2  # round
+    join: int = 2  # round
+    miter_limit: float = 4
+    gradient_type: int
+    start: Static
+    end: Static
+    colours: GradientColours
+    highlight: Static | None = None
+    highlight_angle: Static | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class GroupTransform:
     TYPE: ClassVar[str] = "tr"
     anchor: Static = Static(value=(0, 0))
@@ -271,11 +314,34 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
             prop = _keyframes(keys.frames, [[per_key[k][c]] for k in range(len(keys.frames))])
         items.append(ShapePath(shape=prop))
     if shape.stroke and shape.stroke_width > 0:
-        items.append(Stroke(colour=colour(shape.stroke), width=Static(value=round(shape.stroke_width, WIDTH_PLACES))))
+        width = Static(value=round(shape.stroke_width, WIDTH_PLACES))
+        if shape.stroke_gradient is not None:
+            items.append(GradientStroke(width=width, **_gradient(shape.stroke_gradient)))
+        else:
+            items.append(Stroke(colour=colour(shape.stroke), width=width))
     if shape.fill:
-        items.append(Fill(colour=colour(shape.fill)))
+        if shape.fill_gradient is not None:
+            items.append(GradientFill(**_gradient(shape.fill_gradient)))
+        else:
+            items.append(Fill(colour=colour(shape.fill)))
     items.append(dataclasses.replace(_motion_transform(keys.motion), opacity=_opacity(keys.track)))
     return Group(name=shape.name, items=items)
+
+
+def _gradient(gradient: Gradient) -> dict[str, Any]:
+    """A gradient paint's fields (in canvas coordinates: a shape with one is never moved by its group)."""
+    start = [round(float(v), PIVOT_PLACES) + 0.0 for v in gradient.start]
+    end = [round(float(v), PIVOT_PLACES) + 0.0 for v in gradient.end]
+    values: list[float] = []
+    for offset, hex_colour, _ in gradient.stops:
+        values += [round(offset, COLOUR_PLACES), *colour(hex_colour).value[:3]]
+    if any(a < 1 for _, _, a in gradient.stops):
+        for offset, _, a in gradient.stops:
+            values += [round(offset, COLOUR_PLACES), round(a, COLOUR_PLACES)]
+    radial = gradient.kind == "radial"
+    return {"gradient_type": 2 if radial else 1, "start": Static(value=start), "end": Static(value=end),
+            "colours": GradientColours(stop_count=len(gradient.stops), value=Static(value=values)),
+            "highlight": Static(value=0) if radial else None, "highlight_angle": Static(value=0) if radial else None}
 
 
 def _opacity(track: ShapeTrack) -> Static | Animated:

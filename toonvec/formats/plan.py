@@ -126,7 +126,9 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     for track in tracks.shapes:
         frames = reduce_keyframes(track.points, path_budget)
         plain = ShapeKeys(frames, np.round(track.points[list(frames)], places) + 0.0, track)
-        candidates = [] if plain.static or not motion else [
+        # A gradient is painted where it was drawn: a group transform would carry it along.
+        painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
+        candidates = [] if plain.static or not motion or painted else [
             ShapeKeys(k.frames, k.values, track, m) for m, k in plan_motion(track.points, path_budget, places)
         ]
         candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from ..atomic import write_bytes_atomic
-from ..contracts import Drawing, Point, Recording, Shape
+from ..contracts import Drawing, Gradient, Point, Recording, Shape
 from ..draw.curves import flatten_cubic
 from ..draw.drawing import baked
 from ..draw.pens import replay
@@ -135,6 +135,28 @@ def _stroke_supersample(width: float) -> int:
     return min(range(6, 13), key=lambda s: (abs(width * s - _nearest_odd(width * s)), -s))
 
 
+def gradient_field(gradient: Gradient, x0: int, y0: int, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
+    """A gradient's colour (h, w, 3) and opacity (h, w) at the pixel centres of a ``w`` x ``h`` region.
+
+    Linear: the position along start-end; radial: the distance from the centre over the radius
+    (a focal point other than the centre is not drawn). Pad spread, colours interpolated linearly
+    in sRGB between stops, as SVG does.
+    """
+    ys, xs = np.mgrid[y0 : y0 + h, x0 : x0 + w].astype(np.float32) + 0.5
+    (sx, sy), (ex, ey) = gradient.start, gradient.end
+    dx, dy = ex - sx, ey - sy
+    if gradient.kind == "linear":
+        t = ((xs - sx) * dx + (ys - sy) * dy) / max(dx * dx + dy * dy, 1e-12)
+    else:
+        t = np.hypot(xs - sx, ys - sy) / max(math.hypot(dx, dy), 1e-12)
+    t = np.clip(t, 0.0, 1.0)
+    offsets = np.array([o for o, _, _ in gradient.stops], dtype=np.float32)
+    colours = np.array([_hex_to_rgb(c) for _, c, _ in gradient.stops], dtype=np.float32)
+    opacities = np.array([a for _, _, a in gradient.stops], dtype=np.float32)
+    field = np.dstack([np.interp(t, offsets, colours[:, i]) for i in range(3)]).astype(np.float32)
+    return field, np.interp(t, offsets, opacities).astype(np.float32)
+
+
 def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarray:
     """Rasterise to straight-alpha RGBA float32 in [0, 1], shape ``(height, width, 4)``."""
     drawing = baked(drawing)
@@ -150,10 +172,10 @@ def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarra
             continue
         layers = []
         if shape.fill:
-            layers.append(("fill", shape.fill))
+            layers.append(("fill", shape.fill, shape.fill_gradient))
         if shape.stroke and shape.stroke_width > 0:
-            layers.append(("stroke", shape.stroke))
-        for kind, colour in layers:
+            layers.append(("stroke", shape.stroke, shape.stroke_gradient))
+        for kind, colour, gradient in layers:
             cov = _coverage(shape, [p for p in polys if kind == "stroke" or len(p[0]) > 2], kind, size)
             if cov is None:
                 continue
@@ -161,8 +183,12 @@ def render_rgba(drawing: Drawing, *, background: str | None = None) -> np.ndarra
             a = a * shape.opacity
             h, w = a.shape
             region = (slice(y0, y0 + h), slice(x0, x0 + w))
+            paint: np.ndarray = _hex_to_rgb(colour)
+            if gradient is not None:
+                paint, stop_alpha = gradient_field(gradient, x0, y0, w, h)
+                a = a * stop_alpha
             # Premultiplied "over": keep colour premultiplied while compositing.
-            rgb[region] = _hex_to_rgb(colour) * a[..., None] + rgb[region] * (1.0 - a[..., None])
+            rgb[region] = paint * a[..., None] + rgb[region] * (1.0 - a[..., None])
             alpha[region] = a + alpha[region] * (1.0 - a)
     straight = np.where(alpha[..., None] > 1e-6, rgb / np.maximum(alpha[..., None], 1e-6), 0.0)
     return np.dstack([np.clip(straight, 0, 1), alpha]).astype(np.float32)

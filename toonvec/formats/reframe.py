@@ -21,7 +21,9 @@ from ..geometry import Affine
 
 def transform_drawing(drawing: Drawing, transform: Affine, width: int, height: int) -> Drawing:
     """The drawing mapped through ``transform`` onto a ``width`` x ``height`` canvas."""
-    shapes = [replace(s, path=transformed(s.path, transform), stroke_width=s.stroke_width * transform.mean_scale)
+    shapes = [replace(s, path=transformed(s.path, transform), stroke_width=s.stroke_width * transform.mean_scale,
+                      fill_gradient=s.fill_gradient and s.fill_gradient.mapped(transform.apply),
+                      stroke_gradient=s.stroke_gradient and s.stroke_gradient.mapped(transform.apply))
               for s in drawing.shapes]
     # A uniform scale and shift commute with a rotation about the moved pivot.
     return Drawing(width, height, tuple(shapes), drawing.title, drawing.rotation, transform.apply(drawing.pivot))

@@ -14,7 +14,7 @@ from pathlib import Path
 from lxml import etree
 
 from ..atomic import write_bytes_atomic
-from ..contracts import Drawing, Point, Recording, Shape
+from ..contracts import Drawing, Gradient, Point, Recording, Shape
 from ..draw.pens import replay
 
 SVG_NS = "http://www.w3.org/2000/svg"
@@ -66,19 +66,43 @@ def path_data(recording: Recording, places: int = PLACES) -> str:
 
 def shape_attributes(shape: Shape) -> dict[str, str]:
     """Paint attributes of one shape (shared with the animated SVG backend)."""
-    attrs = {"fill": shape.fill or "none"}
+    attrs = {"fill": _paint(shape, "fill", shape.fill_gradient) if shape.fill else "none"}
     if shape.opacity < 1:
         attrs["opacity"] = fmt(shape.opacity, 3)
     if shape.stroke and shape.stroke_width > 0:
         attrs.update(
             {
-                "stroke": shape.stroke,
+                "stroke": _paint(shape, "stroke", shape.stroke_gradient),
                 "stroke-width": fmt(shape.stroke_width),
                 "stroke-linecap": "round",
                 "stroke-linejoin": "round",
             }
         )
     return attrs
+
+
+def _paint(shape: Shape, kind: str, gradient: Gradient | None) -> str:
+    return f"url(#{shape.name}-{kind}-gradient)" if gradient is not None else str(getattr(shape, kind))
+
+
+def paint_servers(parent: etree._Element, shape: Shape) -> None:
+    """The gradients a shape paints with, as elements its ``url(#...)`` finds (put before it)."""
+    for kind, gradient in (("fill", shape.fill_gradient), ("stroke", shape.stroke_gradient)):
+        if gradient is None or (kind == "fill" and not shape.fill) or (kind == "stroke" and not shape.stroke):
+            continue
+        (sx, sy), (ex, ey) = gradient.start, gradient.end
+        if gradient.kind == "linear":
+            tag, coords = "linearGradient", {"x1": sx, "y1": sy, "x2": ex, "y2": ey}
+        else:
+            tag, coords = "radialGradient", {"cx": sx, "cy": sy, "r": ((ex - sx) ** 2 + (ey - sy) ** 2) ** 0.5}
+        element = etree.SubElement(parent, f"{{{SVG_NS}}}{tag}", attrib={
+            "id": f"{shape.name}-{kind}-gradient", "gradientUnits": "userSpaceOnUse",
+            **{k: fmt(v, 3) for k, v in coords.items()}})
+        for offset, colour, opacity in gradient.stops:
+            stop = {"offset": fmt(offset, 4), "stop-color": colour}
+            if opacity < 1:
+                stop["stop-opacity"] = fmt(opacity, 3)
+            etree.SubElement(element, f"{{{SVG_NS}}}stop", attrib=stop)
 
 
 def svg_root(drawing: Drawing) -> etree._Element:
@@ -130,6 +154,7 @@ def drawing_to_svg(drawing: Drawing) -> bytes:
         if group is None:
             group = groups[shape.part] = part_group(head, shape.part)
         attrs = {"id": shape.name, "d": path_data(shape.path), **shape_attributes(shape)}
+        paint_servers(group, shape)
         etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 

@@ -24,6 +24,7 @@ from .svg import (
     PathDataPen,
     fmt,
     head_group,
+    paint_servers,
     part_group,
     rotate_value,
     shape_attributes,
@@ -95,6 +96,7 @@ def animated_svg(plan: KeyframePlan) -> bytes:
             shape = keys.track.shape
             values = [keyframe_path_data(keys, k, plan.places) for k in range(len(keys.frames))]
             attrs = {"id": shape.name, "d": values[0], **shape_attributes(shape)}
+            paint_servers(group, shape)
             element = etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
             _animate_opacity(element, keys, timing, tracks.frame_count)
             if keys.static:

@@ -21,7 +21,9 @@ weights; the operations never change. Per part:
   turn, and they are turned back against the head's roll, like the
   built-in drawer's body.
 
-A hidden shape keeps its geometry and gets opacity 0, so the topology stays.
+A hidden shape keeps its geometry and gets opacity 0, so the topology stays. A
+gradient stays where it was drawn in the head's frame (it turns with the
+roll, not with its part's deformation).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..contracts import Drawing, Op, PathOp, Point, Pose, Recording, Shape
+from ..contracts import Drawing, Gradient, Op, PathOp, Point, Pose, Recording, Shape
 from ..draw.turn import turned_points
 from ..geometry import Affine
 from ..model.facemodel import CONTOUR_POINTS, HAIR_POINTS, NOSE_POINTS, FaceModel
@@ -180,7 +182,9 @@ class RigArtwork:
             moved[i] = _inside(moved[i], [self._recording(self.shapes[j], moved[j]) for j in whites])
         out = []
         for s, pts in zip(self.shapes, moved):
-            shape = replace(s.shape, path=self._recording(s, pts * scale), stroke_width=s.shape.stroke_width * scale)
+            shape = replace(s.shape, path=self._recording(s, pts * scale), stroke_width=s.shape.stroke_width * scale,
+                            fill_gradient=_scaled(s.shape.fill_gradient, scale),
+                            stroke_gradient=_scaled(s.shape.stroke_gradient, scale))
             if s.shape.name in hidden:
                 shape = replace(shape, opacity=0.0)
             out.append(shape)
@@ -232,6 +236,13 @@ class RigArtwork:
         rest = measures[_neutral_role(visemes)]
         return min(measures, key=lambda r: ((measures[r][0] - rest[0]) - (o - o0)) ** 2
                    + (measures[r][1] / rest[1] - w / w0) ** 2)
+
+
+def _scaled(gradient: Gradient | None, scale: float) -> Gradient | None:
+    """A gradient on the canvas drawn ``scale`` times the model's size (it stays where it was drawn)."""
+    if gradient is None or scale == 1.0:
+        return gradient
+    return gradient.mapped(lambda p: (p[0] * scale, p[1] * scale))
 
 
 def eye_clips(shapes: Sequence[RiggedShape]) -> dict[int, tuple[int, ...]]:

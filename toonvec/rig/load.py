@@ -8,12 +8,13 @@ import re
 from collections import Counter
 from pathlib import Path
 
-from ..contracts import Shape
+from ..contracts import Gradient, Shape
 from ..errors import ModelError
 from ..model.facemodel import FaceModel, default_oblique_weights
-from .controls import fitted_parameters, fitted_points
+from .controls import fitted_parameters, fitted_points, outline
 from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
+from .paint import Gradient as ArtGradient
 from .parse import read_art
 from .parts import EXPECTED, Member, classify, looked_for, present
 
@@ -58,12 +59,23 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
 def _shape(member: Member) -> Shape:
     """The contracts' shape of one art element: its paint, in the part it animates with."""
     s, paint = member.shape, member.shape.paint
-    width = paint.width * s.scale
+    width = paint.width * s.ctm.mean_scale
     stroke = paint.stroke if paint.stroke and width > 0 else None
     fill = paint.fill
     opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)
+    pts = outline([s.path])
+    box = (*pts.min(0), *pts.max(0)) if len(pts) else (0.0, 0.0, 1.0, 1.0)
+
+    def gradient(g: ArtGradient | None) -> Gradient | None:
+        if g is None:
+            return None
+        (x0, y0), (x1, y1) = g.placed(s.ctm, tuple(float(v) for v in box))
+        return Gradient(g.kind, (float(x0), float(y0)), (float(x1), float(y1)), g.stops)
+
     return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke,
-                 stroke_width=width if stroke else 0.0, opacity=opacity)
+                 stroke_width=width if stroke else 0.0, opacity=opacity,
+                 fill_gradient=gradient(paint.fill_gradient) if fill else None,
+                 stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
 
 
 def part_counts(model: RigModel) -> Counter[str]:

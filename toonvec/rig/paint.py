@@ -2,8 +2,8 @@
 
 Colours come out as ``#rrggbb`` (what every backend takes) whatever the file
 wrote: ``#rgb``, ``rgb()``, the common CSS names, ``currentColor``. A gradient
-keeps its stops; until every backend paints gradients, the shape is painted
-with the gradient's mean colour (see :func:`flat_colour`).
+keeps its stops and coordinates; the shape's plain colour is the gradient's
+mean (see :func:`flat_colour`), for a backend that paints no gradients.
 """
 
 from __future__ import annotations
@@ -12,7 +12,9 @@ import itertools
 import re
 from dataclasses import dataclass, replace
 
-from .pathdata import PathSyntaxError, numbers
+from ..contracts import Point
+from ..geometry import Affine
+from .pathdata import PathSyntaxError, numbers, parse_transform
 
 #: The CSS colour names artists' files use most (the rest are read as black, with a warning).
 NAMED = {
@@ -29,10 +31,29 @@ INHERITED = ("fill", "stroke", "stroke-width", "stroke-linecap", "stroke-linejoi
 
 @dataclass(frozen=True, slots=True)
 class Gradient:
-    """A linear or radial gradient's stops: (offset 0..1, ``#rrggbb``, opacity)."""
+    """A linear or radial gradient as the file defines it: stops (offset 0..1, ``#rrggbb``,
+    opacity), its coordinates (``x1 y1 x2 y2`` or ``cx cy r``, fractions when ``bounding_box``),
+    and its ``gradientTransform``."""
 
     kind: str
     stops: tuple[tuple[float, str, float], ...]
+    coords: tuple[float, ...] = ()
+    bounding_box: bool = True
+    transform: Affine = Affine()
+
+    def placed(self, ctm: Affine, box: tuple[float, float, float, float]) -> tuple[Point, Point]:
+        """Its two points on the canvas (linear: start, end; radial: centre, a point at the radius
+        across), for an element with transform ``ctm`` and canvas bounding box ``box``."""
+        if self.kind == "linear":
+            a, b = (self.coords[0], self.coords[1]), (self.coords[2], self.coords[3])
+        else:
+            cx, cy, r = self.coords
+            a, b = (cx, cy), (cx + r, cy)
+        a, b = self.transform.apply(a), self.transform.apply(b)
+        if self.bounding_box:
+            x0, y0, x1, y1 = box
+            return (x0 + a[0] * (x1 - x0), y0 + a[1] * (y1 - y0)), (x0 + b[0] * (x1 - x0), y0 + b[1] * (y1 - y0))
+        return ctm.apply(a), ctm.apply(b)
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,17 +176,33 @@ def read_gradients(root) -> dict[str, object]:
             c = colour(props.get("stop-color", "black"), "#000000") or "#000000"
             stops.append((max(offset, stops[-1][0] if stops else 0.0), c, _unit(props.get("stop-opacity", "1")) or 0.0))
         href = element.get("{http://www.w3.org/1999/xlink}href") or element.get("href")
-        raw[element.get("id")] = ("linear" if tag == "linearGradient" else "radial", stops,
-                                  href[1:] if href and href.startswith("#") else None)
+        raw[element.get("id")] = (element, stops, href[1:] if href and href.startswith("#") else None)
     out: dict[str, object] = {}
-    for ident, (kind, stops, href) in raw.items():
+    for ident, (element, stops, href) in raw.items():
         seen = {ident}
         while not stops and href in raw and href not in seen:
             seen.add(href)
             stops, href = raw[href][1], raw[href][2]
         if len(stops) >= 2:
-            out[ident] = Gradient(kind, tuple(stops))
+            out[ident] = _geometry(element, tuple(stops))
     return out
+
+
+def _geometry(element, stops: tuple[tuple[float, str, float], ...]) -> Gradient:
+    """A gradient element's coordinates (SVG's defaults where left out) and transform."""
+    linear = element.tag.endswith("linearGradient")
+    user = element.get("gradientUnits") == "userSpaceOnUse"
+    defaults = {"x1": 0.0, "y1": 0.0, "x2": 1.0, "y2": 0.0} if linear else {"cx": 0.5, "cy": 0.5, "r": 0.5}
+    coords = []
+    for name, default in defaults.items():
+        text = (element.get(name) or "").strip()
+        value = _number(text[:-1]) if text.endswith("%") else _number(text) if text else None
+        coords.append(default if value is None else value / 100 if text.endswith("%") else value)
+    try:
+        transform = parse_transform(element.get("gradientTransform") or "")
+    except PathSyntaxError:
+        transform = Affine()
+    return Gradient("linear" if linear else "radial", stops, tuple(coords), not user, transform)
 
 
 def _gradient_ref(value: str, gradients: dict[str, object]) -> Gradient | None:

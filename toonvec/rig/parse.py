@@ -53,8 +53,8 @@ class ArtShape:
     names: tuple[tuple[str, ...], ...]
     path: Recording
     paint: Paint
-    #: How much the element's transforms scale it (for its stroke width).
-    scale: float = 1.0
+    #: The element's transforms, all the way to the canvas (for its stroke width and gradients).
+    ctm: Affine = Affine()
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,7 +177,7 @@ class _Walker:
                 continue
             recording = _geometry(tag, child, here)
             if recording:
-                self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here.mean_scale))
+                self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here))
 
     def _key(self, element, tag: str) -> str:
         """A unique, plain identifier for the output (the element's id when it is plain)."""
