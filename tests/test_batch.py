@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 import toonvec
-from toonvec.batch import ExportJob, ExportResult, models_loaded
+from toonvec.batch import ExportJob, ExportResult, worker_counts
 from toonvec.cli.batch import exit_code, expand_sources, output_names
 from toonvec.errors import ClipError, NoFaceError, OptionError
 
@@ -83,10 +83,11 @@ def test_the_same_batch_on_a_dask_cluster_writes_the_same_bytes(batch: dict[str,
         result = toonvec_cli("export", *batch["arguments"], "-o", str(out), *WINDOW,  # type: ignore[misc]
                              "--dask", cluster.scheduler_address)
         with distributed.Client(cluster) as client:
-            loads = client.run(models_loaded)
+            counts = client.run(worker_counts)
     _check_batch(result, out, batch)
-    # Every worker that ran clips loaded dlib's models once (its plugin), not once per clip.
-    assert sorted(loads.values()) == [1, 1], loads
+    # Each worker loaded dlib's models once (its plugin), and its clips tracked with them.
+    assert [loads for loads, _ in counts.values()] == [1, 1], counts
+    assert sum(clips for _, clips in counts.values()) == 4, counts  # the corrupt clip never got that far
 
 
 def test_export_many_yields_every_result_and_the_error_of_a_bad_clip(batch: dict[str, object]) -> None:
@@ -106,6 +107,25 @@ def test_export_many_yields_every_result_and_the_error_of_a_bad_clip(batch: dict
     assert isinstance(by_output["corrupt.json"].error, ClipError)
     assert isinstance(by_output["x.json"].error, OptionError) and by_output["x.json"].error.option == "end"
     assert sorted(p.name for p in (root / "api").iterdir()) == ["talking.json"]
+
+
+def test_a_worker_loads_the_tracker_once_for_all_its_clips(batch: dict[str, object]) -> None:
+    """A process pool of one's own, with toonvec's initializer: three clips, one model load."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from toonvec.batch import start_worker
+
+    root: Path = batch["root"]  # type: ignore[assignment]
+    (root / "own").mkdir()
+    clip = root / "copies" / "talking.mp4"
+    jobs = [ExportJob(clip, root / "own" / f"{k}.json", options={"end": 0.3}) for k in range(3)]
+    context = multiprocessing.get_context("forkserver")
+    with ProcessPoolExecutor(1, mp_context=context, initializer=start_worker) as pool:
+        results = list(toonvec.export_many(jobs, executor=pool))
+        assert pool.submit(worker_counts).result() == (1, 3)  # one load, three clips tracked with it
+    assert all(r.ok for r in results), [str(r.error) for r in results]
+    assert len({(root / "own" / f"{k}.json").read_bytes() for k in range(3)}) == 1
 
 
 def test_ctrl_c_stops_the_workers_and_leaves_nothing(obama_clip: Path, tmp_path: Path) -> None:

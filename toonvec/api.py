@@ -62,7 +62,8 @@ def export_many(
     A job is an :class:`~toonvec.batch.ExportJob` (``toonvec.export``'s arguments) or just a
     source. ``executor`` is any ``concurrent.futures.Executor``, such as a Dask cluster's
     ``Client.get_executor()``; by default a pool of ``workers`` processes (one per core) that
-    each load the tracker once. A script that uses the default pool needs the usual
+    each load the tracker once (``toonvec.batch.start_worker`` is that initializer, for a pool of
+    one's own). A script that uses the default pool needs the usual
     ``if __name__ == "__main__":`` guard: its workers start as fresh processes.
     """
     from .batch import export_many as run_many

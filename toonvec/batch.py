@@ -83,6 +83,8 @@ class WorkerState:
         self._lock = threading.Lock()
         #: Sets loaded so far: one per clip running at a time, however many clips ran.
         self.loads = 0
+        #: Clips that tracked with a set of this state's.
+        self.clips = 0
 
     @contextlib.contextmanager
     def models(self) -> Iterator[DlibModels]:
@@ -90,6 +92,7 @@ class WorkerState:
 
         with self._lock:
             models = self._free.pop() if self._free else None
+            self.clips += 1
         if models is None:
             models = load_models()
             with self._lock:
@@ -102,8 +105,12 @@ class WorkerState:
 
     def preload(self) -> None:
         """Load one set now, so the first clip does not pay for it (and a worker without dlib says so at once)."""
-        with self.models():
-            pass
+        if not self.loads:
+            from .tracker.dlib import load_models
+
+            with self._lock:
+                self._free.append(load_models())
+                self.loads += 1
 
 
 def start_worker() -> WorkerState:
@@ -127,10 +134,10 @@ def start_worker() -> WorkerState:
     return state
 
 
-def models_loaded() -> int:
-    """How many sets of dlib's models this process loaded as a batch worker (0: it is not one)."""
+def worker_counts() -> tuple[int, int]:
+    """(sets of dlib's models loaded, clips tracked with them) by this process as a batch worker."""
     state = getattr(multiprocessing.current_process(), _STATE, None)
-    return 0 if state is None else state.loads
+    return (0, 0) if state is None else (state.loads, state.clips)
 
 
 def _pool_worker(pids: Any) -> None:
@@ -260,4 +267,4 @@ def _result(future: Future[ExportResult], job: ExportJob) -> ExportResult:
         return ExportResult(job, error=error)
 
 
-__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "models_loaded", "start_worker"]
+__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "worker_counts", "start_worker"]
