@@ -55,17 +55,23 @@ def batch(tmp_path_factory: pytest.TempPathFactory, obama_clip: Path, repo_root:
     return {"root": root, "arguments": arguments, "singles": singles, "corrupt": corrupt}
 
 
-def _check_batch(result: subprocess.CompletedProcess, out: Path, batch: dict[str, object]) -> None:
-    """Four outputs byte for byte the single exports; the corrupt clip failed alone, on one line."""
+def _check_batch(result: subprocess.CompletedProcess, out: Path, batch: dict[str, object], *,
+                 only_toonvec: bool = True) -> None:
+    """Four outputs byte for byte the single exports; the corrupt clip failed alone, on one line.
+
+    ``only_toonvec``: nothing but toonvec's own lines on stderr (a Dask client may log its own).
+    """
     assert result.returncode == ClipError.exit_code, result.stderr  # the only failure's code
     assert sorted(p.name for p in out.iterdir()) == sorted(NAMES), result.stderr  # nothing else, nothing temporary
     for name, single in zip(NAMES, batch["singles"]):  # type: ignore[call-overload]
         assert (out / name).read_bytes() == single, name
     errors = [line for line in result.stderr.splitlines() if line.startswith("toonvec: error:")]
     assert len(errors) == 1 and "corrupt.mp4" in errors[0], result.stderr
-    assert "Traceback" not in result.stderr
     table = result.stderr.splitlines()
-    assert table[-1] == "4 of 5 clips written, 1 failed", result.stderr
+    if only_toonvec:
+        assert "Traceback" not in result.stderr
+        assert table[-1] == "4 of 5 clips written, 1 failed", result.stderr
+    assert "4 of 5 clips written, 1 failed" in table, result.stderr
     assert any("corrupt.mp4" in line and "failed: ClipError (exit 3)" in line for line in table)
     assert sum(" ok" in line for line in table) == 4
 
@@ -84,7 +90,7 @@ def test_the_same_batch_on_a_dask_cluster_writes_the_same_bytes(batch: dict[str,
                              "--dask", cluster.scheduler_address)
         with distributed.Client(cluster) as client:
             counts = client.run(worker_counts)
-    _check_batch(result, out, batch)
+    _check_batch(result, out, batch, only_toonvec=False)
     # Each worker loaded dlib's models once (its plugin), and its clips tracked with them.
     assert [loads for loads, _ in counts.values()] == [1, 1], counts
     assert sum(clips for _, clips in counts.values()) == 4, counts  # the corrupt clip never got that far
