@@ -19,7 +19,8 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("source", nargs="+", metavar="CLIP|TRACK.json",
                         help="a video, a still image, or a track file from 'toonvec track'; several, a folder of "
-                        "clips or @LIST.txt (one path a line) export a batch into OUT, a folder")
+                        "clips or @LIST.txt (one path a line) export a batch into OUT, a folder (exit code: 0 when all "
+                        "were written, the failures' own when they agree, else 1)")
     parser.add_argument("-o", "--output", default=None,
                         help="output file (.json .svg .tgs .mp4 .html .m4a) or folder (frame sequences); default: beside the clip")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
