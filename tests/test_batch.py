@@ -182,9 +182,11 @@ def test_the_exit_code_is_the_failures_own_when_they_agree() -> None:
 def test_bad_batch_arguments_are_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     (tmp_path / "file").write_text("x")
+    os.mkfifo(tmp_path / "fifo")
     for args, words in (
         ([str(tmp_path / "empty")], "holds no clips"),
-        ([f"@{tmp_path / 'missing.txt'}"], "cannot read this list"),
+        ([f"@{tmp_path / 'missing.txt'}"], "no such list of clips"),
+        ([f"@{tmp_path / 'fifo'}"], "not a regular file"),  # opened without blocking
         (["a.mp4", "b.mp4", "-o", str(tmp_path / "file")], "is not a folder"),
         (["a.mp4", "b.mp4", "--jobs", "0"], "--jobs must be"),
     ):

@@ -38,6 +38,11 @@ def parse_json(text: str | bytes, *, source: str, error: type[ToonvecError]) -> 
 
 def read_json(path: str | Path, *, max_bytes: int, error: type[ToonvecError], what: str) -> Any:
     """Read and parse a JSON file of at most ``max_bytes``."""
+    return parse_json(read_bounded(path, max_bytes=max_bytes, error=error, what=what), source=str(path), error=error)
+
+
+def read_bounded(path: str | Path, *, max_bytes: int, error: type[ToonvecError], what: str) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` (``what`` names it in the errors)."""
     p = Path(path)
     try:
         # Opened without blocking and checked on the descriptor: a FIFO swapped in after a check
@@ -60,7 +65,7 @@ def read_json(path: str | Path, *, max_bytes: int, error: type[ToonvecError], wh
         raise error("permission denied", path=p) from None
     except OSError as exc:
         raise error(f"cannot read: {exc.strerror or exc}", path=p) from None
-    return parse_json(data, source=str(p), error=error)
+    return data
 
 
 @lru_cache(maxsize=None)

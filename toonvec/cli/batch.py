@@ -67,13 +67,9 @@ def _is_clip_name(path: Path) -> bool:
 
 
 def _listed(listing: Path) -> list[Path]:
-    try:
-        with open(listing, "rb") as stream:
-            data = stream.read(MAX_LIST_BYTES + 1)
-    except OSError as exc:
-        raise UsageError(f"cannot read this list of clips: {exc.strerror or exc}", path=listing) from None
-    if len(data) > MAX_LIST_BYTES:
-        raise UsageError(f"is over {MAX_LIST_BYTES // 1024} KB; a list of clips is one path a line", path=listing)
+    from ..jsonio import read_bounded
+
+    data = read_bounded(listing, max_bytes=MAX_LIST_BYTES, error=UsageError, what="list of clips")
     lines = data.decode("utf-8", "surrogateescape").splitlines()
     paths = [Path(line.strip()) for line in lines if line.strip() and not line.lstrip().startswith("#")]
     if not paths:
