@@ -34,7 +34,7 @@ def build_model(
 
     ``face`` picks a face by size (0 the largest; required when the photo shows several),
     ``base`` the built-in whose canvas, drawing style and oblique weights the model takes
-    (``male`` or ``female``). With ``output`` the model JSON is written there, with
+    (any built-in: ``male``, ``female``, ...). With ``output`` the model JSON is written there, with
     ``preview`` its neutral drawing (``.png`` or ``.svg``). ``strict`` refuses a photo that
     draws warnings (not neutral, turned, glasses, hair or ears uncertain). Returns the model
     and a :class:`~toonvec.portrait.PortraitReport` (``report.summary()`` is one line).

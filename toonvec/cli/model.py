@@ -10,7 +10,9 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", required=True, help="the model file to write (.json)")
     parser.add_argument("--face", type=int, default=None,
                         help="which face, by size (0 is the largest); needed when the photo shows several")
-    parser.add_argument("--base", choices=("male", "female"), default="male",
+    from ..model import builtin_names
+
+    parser.add_argument("--base", choices=builtin_names(), default="male",
                         help="built-in model whose drawing style and canvas to use (default: male)")
     parser.add_argument("--frame", type=int, default=0, help="for a clip: the frame to build from (default 0)")
     parser.add_argument("--preview", default=None, help="also draw the model's neutral face here (.png or .svg)")

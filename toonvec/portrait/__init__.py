@@ -6,6 +6,6 @@ skin (``segment``), traces the hairline, hair and ears (``outline``), samples th
 :class:`~toonvec.model.FaceModel` (``assemble``). ``toonvec.build_model`` writes it.
 """
 
-from .assemble import BASES, PortraitReport, build_portrait
+from .assemble import PortraitReport, build_portrait
 
-__all__ = ["BASES", "PortraitReport", "build_portrait"]
+__all__ = ["PortraitReport", "build_portrait"]

@@ -25,7 +25,7 @@ import numpy as np
 from ..contracts import Point
 from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
-from ..model import FaceModel, load_model, model_from_dict, model_to_dict
+from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
 from .colours import build_style, sample_palette
 from .outline import head_outline, hair_points
@@ -38,7 +38,8 @@ MARGIN = 0.02
 MIN_FIT = 0.72
 #: The jaw's share of a mouth opening (as in the transformer): the chin rises by it when the mouth is closed.
 JAW_SHARE = 0.65
-BASES = ("male", "female")
+#: The mean face a caricature exaggerates away from: the two adult built-ins' average.
+MEAN_FACE = ("male", "female")
 #: The hair's inner edge lies this share of the way from the forehead's outline to the face's middle,
 #: and beside the neck this many eye distances from the chin's middle.
 SHRINK, NECK = 0.25, 0.45
@@ -75,8 +76,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     ``exaggerate`` K makes a caricature: every point's offset from the mean face (the built-ins'
     average) times K; 1 is the person as measured.
     """
-    if base not in BASES:
-        raise OptionError("base", f"one of {', '.join(BASES)}", base)
+    if base not in builtin_names():
+        raise OptionError("base", f"a built-in model ({', '.join(builtin_names())})", base)
     if not (isinstance(exaggerate, (int, float)) and EXAGGERATE[0] <= exaggerate <= EXAGGERATE[1]):
         raise OptionError("exaggerate", f"a number from {EXAGGERATE[0]:g} to {EXAGGERATE[1]:g}", exaggerate)
     sitting = find_face(photo, face=face, frame=frame)
@@ -153,7 +154,7 @@ def _neutralise(points: dict[str, Point], base: FaceModel) -> None:
 
 def _caricature(points: Mapping[str, Point], k: float) -> dict[str, Point]:
     """Each point's offset from the mean face (the built-ins' average, same canvas) times ``k``."""
-    models = [load_model(name) for name in BASES]
+    models = [load_model(name) for name in MEAN_FACE]
     mean = {n: np.mean([m.points[n] for m in models], axis=0) for n in points}
     return {n: (float(mean[n][0] + k * (x - mean[n][0])), float(mean[n][1] + k * (y - mean[n][1])))
             for n, (x, y) in points.items()}

@@ -3,7 +3,8 @@
 The face comes from the same tracker a clip goes through (dlib's 68 landmarks named after
 FACE_MODEL.md, pupils found in the eyes), so a model built here and a clip tracked later
 measure the same points. What a photo cannot give is refused here, in one line naming it:
-no face, several faces without ``face``, a face index past the faces found, eyes closer than
+no face, several faces without ``face`` (a second face at least :data:`OTHER_FACE_SHARE` as wide as
+the largest: a face on a poster behind the sitter does not count), a face index past the faces found, eyes closer than
 :data:`MIN_EYE_DISTANCE` pixels, a head turned past :data:`MAX_YAW` or rolled past :data:`MAX_ROLL`.
 """
 
