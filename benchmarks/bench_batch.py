@@ -6,8 +6,9 @@ The batch is the shared clip and the sample clip, each ``--copies`` times (defau
 clips), exported to Lottie as ``toonvec export ... --jobs N`` does
 (``toonvec.export_many(jobs, workers=N)``: pool start-up and each worker's model load
 included). Prints the wall time with one worker and with two, their ratio (the target on two
-cores is at most 0.6), the peak resident memory of a worker, and, as the baseline a shell loop
-would give, the same clips exported one after another by ``toonvec.export``, which loads
+cores is at most 0.6), the CPU time the workers spent on the clips (the same for one worker and
+two when the workers do not compete for threads), the peak resident memory of a worker, the start-up a batch pays once, and, as
+the baseline, a shell loop of ``toonvec export`` over the clips, which starts a process and loads
 dlib's models for every clip. Each is timed ``--repeat`` times (default 1) and the best kept.
 The ratio needs two otherwise idle cores; the load average is printed beside it.
 """
@@ -17,6 +18,8 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -38,8 +41,9 @@ def batch(folder: Path, copies: int) -> list[Path]:
     return sources
 
 
-def timed_batch(sources: list[Path], out: Path, workers: int) -> tuple[float, int, int]:
-    """(wall s, frames written, the largest peak resident memory a worker reported, in bytes)."""
+def timed_batch(sources: list[Path], out: Path, workers: int) -> tuple[float, int, int, float, float]:
+    """(wall s, frames written, the largest peak resident memory a worker reported in bytes,
+    the CPU seconds and the wall seconds the workers spent on the clips)."""
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir()
     jobs = [toonvec.ExportJob(s, out / f"{s.stem}.json") for s in sources]
@@ -49,16 +53,18 @@ def timed_batch(sources: list[Path], out: Path, workers: int) -> tuple[float, in
     failed = [str(r.error) for r in results if r.error is not None]
     if failed:
         raise SystemExit("\n".join(failed))
-    return elapsed, sum(r.report.frames for r in results if r.report), max(r.peak_memory for r in results)
+    return (elapsed, sum(r.report.frames for r in results if r.report), max(r.peak_memory for r in results),
+            sum(r.cpu_seconds for r in results), sum(r.seconds for r in results))
 
 
 def timed_loop(sources: list[Path], out: Path) -> float:
-    """One ``toonvec.export`` after another, as a shell loop over the clips would run them."""
+    """``toonvec export`` once per clip, one after another: a shell loop over the clips."""
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir()
     started = time.perf_counter()
     for source in sources:
-        toonvec.export(source, out / f"{source.stem}.json")
+        subprocess.run([sys.executable, "-m", "toonvec", "export", str(source), "-o", str(out / f"{source.stem}.json"),
+                        "-q"], check=True)
     return time.perf_counter() - started
 
 
@@ -77,12 +83,14 @@ def main() -> None:
             best = min(timed_batch(sources, folder / f"out{workers}", workers) for _ in range(args.repeat))
             runs[workers] = best
             print(f"--jobs {workers}: {best[0]:6.2f} s for {best[1]} frames ({best[1] / best[0]:.1f} fps), "
-                  f"peak memory of a worker {best[2] / 2**20:.0f} MB")
+                  f"{best[3]:.1f} CPU s in the workers' clips, peak memory of a worker {best[2] / 2**20:.0f} MB")
+        print(f"start-up (pool, imports, model load; --jobs 1's wall time beyond its clips'): "
+              f"{runs[1][0] - runs[1][4]:.2f} s")
         ratio = runs[2][0] / runs[1][0]
         print(f"ratio --jobs 2 / --jobs 1: {ratio:.2f} (target <= 0.6 on two idle cores)")
         loop = min(timed_loop(sources, folder / "loop") for _ in range(args.repeat))
-        print(f"one toonvec.export after another (a shell loop, the models loaded per clip): {loop:6.2f} s, "
-              f"--jobs 1 takes {runs[1][0] / loop:.2f} of it")
+        print(f"a shell loop of toonvec export (a process and a model load per clip): {loop:6.2f} s; "
+              f"--jobs 1 takes {runs[1][0] / loop:.2f} of it, --jobs 2 {runs[2][0] / loop:.2f}")
         same = all((folder / "out1" / f"{s.stem}.json").read_bytes() == (folder / "out2" / f"{s.stem}.json").read_bytes()
                    == (folder / "loop" / f"{s.stem}.json").read_bytes() for s in sources)
         print(f"outputs byte-identical across the three: {same}; load average after "

@@ -61,8 +61,9 @@ class ExportResult:
     job: ExportJob
     report: ExportReport | None = None
     error: ToonvecError | None = None
-    #: Wall time the worker spent on the job, checks included.
+    #: Wall time the worker spent on the job, checks included, and the CPU time of its process meanwhile.
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
     #: The worker process's peak resident memory so far, in bytes (0 where it cannot be known).
     peak_memory: int = 0
 
@@ -162,7 +163,7 @@ def export_one(job: ExportJob) -> ExportResult:
     from .job import make_job
     from .pipeline import run
 
-    began = time.perf_counter()
+    began, cpu = time.perf_counter(), time.process_time()
     state = getattr(multiprocessing.current_process(), _STATE, None)
     try:
         checked = make_job(job.source, job.output, format=job.format, model=job.model, **job.options)
@@ -175,8 +176,13 @@ def export_one(job: ExportJob) -> ExportResult:
                 checked = replace(checked, tracker=tracker)
             (report,) = run(checked, progress=False)
     except ToonvecError as error:
-        return ExportResult(job, error=error, seconds=time.perf_counter() - began, peak_memory=_peak_memory())
-    return ExportResult(job, report=report, seconds=time.perf_counter() - began, peak_memory=_peak_memory())
+        return ExportResult(job, error=error, **_costs(began, cpu))
+    return ExportResult(job, report=report, **_costs(began, cpu))
+
+
+def _costs(began: float, cpu: float) -> dict[str, Any]:
+    return {"seconds": time.perf_counter() - began, "cpu_seconds": time.process_time() - cpu,
+            "peak_memory": _peak_memory()}
 
 
 def _peak_memory() -> int:
