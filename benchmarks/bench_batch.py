@@ -7,10 +7,11 @@ clips), exported to Lottie as ``toonvec export ... --jobs N`` does
 (``toonvec.export_many(jobs, workers=N)``: pool start-up and each worker's model load
 included). Prints the wall time with one worker and with two, their ratio (the target on two
 cores is at most 0.6), the CPU time the workers spent on the clips (the same for one worker and
-two when the workers do not compete for threads), the peak resident memory of a worker, the start-up a batch pays once, and, as
-the baseline, a shell loop of ``toonvec export`` over the clips, which starts a process and loads
-dlib's models for every clip. Each is timed ``--repeat`` times (default 1) and the best kept.
-The ratio needs two otherwise idle cores; the load average is printed beside it.
+two when the workers do not compete for threads), the peak resident memory of a worker, the
+start-up a batch pays once, and, as the baseline, a shell loop of ``toonvec export`` over the
+clips, which starts a process and loads dlib's models for every clip. Each is timed
+``--repeat`` times (default 1) and the best kept. The ratio needs two otherwise idle cores;
+the load average is printed beside it.
 """
 
 from __future__ import annotations
