@@ -10,6 +10,8 @@
   ``Mouth`` with the visemes ``Neutral``, ``Ah``, ``Oh``, ``Ee``, ``M``), a
   ``Background`` that belongs to no part, ellipses, rects and a rotated brow.
 * ``gradient-face.svg``: the same face painted with linear and radial gradients.
+* ``illustrator-face.svg``: the same face as Illustrator exports it (an internal
+  style sheet of classes, names only in escaped ids).
 * ``rigs.png``: the Character Animator face as drawn, and deformed for a pose
   with the mouth open and the left eye shut (the blink layer and ``Ah`` shown).
 
@@ -124,6 +126,32 @@ def animator_face(*, gradients: bool = False) -> str:
 """
 
 
+def illustrator_face() -> str:
+    """The Character Animator face as Illustrator's default export writes it: paint in an internal
+    style sheet of ``.cls-N`` classes, layer names only in ids, escaped (``_x2B_`` for ``+``) and
+    numbered when repeated (``Left_Eyeball_1_``)."""
+    from lxml import etree
+
+    root = etree.fromstring(animator_face().encode())
+    paint = ("fill", "stroke", "stroke-width", "stroke-linecap", "stroke-linejoin")
+    classes: dict[tuple, str] = {}
+    for element in root.iter():
+        decl = tuple((k, element.attrib.pop(k)) for k in paint if k in element.attrib)
+        if decl:
+            element.set("class", classes.setdefault(decl, f"cls-{len(classes) + 1}"))
+        name = element.attrib.pop("data-name", None)
+        if name:
+            ident = name.replace("+", "_x2B_").replace(" ", "_")
+            element.set("id", ident + ("_1_" if "Eyeball" in ident else ""))
+    sheet = "".join(f".{c}{{{';'.join(f'{k}:{v}' for k, v in d)}}}" for d, c in classes.items())
+    style = etree.Element("{http://www.w3.org/2000/svg}style")
+    style.text = sheet
+    defs = etree.Element("{http://www.w3.org/2000/svg}defs")
+    defs.append(style)
+    root.insert(0, defs)
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8").decode()
+
+
 def picture(path: Path) -> None:
     """The Character Animator face as drawn and for a pose (mouth open, left eye shut), side by side."""
     import cv2
@@ -153,6 +181,7 @@ def main() -> None:
     (HERE / "inkscape-male.svg").write_text(inkscape_template(), encoding="utf-8")
     (HERE / "animator-face.svg").write_text(animator_face(), encoding="utf-8")
     (HERE / "gradient-face.svg").write_text(animator_face(gradients=True), encoding="utf-8")
+    (HERE / "illustrator-face.svg").write_text(illustrator_face(), encoding="utf-8")
     picture(HERE / "rigs.png")
 
 

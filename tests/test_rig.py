@@ -120,3 +120,13 @@ def test_gradients_are_placed_on_the_canvas_with_their_stops() -> None:
     rgba = render_rgba(draw_face(model))
     centre, edge = rgba[248, 243, :3], rgba[420, 256, :3]
     assert centre.mean() > edge.mean() + 0.1
+
+
+def test_an_illustrator_export_reads_like_the_same_drawing() -> None:
+    """Classes in an internal style sheet and names only in escaped, numbered ids: the same rig."""
+    styled = toonvec.load_model(RIGS / "illustrator-face.svg")
+    plain = toonvec.load_model(RIGS / "animator-face.svg")
+    assert styled.points == plain.points
+    for a, b in zip(styled.artwork.shapes, plain.artwork.shapes):
+        assert (a.shape.part, a.role, a.shape.fill, a.shape.stroke, a.shape.stroke_width) == \
+               (b.shape.part, b.role, b.shape.fill, b.shape.stroke, b.shape.stroke_width)

@@ -16,6 +16,9 @@ from ..contracts import Point
 from ..geometry import Affine
 from .pathdata import PathSyntaxError, numbers, parse_transform
 
+#: The transform of an element that has none.
+IDENTITY = Affine()
+
 #: The CSS colour names artists' files use most (the rest are read as black, with a warning).
 NAMED = {
     "black": "#000000", "white": "#ffffff", "red": "#ff0000", "green": "#008000", "blue": "#0000ff",
@@ -39,7 +42,7 @@ class Gradient:
     stops: tuple[tuple[float, str, float], ...]
     coords: tuple[float, ...] = ()
     bounding_box: bool = True
-    transform: Affine = Affine()
+    transform: Affine = IDENTITY
 
     def placed(self, ctm: Affine, box: tuple[float, float, float, float]) -> tuple[Point, Point]:
         """Its two points on the canvas (linear: start, end; radial: centre, a point at the radius

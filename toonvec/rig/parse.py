@@ -6,8 +6,8 @@ document declaring entities is refused. Only geometry and paint are read out
 of it, into :class:`ArtShape` values: no element, attribute or text of the
 input is ever copied to an output, so scripts, event attributes,
 ``javascript:`` links and ``foreignObject`` cannot reach one. Group and
-element transforms (nested), ``style=`` and presentation attributes alike
-are resolved here, once.
+element transforms (nested), presentation attributes, simple internal style
+sheets (:mod:`toonvec.rig.css`) and ``style=`` are resolved here, once.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from ..contracts import Recording
 from ..draw.pens import RecordingPen
 from ..errors import ModelError
 from ..geometry import Affine
-from .paint import Paint, inherited_paint
+from .css import cascade, read_rules
+from .paint import IDENTITY, Paint, inherited_paint
 from .pathdata import (
     PathSyntaxError,
     draw_ellipse,
@@ -36,6 +37,8 @@ MAX_SVG_BYTES = 5_000_000
 MAX_ELEMENTS = 20_000
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+#: Affinity Designer keeps layer names in ``serif:id``.
+SERIF_NS = "http://www.serif.com/"
 #: Elements that hold no drawing of their own and are passed over quietly.
 QUIET = {"title", "desc", "metadata", "defs", "namedview", "linearGradient", "radialGradient", "stop", "style"}
 DRAWN = {"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"}
@@ -54,7 +57,7 @@ class ArtShape:
     path: Recording
     paint: Paint
     #: The element's transforms, all the way to the canvas (for its stroke width and gradients).
-    ctm: Affine = Affine()
+    ctm: Affine = IDENTITY
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,7 +102,9 @@ def parse_art(data: bytes, *, source: str) -> Art:
     if count > MAX_ELEMENTS:
         raise ModelError(f"the SVG has {count} elements, more than the {MAX_ELEMENTS} toonvec reads", path=source)
     width, height, canvas = _canvas(root, source)
-    walker = _Walker(source, _gradients(root))
+    rules, css_warnings = read_rules(root)
+    walker = _Walker(source, _gradients(root), rules)
+    walker.warnings.extend(css_warnings)
     try:
         walker.walk(root, canvas, Paint(), ())
     except PathSyntaxError as exc:
@@ -145,9 +150,10 @@ def _gradients(root) -> dict[str, object]:
 class _Walker:
     """Depth-first over the tree, carrying the transform, the inherited paint and the names."""
 
-    def __init__(self, source: str, gradients: dict[str, object]) -> None:
+    def __init__(self, source: str, gradients: dict[str, object], rules: dict[str, dict[str, str]]) -> None:
         self.source = source
         self.gradients = gradients
+        self.rules = rules
         self.shapes: list[ArtShape] = []
         self.warnings: list[str] = []
         self.where = "<svg>"
@@ -163,7 +169,7 @@ class _Walker:
             if tag not in DRAWN and tag not in ("g", "svg", "a", "switch"):
                 self.warnings.append(f"{label} is not drawn (toonvec draws paths and basic shapes)")
                 continue
-            style = _style(child)
+            style = cascade(child, tag, self.rules)
             if style.get("display") == "none":
                 continue
             own = parse_transform(child.get("transform", "")) if child.get("transform") else Affine()
@@ -201,21 +207,11 @@ def _describe(element) -> str:
 
 def _names(element) -> tuple[str, ...]:
     out = []
-    for attr in (f"{{{INKSCAPE_NS}}}label", "id", "data-name"):
+    for attr in (f"{{{INKSCAPE_NS}}}label", "id", "data-name", f"{{{SERIF_NS}}}id"):
         value = element.get(attr)
         if value:
             out.append(value[:80])
     return tuple(out)
-
-
-def _style(element) -> dict[str, str]:
-    """Presentation attributes, overridden by the ``style`` attribute's declarations."""
-    props = {k: v for k, v in element.attrib.items() if isinstance(k, str) and "{" not in k}
-    for declaration in (element.get("style") or "").split(";"):
-        name, _, value = declaration.partition(":")
-        if value.strip():
-            props[name.strip().lower()] = value.replace("!important", "").strip()
-    return props
 
 
 def _geometry(tag: str, element, transform: Affine) -> Recording:

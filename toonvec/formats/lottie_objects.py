@@ -1,0 +1,288 @@
+"""The Lottie objects toonvec writes, and how they become JSON.
+
+The few Lottie objects toonvec emits are frozen dataclasses; one table,
+:data:`LOTTIE_KEYS`, maps their Python field names to the terse JSON keys, and
+one function, :func:`to_json`, turns them into plain JSON. What must be written
+and why is in FORMATS.md (measured on rlottie, lottie-web and python-lottie):
+``v`` for rlottie, ``ip``/``op``/``st``/``ks`` on the layer, ``a p s r o`` on
+every group transform, ``lc``/``lj``/``ml`` on strokes, easing on every
+keyframe but the last.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, ClassVar
+
+import numpy as np
+
+#: The bodymovin version written as ``v``: rlottie refuses a file without one.
+BODYMOVIN_VERSION = "5.7.0"
+#: Decimal places of colour channels: enough to give back the exact 8-bit value.
+COLOUR_PLACES = 3
+#: The one table from Python field names to Lottie's JSON keys (a name means the same in every object).
+LOTTIE_KEYS: Mapping[str, str] = MappingProxyType(
+    {
+        "anchor": "a",
+        "animated": "a",
+        "assets": "assets",
+        "auto_orient": "ao",
+        "blend_mode": "bm",
+        "cap": "lc",
+        "closed": "c",
+        "colours": "g",
+        "colour": "c",
+        "ease_in": "i",
+        "ease_out": "o",
+        "end": "e",
+        "fps": "fr",
+        "gradient_type": "t",
+        "height": "h",
+        "highlight": "h",
+        "highlight_angle": "a",
+        "in_point": "ip",
+        "in_tangents": "i",
+        "index": "ind",
+        "items": "it",
+        "join": "lj",
+        "keyframes": "k",
+        "layers": "layers",
+        "miter_limit": "ml",
+        "name": "nm",
+        "opacity": "o",
+        "out_point": "op",
+        "out_tangents": "o",
+        "position": "p",
+        "rotation": "r",
+        "rule": "r",
+        "scale": "s",
+        "shape": "ks",
+        "shapes": "shapes",
+        "start": "s",
+        "start_time": "st",
+        "stop_count": "p",
+        "stretch": "sr",
+        "tgs": "tgs",
+        "three_d": "ddd",
+        "time": "t",
+        "transform": "ks",
+        "value": "k",
+        "version": "v",
+        "vertices": "v",
+        "width": "w",
+        "x": "x",
+        "y": "y",
+    }
+)
+
+
+def to_json(value: Any) -> Any:
+    """Lottie objects to plain JSON values; ``None`` fields are left out, ``ty`` comes first."""
+    if dataclasses.is_dataclass(value):
+        out: dict[str, Any] = {}
+        kind = getattr(value, "TYPE", None)
+        if kind is not None:
+            out["ty"] = kind
+        for f in dataclasses.fields(value):
+            item = getattr(value, f.name)
+            if item is not None:
+                out[LOTTIE_KEYS[f.name]] = to_json(item)
+        return out
+    if isinstance(value, (list, tuple)):
+        return [to_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [to_json(v) for v in value.tolist()]
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, (float, np.floating)):
+        number = float(value) + 0.0  # no -0
+        return int(number) if number.is_integer() else number
+    return value
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Static:
+    """A property that never changes."""
+
+    animated: int = 0
+    value: Any
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Easing:
+    """One easing handle of a keyframe (scalars: shape keyframes animate a single value)."""
+
+    x: float
+    y: float
+
+
+LINEAR_OUT = Easing(x=0, y=0)
+LINEAR_IN = Easing(x=1, y=1)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Keyframe:
+    """Value ``start`` from frame ``time``; the last keyframe has no easing."""
+
+    time: float
+    start: Sequence[Any]
+    ease_out: Easing | None = None
+    ease_in: Easing | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Animated:
+    animated: int = 1
+    keyframes: Sequence[Keyframe]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Bezier:
+    """Vertices in absolute coordinates; tangents relative to their vertex."""
+
+    closed: bool
+    vertices: Any
+    in_tangents: Any
+    out_tangents: Any
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ShapePath:
+    TYPE: ClassVar[str] = "sh"
+    name: str | None = None
+    shape: Static | Animated
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Fill:
+    TYPE: ClassVar[str] = "fl"
+    colour: Static
+    opacity: Static = Static(value=100)
+    rule: int = 1  # nonzero, as SVG and OpenCV fill
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Stroke:
+    TYPE: ClassVar[str] = "st"
+    colour: Static
+    opacity: Static = Static(value=100)
+    width: Static
+    cap: int = 2  # round
+    join: int = 2  # round
+    miter_limit: float = 4
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GradientColours:
+    """A gradient's stops: ``stop_count`` colour stops [offset, r, g, b ...], then opacity stops [offset, a ...]."""
+
+    stop_count: int
+    value: Static
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GradientFill:
+    TYPE: ClassVar[str] = "gf"
+    opacity: Static = Static(value=100)
+    rule: int = 1
+    gradient_type: int  # 1 linear, 2 radial
+    start: Static
+    end: Static
+    colours: GradientColours
+    highlight: Static | None = None
+    highlight_angle: Static | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GradientStroke:
+    TYPE: ClassVar[str] = "gs"
+    opacity: Static = Static(value=100)
+    width: Static
+    cap: int = 2  # round
+    join: int = 2  # round
+    miter_limit: float = 4
+    gradient_type: int
+    start: Static
+    end: Static
+    colours: GradientColours
+    highlight: Static | None = None
+    highlight_angle: Static | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GroupTransform:
+    TYPE: ClassVar[str] = "tr"
+    anchor: Static = Static(value=(0, 0))
+    position: Static | Animated = Static(value=(0, 0))
+    scale: Static | Animated = Static(value=(100, 100))
+    rotation: Static | Animated = Static(value=0)
+    opacity: Static | Animated = Static(value=100)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Group:
+    TYPE: ClassVar[str] = "gr"
+    name: str
+    items: Sequence[Any]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LayerTransform:
+    opacity: Static = Static(value=100)
+    rotation: Static | Animated = Static(value=0)
+    position: Static = Static(value=(0, 0, 0))
+    anchor: Static = Static(value=(0, 0, 0))
+    scale: Static = Static(value=(100, 100, 100))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ShapeLayer:
+    TYPE: ClassVar[int] = 4
+    index: int = 1
+    name: str
+    in_point: float = 0
+    out_point: float
+    start_time: float = 0
+    stretch: float = 1
+    auto_orient: int = 0
+    blend_mode: int = 0
+    three_d: int = 0
+    transform: LayerTransform = LayerTransform()
+    shapes: Sequence[Group]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Composition:
+    tgs: int | None = None
+    version: str = BODYMOVIN_VERSION
+    name: str
+    fps: float
+    in_point: float = 0
+    out_point: float
+    width: int
+    height: int
+    three_d: int = 0
+    assets: Sequence[Any] = ()
+    layers: Sequence[ShapeLayer]
+
+
+def colour(hex_colour: str) -> Static:
+    """``#rrggbb`` as Lottie's [r, g, b, 1] in 0..1."""
+    rgb = [round(int(hex_colour[i : i + 2], 16) / 255.0, COLOUR_PLACES) for i in (1, 3, 5)]
+    return Static(value=(*rgb, 1))
+
+
+def keyframes(frames: Sequence[int], values: Sequence[Any]) -> Animated:
+    """Linear keyframes; every one but the last carries its easing (rlottie needs it)."""
+    last = len(frames) - 1
+    return Animated(
+        keyframes=[
+            Keyframe(time=t, start=values[k])
+            if k == last
+            else Keyframe(time=t, start=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
+            for k, t in enumerate(frames)
+        ]
+    )
