@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 import toonvec
+from toonvec.contracts import DEFAULT_TOLERANCE
 from toonvec.errors import ClipError, ExportError, OptionError, UsageError
 
 SAMPLE = Path(__file__).resolve().parent.parent / "samples" / "talking.mp4"
@@ -31,7 +32,7 @@ def test_export_writes_what_the_command_writes(tmp_path: Path) -> None:
     assert cli.returncode == 0, cli.stderr
     assert (tmp_path / "api.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     assert isinstance(report, toonvec.ExportReport) and report.format == "lottie" and report.frames == 90
-    assert report.bytes == (tmp_path / "api.json").stat().st_size and report.max_error <= 0.25
+    assert report.bytes == (tmp_path / "api.json").stat().st_size and report.max_error <= DEFAULT_TOLERANCE
 
 
 def test_every_format_from_a_track_file(sample_track: Path, tmp_path: Path) -> None:

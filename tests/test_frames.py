@@ -13,7 +13,7 @@ from imaging import png_to_rgba
 from lxml import etree
 from synthetic import drawing_at, talking_animation
 
-from toonvec.contracts import Animation, ExportReport
+from toonvec.contracts import DEFAULT_TOLERANCE, Animation, ExportReport
 from toonvec.errors import ExportError, UsageError
 from toonvec.formats.frames import export_png_frames, export_svg_frames
 from toonvec.formats.raster import render_bgr, render_rgba
@@ -161,7 +161,7 @@ def test_every_exporter_reports(tmp_path):
         with pytest.raises(dataclasses.FrozenInstanceError):
             report.bytes = 0  # type: ignore[misc]
         if name in ("lottie", "svg", "tgs", "html", "lottie-html"):
-            assert report.keyframes_kept <= report.keyframes_total and report.max_error <= 0.25
+            assert report.keyframes_kept <= report.keyframes_total and report.max_error <= DEFAULT_TOLERANCE
             assert report.gzipped_bytes > 0
 
 

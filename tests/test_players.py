@@ -3,7 +3,7 @@
 Every capture is rendered at 2x and averaged down, then compared with the
 OpenCV reference raster of the same frame, by filled area (IoU >= 0.97) and
 by colour. The file exported at 0.02 px is compared per part and for the
-whole face with the exact drawings; the default one (0.25 px) for the whole
+whole face with the exact drawings; the default one (0.5 px) for the whole
 face with the geometry it encodes (read back by tests/readers.py; how far
 that geometry is from the exact drawings is checked numerically in
 test_lottie.py and test_svg_anim.py). The SVG is seeked in document
@@ -30,6 +30,7 @@ from players import (
 from readers import lottie_drawing, svg_drawing
 from synthetic import CHECK_FRAMES, drawing_at, talking_animation
 
+from toonvec.contracts import DEFAULT_TOLERANCE
 from toonvec.formats.lottie import lottie_bytes
 from toonvec.formats.plan import plan_keyframes
 from toonvec.formats.raster import render_rgba
@@ -38,7 +39,7 @@ from toonvec.formats.tracks import read_tracks
 
 FRAMES = 60
 FPS = 30
-TOLERANCES = {"tight": 0.02, "default": 0.25}
+TOLERANCES = {"tight": 0.02, "default": DEFAULT_TOLERANCE}
 IMG_WAITS_MS = (150, 1100)
 #: Colour agreement of a real-time <img> capture with the nearest of every other frame.
 IMG_MATCH = 0.9

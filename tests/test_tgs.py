@@ -12,6 +12,7 @@ from players import MIN_IOU, agreement, rlottie_frame, schema_errors
 from readers import lottie_drawing
 from synthetic import custom_animation, pose_at, talking_animation
 
+from toonvec.contracts import DEFAULT_TOLERANCE
 from toonvec.errors import ExportError
 from toonvec.formats.raster import render_rgba
 from toonvec.formats.tgs import MAX_BYTES, StickerOptions, export_tgs
@@ -82,7 +83,7 @@ def test_a_3_s_clip_fits_and_validates(sticker):
     assert path.read_bytes()[:2] == b"\x1f\x8b"
     assert doc["tgs"] == 1 and (doc["w"], doc["h"], doc["fr"], doc["ip"], doc["op"]) == (512, 512, 30, 0, 90)
     assert report.bytes == path.stat().st_size <= MAX_BYTES
-    assert report.tolerance == 0.25 and report.max_error <= 0.25
+    assert report.tolerance == DEFAULT_TOLERANCE and report.max_error <= DEFAULT_TOLERANCE
     assert tgs_validator_errors(path) == []
     assert stricter_problems(doc) == []
     assert schema_errors(doc) == []
@@ -123,7 +124,7 @@ def test_resampling_interpolates_between_frames(tmp_path):
     a, b = drawing_at(4, 30), drawing_at(5, 30)
     middle = lottie_drawing(doc, 9)
     mouth = lambda d: np.array([p for op in d.only("mouth").shapes[0].path for p in op.points])
-    assert np.allclose(mouth(middle), (mouth(a) + mouth(b)) / 2, atol=0.3)
+    assert np.allclose(mouth(middle), (mouth(a) + mouth(b)) / 2, atol=DEFAULT_TOLERANCE + 0.05)
 
 
 def test_longer_than_3_s_is_refused(tmp_path):

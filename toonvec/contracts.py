@@ -29,8 +29,9 @@ Point = tuple[float, float]
 #: Called with the number of units (frames) just processed, e.g. ``Progress.update``.
 ProgressCallback = Callable[[int], None]
 
-#: Largest vertex error (canvas pixels) keyframe reduction may leave, unless told otherwise.
-DEFAULT_TOLERANCE = 0.25
+#: Largest vertex error (canvas pixels) keyframe reduction may leave, unless told otherwise: half a
+#: pixel, below what the eye sees on a moving face, keeps the Lottie of a talking face near 9 KB/s.
+DEFAULT_TOLERANCE = 0.5
 
 
 # --- source -------------------------------------------------------------------------------
