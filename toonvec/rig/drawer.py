@@ -167,6 +167,9 @@ class RigArtwork:
     neutral: Mapping[str, Point]
     #: Iris and pupil shapes (by index) and the eye whites they stay inside.
     clips: Mapping[int, tuple[int, ...]]
+    #: Each mouth shape's (height over width, width) as drawn, and the one drawn as the rest pose.
+    mouths: Mapping[str, tuple[float, float]]
+    rest_mouth: str
 
     def draw(self, model: FaceModel, pose: Pose, size: int | None) -> Drawing:
         scale = 1.0 if size is None else size / model.width
@@ -219,23 +222,21 @@ class RigArtwork:
             for s in self.shapes:
                 if s.member_part == part and (s.role == "blink") != shut:
                     hidden.add(s.shape.name)
-        visemes = [s for s in self.shapes if s.role.startswith("viseme:")]
-        if visemes:
-            chosen = self._viseme(visemes, controls)
-            hidden.update(s.shape.name for s in visemes if s.role != chosen)
+        if self.mouths:
+            chosen = self._viseme(controls)
+            hidden.update(s.shape.name for s in self.shapes if s.role.startswith("viseme:") and s.role != chosen)
         return hidden
 
-    def _viseme(self, visemes: Sequence[RiggedShape], controls: Mapping[str, Point]) -> str:
+    def _viseme(self, controls: Mapping[str, Point]) -> str:
         """The mouth shape nearest the pose's opening (over its width) and width, both from neutral."""
         def opening(p: Mapping[str, Point]) -> tuple[float, float]:
             width = max(p["8.3"][0] - p["8.4"][0], 1e-9)
             return (p["2.3"][1] - p["2.2"][1]) / width, width
 
         (o, w), (o0, w0) = opening(controls), opening(self.neutral)
-        measures = {role: _measure([s for s in visemes if s.role == role]) for role in {s.role for s in visemes}}
-        rest = measures[_neutral_role(visemes)]
-        return min(measures, key=lambda r: ((measures[r][0] - rest[0]) - (o - o0)) ** 2
-                   + (measures[r][1] / rest[1] - w / w0) ** 2)
+        rest = self.mouths[self.rest_mouth]
+        return min(self.mouths, key=lambda r: ((self.mouths[r][0] - rest[0]) - (o - o0)) ** 2
+                   + (self.mouths[r][1] / rest[1] - w / w0) ** 2)
 
 
 def _scaled(gradient: Gradient | None, scale: float) -> Gradient | None:
@@ -257,20 +258,6 @@ def eye_clips(shapes: Sequence[RiggedShape]) -> dict[int, tuple[int, ...]]:
         if bound:
             out[i] = tuple(bound)
     return out
-
-
-def _measure(shapes: Sequence[RiggedShape]) -> tuple[float, float]:
-    pts = np.vstack([s.neutral for s in shapes])
-    w, h = float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1]))
-    return h / max(w, 1e-9), w
-
-
-def _neutral_role(visemes: Sequence[RiggedShape]) -> str:
-    roles = {s.role for s in visemes}
-    for name in ("viseme:neutral", "viseme:x", "viseme:m"):
-        if name in roles:
-            return name
-    return min(roles, key=lambda r: _measure([s for s in visemes if s.role == r])[0])
 
 
 def _inside(pts: np.ndarray, whites: Sequence[Recording]) -> np.ndarray:

@@ -5,13 +5,18 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections import Counter
 from pathlib import Path
 
 from ..contracts import Gradient, Shape
 from ..errors import ModelError
 from ..model.facemodel import FaceModel, default_oblique_weights
-from .controls import fitted_parameters, fitted_points, outline
+from .controls import (
+    fitted_parameters,
+    fitted_points,
+    neutral_viseme,
+    outline,
+    viseme_measure,
+)
 from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
 from .paint import Gradient as ArtGradient
@@ -48,7 +53,9 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     parameters = fitted_parameters(points, members, reference, scale)
     shapes = [_shape(m) for m in members]
     rigged = rig_shapes(members, shapes, points)
-    artwork = RigArtwork(rigged, dict(points), eye_clips(rigged))
+    visemes = [m for m in members if m.role.startswith("viseme:")]
+    mouths = {role: viseme_measure([m for m in visemes if m.role == role]) for role in {m.role for m in visemes}}
+    artwork = RigArtwork(rigged, dict(points), eye_clips(rigged), mouths, neutral_viseme(visemes) if visemes else "")
     name = re.sub(r"[^A-Za-z0-9_.-]", "-", Path(source).stem)[:40] or "drawing"
     return RigModel(name=name, description=f"drawn in {Path(source).name}", width=max(1, round(art.width)),
                     height=max(1, round(art.height)), points=points, parameters=parameters,
@@ -76,8 +83,3 @@ def _shape(member: Member) -> Shape:
                  stroke_width=width if stroke else 0.0, opacity=opacity,
                  fill_gradient=gradient(paint.fill_gradient) if fill else None,
                  stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
-
-
-def part_counts(model: RigModel) -> Counter[str]:
-    """How many shapes each part has (for reports and tests)."""
-    return Counter(s.shape.part for s in model.artwork.shapes) if model.artwork else Counter()

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from ..contracts import Recording
@@ -68,7 +67,6 @@ class Art:
     height: float
     shapes: tuple[ArtShape, ...]
     warnings: tuple[str, ...]
-    gradients: Mapping[str, object]
 
 
 def read_art(path: str | os.PathLike[str]) -> Art:
@@ -109,7 +107,7 @@ def parse_art(data: bytes, *, source: str) -> Art:
         walker.walk(root, canvas, Paint(), ())
     except PathSyntaxError as exc:
         raise ModelError(f"{walker.where}: {exc}", path=source) from None
-    return Art(width, height, tuple(walker.shapes), tuple(walker.warnings), walker.gradients)
+    return Art(width, height, tuple(walker.shapes), tuple(walker.warnings))
 
 
 def _local(tag: object) -> str:
@@ -245,9 +243,3 @@ def _geometry(tag: str, element, transform: Affine) -> Recording:
     else:
         draw_points(pen, transform, numbers(get("points") or ""), closed=tag == "polygon")
     return pen.recording()
-
-
-def iter_names(shape: ArtShape) -> Iterator[str]:
-    """Every name around a shape, innermost first."""
-    for level in shape.names:
-        yield from level
