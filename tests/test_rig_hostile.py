@@ -112,3 +112,13 @@ def test_a_file_over_the_size_bound_is_refused_before_parsing(tmp_path: Path) ->
     path = _svg(tmp_path, FACE + "<!--" + "x" * 5_100_000 + "-->")
     with pytest.raises(ModelError, match="larger than"):
         toonvec.load_model(path)
+
+
+def test_element_ids_that_are_part_names_stay_unique_in_the_output(tmp_path: Path) -> None:
+    from lxml import etree
+
+    body = FACE.replace('id="Mouth"', 'id="mouth"') + '<path id="head" d="M0 0L5 5" stroke="#000"/>' \
+        '<path id="art" d="M0 0L5 5" stroke="#000"/><path id="mouth-shape" d="M1 1L5 5" stroke="#000"/>'
+    out = toonvec.draw_model(tmp_path / "out.svg", model=_svg(tmp_path, body))
+    ids = [e.get("id") for e in etree.parse(str(out)).iter() if e.get("id")]
+    assert len(ids) == len(set(ids)), ids

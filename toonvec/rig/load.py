@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from dataclasses import replace
 from pathlib import Path
 
 from ..contracts import Gradient, Shape
@@ -21,7 +22,7 @@ from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
 from .paint import Gradient as ArtGradient
 from .parse import read_art
-from .parts import EXPECTED, Member, classify, looked_for, present
+from .parts import EXPECTED, PARTS, Member, classify, looked_for, present
 
 #: The output group of shapes that belong to no part (they stay put).
 STATIC_PART = "art"
@@ -51,7 +52,7 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     if math.dist(points["3.5"], points["3.6"]) <= 1e-6:
         raise ModelError("the two eyes' pupils coincide", path=source)
     parameters = fitted_parameters(points, members, reference, scale)
-    shapes = [_shape(m) for m in members]
+    shapes = _unique_names([_shape(m) for m in members])
     rigged = rig_shapes(members, shapes, points)
     visemes = [m for m in members if m.role.startswith("viseme:")]
     mouths = {role: viseme_measure([m for m in visemes if m.role == role]) for role in {m.role for m in visemes}}
@@ -83,3 +84,20 @@ def _shape(member: Member) -> Shape:
                  stroke_width=width if stroke else 0.0, opacity=opacity,
                  fill_gradient=gradient(paint.fill_gradient) if fill else None,
                  stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
+
+
+def _unique_names(shapes: list[Shape]) -> list[Shape]:
+    """Shape names that no output group uses (``head``, the parts, ``art``): ids stay unique in SVG."""
+    taken = {"head", STATIC_PART, *PARTS}
+    taken.update(s.name.lower() for s in shapes if s.name.lower() not in taken)
+    out = []
+    for shape in shapes:
+        if shape.name.lower() in ("head", STATIC_PART, *PARTS):
+            name, n = f"{shape.name}-shape", 1
+            while name.lower() in taken:
+                n += 1
+                name = f"{shape.name}-shape-{n}"
+            taken.add(name.lower())
+            shape = replace(shape, name=name)
+        out.append(shape)
+    return out
