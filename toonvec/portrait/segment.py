@@ -162,7 +162,7 @@ def _skin(work: np.ndarray, person: np.ndarray, pts: dict[str, Point]) -> np.nda
     lo, hi = np.percentile(sample[:, 0], [15, 90])
     sample = sample[(sample[:, 0] >= lo) & (sample[:, 0] <= hi)]
     # A floor on the spread: a flat-lit face (or a greyscale photo) must not make skin a single colour.
-    skin_model = _gaussian(sample, np.diag([36.0, 9.0, 9.0]))
+    skin_model = _gaussian(sample, np.diag([144.0, 9.0, 9.0]))  # lightness: forehead and cheeks are lit apart
     d_skin = _distance(lab, skin_model)
     skin = d_skin < SKIN_SIGMAS
     u = WORK_EYES
@@ -170,7 +170,7 @@ def _skin(work: np.ndarray, person: np.ndarray, pts: dict[str, Point]) -> np.nda
     crown = np.zeros(skin.shape, bool)
     crown[max(0, round(brow_y - 2.0 * u)):max(0, round(brow_y - 0.8 * u)),
           max(0, round(pts["10.10"][0])):max(0, round(pts["10.9"][0]))] = True
-    crown &= (person > 0) & (d_skin > SKIN_SIGMAS)
+    crown &= (person > 0) & (d_skin > 2 * SKIN_SIGMAS)  # surely not skin: a lit forehead must not teach "hair"
     if crown.sum() > 0.1 * u * u:
         hair_model = _gaussian(lab[crown], np.diag([16.0, 4.0, 4.0]))
         d_hair = _distance(lab, hair_model)
