@@ -88,16 +88,16 @@ def _shape(member: Member) -> Shape:
 
 def _unique_names(shapes: list[Shape]) -> list[Shape]:
     """Shape names that no output group uses (``head``, the parts, ``art``): ids stay unique in SVG."""
-    taken = {"head", STATIC_PART, *PARTS}
-    taken.update(s.name.lower() for s in shapes if s.name.lower() not in taken)
+    groups = {"head", STATIC_PART, *PARTS}
+    taken = groups | {s.name for s in shapes}
     out = []
     for shape in shapes:
-        if shape.name.lower() in ("head", STATIC_PART, *PARTS):
+        if shape.name in groups:
             name, n = f"{shape.name}-shape", 1
-            while name.lower() in taken:
+            while name in taken:
                 n += 1
                 name = f"{shape.name}-shape-{n}"
-            taken.add(name.lower())
+            taken.add(name)
             shape = replace(shape, name=name)
         out.append(shape)
     return out
