@@ -57,11 +57,13 @@ def test_scripts_links_and_foreign_content_never_reach_an_output(tmp_path: Path)
       <a xlink:href="javascript:alert(4)"><rect id="Nose" x="250" y="290" width="12" height="20" fill="#c96"
          onclick="alert(5)"/></a>
       <image id="img" xlink:href="http://127.0.0.1:9/x.png" width="5" height="5"/>
-      <text id="words">alert(6)</text>"""
+      <text id="words">alert(6)</text>
+      <g id="blurred" filter="url(#blur)" style="mask:url(#m)"><path d="M0 0L9 9" stroke="#000"/></g>"""
     path = _svg(tmp_path, body)
     model = toonvec.load_model(path)
     said = " ".join(model.warnings)
-    for element in ("<script>", "<foreignObject id='fo'>", "<image id='img'>", "<text id='words'>"):
+    for element in ("<script>", "<foreignObject id='fo'>", "<image id='img'>", "<text id='words'>",
+                    "<g id='blurred'>: its filter, mask is not drawn"):
         assert element in said, (element, said)
     assert "Nose" in {s.shape.name for s in model.artwork.shapes}  # the link's content is drawn, not the link
     svg = toonvec.draw_model(tmp_path / "out.svg", model=path).read_bytes()

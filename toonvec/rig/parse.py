@@ -170,6 +170,9 @@ class _Walker:
             style = cascade(child, tag, self.rules)
             if style.get("display") == "none":
                 continue
+            effects = [k for k in ("filter", "mask", "clip-path") if style.get(k, "none").strip() != "none"]
+            if effects:
+                self.warnings.append(f"{label}: its {', '.join(effects)} is not drawn (the shapes are, without it)")
             own = parse_transform(child.get("transform", "")) if child.get("transform") else Affine()
             here = own.then(transform)
             here_paint = inherited_paint(paint, style, self.gradients, here)
