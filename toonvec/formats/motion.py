@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .reduction import Keys, interpolate, reduce_keyframes, rounding_error
+from .reduction import CHUNK, Keys, interpolate, reduce_keyframes, rounding_error
 
 #: Decimal places of the rotation (degrees) and the scale (percent): far finer than a pixel.
 ANGLE_PLACES = 3
@@ -78,22 +78,48 @@ def shown(motion: Motion | None, frames: tuple[int, ...], values: np.ndarray, co
 
 
 def _fit(kind: str, rel: np.ndarray, mean: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """Per-frame rotation (radians) and scale (frames, 2) taking the mean shape to each frame."""
+    """Per-frame rotation (radians) and scale (frames, 2) taking the mean shape to each frame of
+    ``rel`` (frames, n, 2), the shape's points about their centroid; (None, None) for a translation."""
     if kind == "translate":
         return None, None
     if kind == "similarity":
         zm = mean[:, 0] + 1j * mean[:, 1]
-        z = rel[..., 0] + 1j * rel[..., 1]
         denom = float(np.vdot(zm, zm).real)
         if denom <= 0:
             return None, None
-        gain = (np.conj(zm)[None, :] * z).sum(axis=1) / denom
+        gain = ((rel[..., 0] + 1j * rel[..., 1]) * np.conj(zm)[None, :]).sum(axis=1) / denom
         size = np.clip(np.abs(gain), MIN_SCALE, MAX_SCALE)
-        return np.unwrap(np.angle(gain)), np.stack([size, size], axis=-1)
+        return np.angle(gain), np.stack([size, size], axis=-1)
     extent = (mean**2).sum(axis=0)  # per axis
     safe = np.where(extent > 1e-9, extent, 1.0)
     scale = np.where(extent > 1e-9, (rel * mean[None]).sum(axis=1) / safe, 1.0)
     return None, np.clip(scale, MIN_SCALE, MAX_SCALE)
+
+
+def _chunks(count: int) -> list[slice]:
+    return [slice(a, min(count, a + CHUNK)) for a in range(0, count, CHUNK)]
+
+
+def _local(points: np.ndarray, centre: np.ndarray, kind: str, mean: np.ndarray,
+           anchor: tuple[float, float]) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
+    """The transform of ``kind`` per frame, and the residual: each frame mapped back through it,
+    about ``anchor``. Worked in chunks of frames, so a long clip holds one extra copy of the shape."""
+    count = len(points)
+    fits = [_fit(kind, points[c] - centre[c, None, :], mean) for c in _chunks(count)]
+    if kind != "translate" and fits[0][1] is None:
+        return None, None, points
+    angle = None if fits[0][0] is None else np.unwrap(np.concatenate([f[0] for f in fits]))
+    scale = None if fits[0][1] is None else np.concatenate([f[1] for f in fits])
+    local = np.empty_like(points)
+    for c in _chunks(count):
+        rel = points[c] - centre[c, None, :]
+        if angle is not None:
+            cos, sin = np.cos(-angle[c])[:, None], np.sin(-angle[c])[:, None]
+            rel = np.stack([cos * rel[..., 0] - sin * rel[..., 1], sin * rel[..., 0] + cos * rel[..., 1]], axis=-1)
+        if scale is not None:
+            rel = rel / scale[c, None, :]
+        local[c] = rel + np.asarray(anchor)
+    return angle, scale, local
 
 
 def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Motion, Keys]]:
@@ -107,23 +133,16 @@ def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Mo
     residual gets the rest, shrunk by the largest scale, since the transform magnifies it.
     """
     fine = places + 1
+    count = len(points)
     centre = points.mean(axis=1)  # (frames, 2)
-    rel = points - centre[:, None, :]
-    mean = rel.mean(axis=0)
+    mean = sum((points[c] - centre[c, None, :]).sum(axis=0) for c in _chunks(count)) / count
     anchor = (round(float(centre[0, 0]), fine) + 0.0, round(float(centre[0, 1]), fine) + 0.0)
     radius = np.abs(mean).max(axis=0) * 1.5 + 1.0  # per axis, with room for frames larger than the mean
     candidates: list[tuple[Motion, Keys]] = []
     for kind in KINDS:
-        angle, scale = _fit(kind, rel, mean)
-        if kind != "translate" and scale is None:
+        angle, scale, local = _local(points, centre, kind, mean, anchor)
+        if local is points:
             continue
-        local = rel
-        if angle is not None:
-            cos, sin = np.cos(-angle)[:, None], np.sin(-angle)[:, None]
-            local = np.stack([cos * local[..., 0] - sin * local[..., 1], sin * local[..., 0] + cos * local[..., 1]], axis=-1)
-        if scale is not None:
-            local = local / scale[:, None, :]
-        local = local + np.asarray(anchor)
         parts = 1 + (angle is not None) + (scale is not None)
         stretch = 1.0 if scale is None else float(scale.max())
         for share in SHARES:
@@ -136,6 +155,7 @@ def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Mo
             motion = Motion(anchor, position, rotation, scaled)
             frames = reduce_keyframes(local, (1.0 - share) * budget / stretch)
             candidates.append((motion, Keys(frames, np.round(local[list(frames)], places) + 0.0)))
+        del local
     return candidates
 
 

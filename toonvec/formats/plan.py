@@ -34,6 +34,7 @@ from ..errors import ExportError
 from ..geometry import rotate_points
 from .motion import Motion, path_cost, plan_motion, shown
 from .reduction import (
+    CHUNK,
     Keys,
     deviation,
     interpolate,
@@ -57,10 +58,6 @@ class KeyframeOptions:
 
     #: Largest distance, in canvas pixels, between any control point shown and the exact drawing.
     tolerance: float = DEFAULT_TOLERANCE
-
-
-#: Frames whose error is measured at once (bounds the memory a long clip's check takes).
-CHUNK = 1024
 
 
 @dataclass(frozen=True, slots=True)

@@ -17,6 +17,9 @@ import numpy as np
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
+#: Frames checked at once: a span of a long clip is checked in pieces, so the memory a check
+#: takes stays small however many frames the span covers.
+CHUNK = 1024
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +58,7 @@ def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
     search misses a longer span.
     """
     count = len(points)
-    if count == 1 or deviation(points - points[0]) <= budget:
+    if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
         return (0,)
     kept = [0]
     a = 0
@@ -87,9 +90,13 @@ def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
 def _span_fits(points: np.ndarray, a: int, b: int, budget: float) -> bool:
     if b - a < 2:
         return True
-    t = (np.arange(a + 1, b) - a) / (b - a)
-    lerp = points[a] + t[:, None, None] * (points[b] - points[a])
-    return deviation(lerp - points[a + 1 : b]) <= budget
+    for lo in range(a + 1, b, CHUNK):
+        hi = min(b, lo + CHUNK)
+        t = (np.arange(lo, hi) - a) / (b - a)
+        lerp = points[a] + t[:, None, None] * (points[b] - points[a])
+        if deviation(lerp - points[lo:hi]) > budget:
+            return False
+    return True
 
 
 def deviation(diff: np.ndarray) -> float:

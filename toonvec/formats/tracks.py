@@ -159,13 +159,20 @@ def draw_contours(layout: Sequence[ContourLayout], points: np.ndarray, pen: Pen)
 
 
 def read_tracks(animation: Animation, progress: ProgressCallback | None = None) -> Tracks:
-    """Walk the animation once, checking every frame against the first, and keep only numbers."""
+    """Walk the animation once, checking every frame against the first, and keep only numbers.
+
+    Each shape's series is one array, allocated at the first frame for the frames promised and
+    filled in place: a long clip's points are held once, compactly, never as a list per frame.
+    """
     reference: Drawing | None = None
     layouts: list[tuple[ContourLayout, ...]] = []
-    per_frame: list[list[np.ndarray]] = []
+    series: list[np.ndarray] = []
+    count = 0
     opacities: list[list[float]] = []
     angles: list[float] = []
     for index, drawing in enumerate(animation.frames()):
+        if index >= animation.frame_count:
+            raise ExportError(f"the animation promised {animation.frame_count} frames but gave more")
         if reference is None:
             reference = drawing
         else:
@@ -179,31 +186,31 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
                 f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
                 frame=index,
             )
-        row = []
         for k, shape in enumerate(drawing.shapes):
             layout, pts = contour_points(shape.path)
             if index == 0:
                 layouts.append(layout)
+                series.append(np.empty((animation.frame_count, *pts.shape)))
             elif layout != layouts[k]:
                 raise TopologyError(f"shape {shape.name!r} opens or closes contours differently from the first frame", frame=index)
-            row.append(pts)
-        per_frame.append(row)
+            series[k][index] = pts
+        count += 1
         opacities.append([shape.opacity for shape in drawing.shapes])
         if progress is not None:
             progress(1)
     if reference is None:
         raise ExportError("the animation has no frames")
-    if len(per_frame) != animation.frame_count:
-        raise ExportError(f"the animation promised {animation.frame_count} frames but gave {len(per_frame)}")
-    alpha = np.array(opacities, dtype=float).reshape(len(per_frame), len(reference.shapes))
+    if count != animation.frame_count:
+        raise ExportError(f"the animation promised {animation.frame_count} frames but gave {count}")
+    alpha = np.array(opacities, dtype=float).reshape(count, len(reference.shapes))
     shapes = tuple(
-        ShapeTrack(shape, layouts[k], np.stack([row[k] for row in per_frame]),
+        ShapeTrack(shape, layouts[k], series[k],
                    None if np.all(alpha[:, k] == shape.opacity) else alpha[:, k])
         for k, shape in enumerate(reference.shapes)
     )
     pivot = (float(reference.pivot[0]), float(reference.pivot[1]))
     return Tracks(
-        animation.width, animation.height, animation.fps, len(per_frame), animation.title, shapes, np.array(angles), pivot
+        animation.width, animation.height, animation.fps, count, animation.title, shapes, np.array(angles), pivot
     )
 
 
