@@ -77,13 +77,18 @@ def sample_palette(regions: Regions, hairline: Mapping[str, Point], *, bald: boo
     cheeks = patch_pixels(img, cheek_patches(pts))
     skin = _middle(cheeks, patch_pixels(lab, cheek_patches(pts))[:, 0].astype(float), 25, 90)
     palette = {"skin": hex_colour(skin)}
-    # Hair from just above the hairline, where it surely is hair (the outline's edges may hold background).
+    # Hair from just above the hairline, where it surely is hair (the outline's edges may hold
+    # background, and dark hair on a dark background may be missing from the hair region).
     front = np.zeros(img.shape[:2], np.uint8)
     top_y = hairline["11.1"][1]
     front[max(0, round(top_y - 0.6 * u)):max(0, round(top_y)),
           max(0, round(hairline["11.2a"][0])):max(0, round(hairline["11.3a"][0]))] = 1
+    enough = 0.05 * u * u
     hair = img[(regions.hair > 0) & (front > 0)]
-    if len(hair) < 0.05 * u * u:
+    if len(hair) < enough:  # the band holds no hair region: take what is not skin just above the hairline
+        front[: max(0, round(top_y - 0.3 * u))] = 0
+        hair = img[(regions.skin == 0) & (front > 0) & (regions.valid > 0)]
+    if len(hair) < enough:
         hair = img[regions.hair > 0]
     palette["hair"] = palette["skin"] if bald or len(hair) < 20 else hex_colour(np.median(hair, axis=0))
     brow_mask = np.zeros(img.shape[:2], np.uint8)

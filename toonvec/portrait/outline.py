@@ -46,6 +46,9 @@ BROW_EDGE = 0.12
 SKIN_PATCH = 0.15
 #: The hairline's middle reaches at most this much farther (relative to the base model) than its neighbours.
 PEAK = 1.1
+#: A bald crown's skin reaches at least this far above the eyes (eye distances; a skull's top
+#: is about 1.9 above them, a hairline about 1.0).
+BALD_SKULL = 1.6
 #: Face points the base model's hair is fitted on when the photo's hair is uncertain.
 ANCHORS = ("3.8", "3.12", "3.7", "3.11", "4.6", "4.2", "4.1", "4.5", "10.10", "10.9", "2.1")
 
@@ -74,7 +77,12 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     hairline = _hairline(regions, mid, base, base_unit)
     hair, certain = _hair(regions, head, mid)
     hair_share = float(regions.hair.sum()) / max(float(head[: round(mid[1])].sum()), 1.0)
+    skull = mid[1] - min(y for _, y in hair[2:14])  # the head's top above the eyes
     bald = certain and hair_share < BALD_SHARE
+    if bald and skull < BALD_SKULL * u:
+        # Skin that ends this low is a forehead under hair the segmentation lost (dark hair on a
+        # dark background), not a bald crown.
+        bald, certain = False, False
     if not certain:
         notes.append("hair region uncertain (a default outline was fitted)")
         fit = fit_similarity(np.array([base[n] for n in ANCHORS]), np.array([pts[n] for n in ANCHORS]))

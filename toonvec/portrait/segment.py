@@ -31,6 +31,9 @@ WORK_EYES = 48.0
 HALF_WIDTH, ABOVE, BELOW = 2.8, 2.6, 3.6
 #: Mahalanobis distance (in the cheeks' own spread) within which a colour is skin.
 SKIN_SIGMAS = 3.0
+#: How far above the brows the probable head reaches (eye distances): a skull's top is about
+#: 1.5 above them; a dark-haired head against a dark background needs the hint.
+HEAD_TOP = 1.5
 #: How far below the chin hair may reach, in eye distances.
 HAIR_BELOW_CHIN = 2.2
 
@@ -98,7 +101,7 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     mid_x = (pts["10.10"][0] + pts["10.9"][0]) / 2.0
     half = (pts["10.9"][0] - pts["10.10"][0]) / 2.0
     brow_y = min(pts["4.4"][1], pts["4.3"][1])
-    head = (round(mid_x), round(brow_y)), (round(1.25 * half), round(1.1 * u))
+    head = (round(mid_x), round(brow_y)), (round(1.25 * half), round(HEAD_TOP * u))
     cv2.ellipse(mask, head[0], head[1], 0, 0, 360, cv2.GC_PR_FGD, -1)
     chin_y = pts["2.1"][1]
     neck = np.round([(mid_x - 0.5 * half, chin_y - 0.2 * u), (mid_x + 0.5 * half, chin_y + 0.5 * u)]).astype(int)
@@ -170,7 +173,10 @@ def _skin(work: np.ndarray, person: np.ndarray, pts: dict[str, Point]) -> np.nda
     crown = np.zeros(skin.shape, bool)
     crown[max(0, round(brow_y - 2.0 * u)):max(0, round(brow_y - 0.8 * u)),
           max(0, round(pts["10.10"][0])):max(0, round(pts["10.9"][0]))] = True
-    crown &= (person > 0) & (d_skin > 2 * SKIN_SIGMAS)  # surely not skin: a lit forehead must not teach "hair"
+    # Unlike skin and darker than it: a lit forehead (brighter) must not teach "hair". Blond or white
+    # hair lighter than the skin gets no second class, and the cheeks' model alone decides.
+    spread_l = float(np.sqrt(np.cov(sample.T)[0, 0] + 144.0))
+    crown &= (person > 0) & (d_skin > 2.0) & (lab[..., 0] < skin_model[0][0] - spread_l)
     if crown.sum() > 0.1 * u * u:
         hair_model = _gaussian(lab[crown], np.diag([16.0, 4.0, 4.0]))
         d_hair = _distance(lab, hair_model)
