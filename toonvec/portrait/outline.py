@@ -224,7 +224,7 @@ def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_uni
     hidden = False
     ears: dict[str, Point] = {}
     offsets = []
-    for side, top, lobe, base_top in ((-1, "10.2", "10.8", "10.2"), (1, "10.1", "10.7", "10.1")):
+    for side, top, lobe in ((-1, "10.2", "10.8"), (1, "10.1", "10.7")):
         widths = []
         for y in rows:
             x0 = _contour_x(pts, float(y), side)
@@ -233,7 +233,7 @@ def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_uni
         contour = _contour_x(pts, float(mid[1]), side)
         if width < 0.1 * u or width > 0.6 * u:
             hidden = True
-            width = abs(base[base_top][0] - base["10.10" if side < 0 else "10.9"][0]) * scale
+            width = abs(base[top][0] - base["10.10" if side < 0 else "10.9"][0]) * scale
         lobe_y = float(mid[1] + 0.7 * u)
         ears[top] = (contour + side * width, float(mid[1] - 0.05 * u))
         ears[lobe] = (_contour_x(pts, lobe_y, side) - side * 0.04 * u, lobe_y)
@@ -242,4 +242,5 @@ def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_uni
 
 
 def hair_points(points: Sequence[Point]) -> dict[str, Point]:
+    """Points in drawing order as ``hair.1``, ``hair.2`` ..."""
     return {f"hair.{i + 1}": p for i, p in enumerate(points)}

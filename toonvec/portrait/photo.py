@@ -13,13 +13,17 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..clip import open_clip
 from ..contracts import Point
-from ..errors import ClipError, NoFaceError, UsageError
+from ..errors import ClipError, NoFaceError, OptionError, UsageError
 from .segment import eye_centres
+
+if TYPE_CHECKING:
+    from ..tracker.backend import FaceFix
 
 #: Smallest distance between the eye centres, in pixels, a model is built from (a face about
 #: 90 px wide; below it the lids and lips are a few pixels each and their measures are noise).
@@ -47,7 +51,6 @@ class Sitting:
     yaw: float
     roll: float
     eye_distance: float
-    faces: int
 
     @property
     def grey(self) -> bool:
@@ -59,7 +62,7 @@ class Sitting:
 def read_photo(path: str | os.PathLike[str], frame: int = 0) -> tuple[str, np.ndarray]:
     """The BGR image of a still photo, or of frame ``frame`` of a clip."""
     if not (isinstance(frame, int) and 0 <= frame <= MAX_FRAME):
-        raise UsageError(f"the frame must be a whole number from 0 to {MAX_FRAME}, not {frame!r}", path=path)
+        raise OptionError("frame", f"a whole number from 0 to {MAX_FRAME}", frame)
     with open_clip(path) as clip:
         for decoded in clip:
             if decoded.index == frame:
@@ -75,12 +78,12 @@ def find_face(path: str | os.PathLike[str], *, face: int | None = None, frame: i
     from ..tracker.tracking import observe
 
     if face is not None and not (isinstance(face, int) and 0 <= face <= 1000):
-        raise UsageError(f"the face must be a number from 0, not {face!r}", path=path)
+        raise OptionError("face", "a face number, 0 or more", face)
     name, image = read_photo(path, frame)
 
     tracker = DlibTracker(small_face_every=1)  # one thorough search (both detector scales) per call
 
-    def nth(k: int):  # the k-th largest face, or None
+    def nth(k: int) -> FaceFix | None:  # the k-th largest face
         tracker.face = k
         tracker.reset()
         return tracker.observe(image)
@@ -110,7 +113,7 @@ def find_face(path: str | os.PathLike[str], *, face: int | None = None, frame: i
         raise UsageError(f"the head is turned {chosen.yaw:+.0f} degrees; at most {MAX_YAW:.0f} "
                          "(a frontal photo is needed)", path=name)
     return Sitting(name, frame, image, points, tuple(map(float, chosen.box)), float(chosen.yaw), roll,
-                   float(distance), 1 if other is None else 2)
+                   float(distance))
 
 
 def eye_line_roll(points: dict[str, Point]) -> float:
