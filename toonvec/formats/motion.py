@@ -43,6 +43,9 @@ class Motion:
     position: Keys
     rotation: Keys | None = None
     scale: Keys | None = None
+    #: How it was fitted: the kind (see KINDS) and the share of the budget it was given.
+    kind: str = "translate"
+    share: float = 0.0
 
     @property
     def frames(self) -> set[int]:
@@ -122,8 +125,10 @@ def _local(points: np.ndarray, centre: np.ndarray, kind: str, mean: np.ndarray,
     return angle, scale, local
 
 
-def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Motion, Keys]]:
-    """Candidate (transform, residual keyframes) pairs for one shape: every kind and share.
+def plan_motion(points: np.ndarray, budget: float, places: int, *, limit: float = np.inf,
+                only: tuple[str, float] | None = None) -> list[tuple[Motion, Keys]]:
+    """Candidate (transform, residual keyframes) pairs for one shape: every kind and share (or
+    ``only`` one), leaving out those whose transform alone costs ``limit`` or more.
 
     The transform is the least-squares map of the shape's mean outline (centred) onto each
     frame's; the residual is each frame mapped back through the transform it will be drawn
@@ -139,20 +144,22 @@ def plan_motion(points: np.ndarray, budget: float, places: int) -> list[tuple[Mo
     anchor = (round(float(centre[0, 0]), fine) + 0.0, round(float(centre[0, 1]), fine) + 0.0)
     radius = np.abs(mean).max(axis=0) * 1.5 + 1.0  # per axis, with room for frames larger than the mean
     candidates: list[tuple[Motion, Keys]] = []
-    for kind in KINDS:
+    for kind in KINDS if only is None else (only[0],):
         angle, scale, local = _local(points, centre, kind, mean, anchor)
         if local is points:
             continue
         parts = 1 + (angle is not None) + (scale is not None)
         stretch = 1.0 if scale is None else float(scale.max())
-        for share in SHARES:
+        for share in SHARES if only is None else (only[1],):
             each = (share * budget - rounding_error(fine)) / parts
             if each <= 0:
                 continue
             position = _keys(centre, np.ones(2), each, fine)
             rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, ANGLE_PLACES)
             scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, SCALE_PLACES)
-            motion = Motion(anchor, position, rotation, scaled)
+            motion = Motion(anchor, position, rotation, scaled, kind, share)
+            if motion.cost() >= limit:
+                continue
             frames = reduce_keyframes(local, (1.0 - share) * budget / stretch)
             candidates.append((motion, Keys(frames, np.round(local[list(frames)], places) + 0.0)))
         del local

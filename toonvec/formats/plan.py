@@ -23,7 +23,7 @@ import gzip
 import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +50,9 @@ MIN_TOLERANCE = 0.001
 ANGLE_PLACES = 3
 #: Share of the error budget given to the roll.
 ROTATION_SHARE = 0.05
+#: A clip longer than twice this many frames chooses each shape's kind of motion on its first
+#: frames, then plans only that one over the whole clip (trying every kind costs minutes there).
+SAMPLE = 600
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,28 +121,49 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     rotation = _plan_rotation(tracks, ROTATION_SHARE * budget)
     path_budget = budget * (1.0 - ROTATION_SHARE) if rolled else budget
     shown_angle = interpolate(rotation.frames, rotation.values[:, None, None], tracks.frame_count)[:, 0, 0]
+    angle = shown_angle if rolled else None
+    sample = _first_frames(tracks, SAMPLE) if motion and tracks.frame_count > 2 * SAMPLE else None
     keys: list[ShapeKeys] = []
     worst = 0.0
-    for track in tracks.shapes:
-        frames = reduce_keyframes(track.points, path_budget)
-        plain = ShapeKeys(frames, np.round(track.points[list(frames)], places) + 0.0, track)
-        # A gradient is painted where it was drawn: a group transform would carry it along.
-        painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
-        candidates = [] if plain.static or not motion or painted else [
-            ShapeKeys(k.frames, k.values, track, m) for m, k in plan_motion(track.points, path_budget, places)
-        ]
-        candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())
-        chosen, error = plain, None
-        for candidate in (c for c in candidates if path_cost(c) + c.motion.cost() < path_cost(plain)):
-            error = _error(tracks, candidate, shown_angle if rolled else None)
-            if error <= tolerance:
-                chosen = candidate
-                break
-        else:
-            error = _error(tracks, plain, shown_angle if rolled else None)
+    for k, track in enumerate(tracks.shapes):
+        only = None
+        if sample is not None:  # a long clip: choose the kind of motion on its first frames
+            chosen, _ = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance, None if angle is None else angle[:SAMPLE], True)
+            if chosen.motion is None:
+                only = ("none", 0.0)
+            else:
+                only = (chosen.motion.kind, chosen.motion.share)
+        chosen, error = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, only)
         worst = max(worst, error)
         keys.append(chosen)
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
+
+
+def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, tolerance: float,
+                angle: np.ndarray | None, motion: bool, only: tuple[str, float] | None = None) -> tuple[ShapeKeys, float]:
+    """One shape's keyframes: the path morphed, or (``motion``) moved by a transform where that is
+    smaller and measured within the tolerance; with the error a player shows."""
+    frames = reduce_keyframes(track.points, budget)
+    plain = ShapeKeys(frames, np.round(track.points[list(frames)], places) + 0.0, track)
+    # A gradient is painted where it was drawn: a group transform would carry it along.
+    painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
+    limit = path_cost(plain)
+    candidates = [] if plain.static or not motion or painted or (only is not None and only[0] == "none") else [
+        ShapeKeys(k.frames, k.values, track, m) for m, k in plan_motion(track.points, budget, places, limit=limit, only=only)
+    ]
+    candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())
+    for candidate in (c for c in candidates if path_cost(c) + c.motion.cost() < limit):
+        error = _error(tracks, candidate, angle)
+        if error <= tolerance:
+            return candidate, error
+    return plain, _error(tracks, plain, angle)
+
+
+def _first_frames(tracks: Tracks, count: int) -> Tracks:
+    """The first ``count`` frames of ``tracks``."""
+    shapes = tuple(replace(s, points=s.points[:count], opacity=None if s.opacity is None else s.opacity[:count])
+                   for s in tracks.shapes)
+    return replace(tracks, frame_count=count, shapes=shapes, rotation=tracks.rotation[:count])
 
 
 def _error(tracks: Tracks, keys: ShapeKeys, shown_angle: np.ndarray | None) -> float:
