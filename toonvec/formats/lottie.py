@@ -9,7 +9,7 @@ painting order.
 from __future__ import annotations
 
 import dataclasses
-import json
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -33,8 +33,8 @@ from .lottie_objects import (
     Static,
     Stroke,
     colour,
+    iter_json,
     keyframes,
-    to_json,
 )
 from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
@@ -173,8 +173,12 @@ def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
 
 def lottie_bytes(plan: KeyframePlan, *, tgs: bool = False) -> bytes:
     """Compact, deterministic JSON (same plan, same bytes)."""
-    data = to_json(lottie_composition(plan, tgs=tgs))
-    return json.dumps(data, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
+    return "".join(lottie_text(plan, tgs=tgs)).encode("utf-8")
+
+
+def lottie_text(plan: KeyframePlan, *, tgs: bool = False) -> Iterator[str]:
+    """The same JSON in pieces, as it is made (what :func:`export_lottie` streams to the file)."""
+    return iter_json(lottie_composition(plan, tgs=tgs))
 
 
 def export_lottie(
@@ -184,4 +188,4 @@ def export_lottie(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as Lottie JSON; keyframes within ``options.tolerance`` px are dropped."""
-    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_bytes, motion=True)
+    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_text, motion=True)

@@ -12,7 +12,8 @@ keyframe but the last.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+import json
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, ClassVar
@@ -101,6 +102,45 @@ def to_json(value: Any) -> Any:
         number = float(value) + 0.0  # no -0
         return int(number) if number.is_integer() else number
     return value
+
+
+def iter_json(value: Any) -> Iterator[str]:
+    """The compact JSON text of :func:`to_json`'s value, in pieces, without building that value:
+    a long animation's document is written as it is made (same characters as ``json.dumps``)."""
+    if dataclasses.is_dataclass(value):
+        kind = getattr(value, "TYPE", None)
+        sep = "{"
+        if kind is not None:
+            yield sep + '"ty":' + json.dumps(kind)
+            sep = ","
+        for f in dataclasses.fields(value):
+            item = getattr(value, f.name)
+            if item is not None:
+                yield sep + json.dumps(LOTTIE_KEYS[f.name]) + ":"
+                yield from iter_json(item)
+                sep = ","
+        yield "{}" if sep == "{" else "}"
+    elif isinstance(value, np.ndarray):
+        yield _array_text(value.tolist())
+    elif isinstance(value, (list, tuple)):
+        if not value:
+            yield "[]"
+            return
+        sep = "["
+        for item in value:
+            yield sep
+            yield from iter_json(item)
+            sep = ","
+        yield "]"
+    else:
+        yield json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+
+
+def _array_text(value: Any) -> str:
+    """A nested list of numbers as compact JSON, integers without their ``.0`` (as :func:`to_json`)."""
+    if isinstance(value, list):
+        return "[" + ",".join(_array_text(v) for v in value) + "]"
+    return json.dumps(to_json(float(value)), allow_nan=False)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -20,15 +20,17 @@ morphing the path. The animated SVG morphs paths only (``motion=False``).
 from __future__ import annotations
 
 import gzip
+import itertools
 import math
 import os
-from collections.abc import Callable, Sequence
+import zlib
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_bytes_atomic
+from ..atomic import atomic_path, write_bytes_atomic
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from ..geometry import rotate_points
@@ -53,6 +55,10 @@ ROTATION_SHARE = 0.05
 #: A clip longer than twice this many frames chooses each shape's kind of motion on its first
 #: frames, then plans only that one over the whole clip (trying every kind costs minutes there).
 SAMPLE = 600
+#: Characters of text gathered before each write of a streamed export.
+WRITE_CHUNK = 1 << 20
+#: gzip's 10-byte header and 8-byte trailer around the deflate stream.
+GZIP_FRAME = 18
 
 
 @dataclass(frozen=True, slots=True)
@@ -228,13 +234,41 @@ def export_plan(
     progress: ProgressCallback | None,
     *,
     format: str,
-    encode: Callable[[KeyframePlan], bytes],
+    encode: Callable[[KeyframePlan], bytes | Iterable[str]],
     motion: bool = False,
 ) -> ExportReport:
     """Plan the keyframes of ``animation`` (default options if none; ``motion`` as for
-    :func:`plan_keyframes`), write what ``encode`` makes of them, and report."""
+    :func:`plan_keyframes`), write what ``encode`` makes of them (bytes, or text in pieces,
+    which is written as it comes), and report."""
     tolerance = (options or KeyframeOptions()).tolerance
     plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=motion)
     data = encode(plan)
-    write_bytes_atomic(path, data)
-    return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))
+    if isinstance(data, bytes):
+        write_bytes_atomic(path, data)
+        return plan_report(format, path, plan, len(data), len(gzip_bytes(data)))
+    size, gzipped = write_text_atomic(path, data)
+    return plan_report(format, path, plan, size, gzipped)
+
+
+def write_text_atomic(path: str | Path, pieces: Iterable[str]) -> tuple[int, int]:
+    """Write text pieces as UTF-8, a megabyte at a time, placed atomically; (bytes, gzipped bytes).
+
+    The gzipped size is counted as it goes (same compressor settings as :func:`gzip_bytes`), so
+    neither the whole text nor its compressed copy is ever held."""
+    squeeze = zlib.compressobj(9, zlib.DEFLATED, -zlib.MAX_WBITS)
+    size = packed = 0
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        buffer: list[str] = []
+        held = 0
+        for piece in itertools.chain(pieces, [None]):
+            if piece is not None:
+                buffer.append(piece)
+                held += len(piece)
+            if held >= WRITE_CHUNK or (piece is None and buffer):
+                chunk = "".join(buffer).encode("utf-8")
+                handle.write(chunk)
+                size += len(chunk)
+                packed += len(squeeze.compress(chunk))
+                buffer, held = [], 0
+    packed += len(squeeze.flush())
+    return size, packed + GZIP_FRAME
