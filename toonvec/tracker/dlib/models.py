@@ -8,6 +8,7 @@ detector keeps scratch state, so concurrent clips each need their own set.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,12 +30,20 @@ def load_models(model_path: str | None = None) -> DlibModels:
     except ImportError:
         raise ToonvecError("tracking a clip needs dlib, which is not installed here "
                            "(pip install dlib-bin); a track file exports without it") from None
-    path = model_path
-    if path is None:
-        try:
-            import face_recognition_models
-        except ImportError:
-            raise ToonvecError("tracking a clip needs dlib's landmark model, which is not installed here "
-                               "(pip install face_recognition_models)") from None
-        path = face_recognition_models.pose_predictor_model_location()
+    path = model_path if model_path is not None else predictor_location()
     return DlibModels(dlib.get_frontal_face_detector(), dlib.shape_predictor(path))
+
+
+def predictor_location() -> str:
+    """Where ``face_recognition_models`` keeps the 68-point predictor, found without importing it:
+    its ``__init__`` imports ``pkg_resources``, which alone takes 0.15 s of every ``toonvec track``."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("face_recognition_models")
+    folders = list(spec.submodule_search_locations or []) if spec is not None else []
+    for folder in folders:
+        path = os.path.join(folder, "models", "shape_predictor_68_face_landmarks.dat")
+        if os.path.isfile(path):
+            return path
+    raise ToonvecError("tracking a clip needs dlib's landmark model, which is not installed here "
+                       "(pip install face_recognition_models)")
