@@ -19,10 +19,10 @@ def run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True, timeout=300)
 
 
-def test_models_lists_both(capsys) -> None:
+def test_models_lists_the_builtins(capsys) -> None:
     assert main(["models"]) == 0
-    out = capsys.readouterr().out
-    assert out.splitlines()[0].startswith("female") and "male " in out
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == ["child", "female", "male"]
 
 
 def test_draw_svg_and_png(tmp_path: Path, capsys) -> None:

@@ -215,16 +215,17 @@ def test_missing_frames_hold_then_ease_back_to_neutral(face_frames) -> None:
     assert back[6] < 1e-9 and _max_gap(poses[-1], held) < 1e-9
 
 
-def test_both_models_keep_identical_operations_on_every_frame(obama_track) -> None:
+def test_every_model_keeps_its_operations_on_every_frame(obama_track) -> None:
     drawings = {
         name: [draw_face(load_model(name), t.pose) for t in track_poses(obama_track, load_model(name))]
-        for name in ("male", "female")
+        for name in ("male", "female", "child")
     }
-    reference = drawings["male"][0]
     for name, frames in drawings.items():
         for k, d in enumerate(frames):
-            check_topology(reference, d, frame=k)
-    assert reference.signature() == drawings["female"][0].signature()
+            check_topology(frames[0], d, frame=k)
+    # Apart from their hair (a parting or a fringe), the built-ins are drawn with the same operations.
+    face = lambda d: [s for s in d.signature() if s[0] not in ("hair", "fringe")]  # noqa: E731
+    assert face(drawings["male"][0]) == face(drawings["female"][0]) == face(drawings["child"][0])
 
 
 def test_the_transformer_is_a_pure_function(face_frames) -> None:
