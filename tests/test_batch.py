@@ -183,14 +183,15 @@ def test_bad_batch_arguments_are_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     (tmp_path / "file").write_text("x")
     os.mkfifo(tmp_path / "fifo")
-    for args, words in (
-        ([str(tmp_path / "empty")], "holds no clips"),
-        ([f"@{tmp_path / 'missing.txt'}"], "no such list of clips"),
-        ([f"@{tmp_path / 'fifo'}"], "not a regular file"),  # opened without blocking
-        (["a.mp4", "b.mp4", "-o", str(tmp_path / "file")], "is not a folder"),
-        (["a.mp4", "b.mp4", "--jobs", "0"], "--jobs must be"),
+    for args, code, words in (
+        ([str(tmp_path / "empty")], 3, "is a directory"),  # a folder without clips is no batch: a bad clip
+        ([str(tmp_path / "empty"), "--jobs", "1", "-q"], 3, "is a directory"),  # in a batch, the same line
+        ([f"@{tmp_path / 'missing.txt'}"], 2, "no such list of clips"),
+        ([f"@{tmp_path / 'fifo'}"], 2, "not a regular file"),  # opened without blocking
+        (["a.mp4", "b.mp4", "-o", str(tmp_path / "file")], 2, "is not a folder"),
+        (["a.mp4", "b.mp4", "--jobs", "0"], 2, "--jobs must be"),
     ):
         result = toonvec_cli("export", *args)
-        assert result.returncode == 2, result.stderr
+        assert result.returncode == code, result.stderr
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0], result.stderr

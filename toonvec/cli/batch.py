@@ -27,15 +27,23 @@ MAX_LIST_BYTES = 1 << 20
 
 
 def is_batch(args: argparse.Namespace) -> bool:
-    """Several sources, a folder, a list file, or a batch flag."""
+    """Several sources, a folder of clips, a list file, or a batch flag."""
     return (len(args.source) > 1 or args.jobs is not None or args.dask is not None
-            or any(text.startswith("@") or _is_folder(text) for text in args.source))
+            or any(text.startswith("@") or folder_clips(text) for text in args.source))
 
 
-def _is_folder(text: str) -> bool:
+def folder_clips(text: str) -> list[Path]:
+    """The clips a source folder holds, sorted (none for anything else: a folder named like a track
+    file, or one without clips, is a source like any other and fails as a clip would)."""
     from ..clip import is_sequence_pattern
+    from ..job import is_track_file
 
-    return not is_sequence_pattern(text) and os.path.isdir(text)
+    if is_sequence_pattern(text) or is_track_file(text) or not os.path.isdir(text):
+        return []
+    try:
+        return sorted(p for p in Path(text).iterdir() if not p.name.startswith(".") and _is_clip_name(p))
+    except OSError:
+        return []
 
 
 def expand_sources(arguments: Sequence[str]) -> list[Path]:
@@ -45,13 +53,8 @@ def expand_sources(arguments: Sequence[str]) -> list[Path]:
     for text in arguments:
         if text.startswith("@"):
             found.extend(_listed(Path(text[1:])))
-        elif _is_folder(text):
-            clips = sorted(p for p in Path(text).iterdir() if not p.name.startswith(".") and _is_clip_name(p))
-            if not clips:
-                raise UsageError(f"holds no clips ({' '.join(sorted(CLIP_SUFFIXES))} or .track.json files)", path=text)
-            found.extend(clips)
         else:
-            found.append(Path(text))
+            found.extend(folder_clips(text) or [Path(text)])
     seen: set[str] = set()
     unique = []
     for path in found:
