@@ -17,6 +17,10 @@ import numpy as np
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
+#: Series of at most this many points per frame are checked span by span for every start at
+#: once (:func:`_window_fits`), spans up to ``WINDOW`` frames long.
+SMALL_SERIES = 2
+WINDOW = 16
 #: Frames checked at once: a span of a long clip is checked in pieces, so the memory a check
 #: takes stays small however many frames the span covers.
 CHUNK = 1024
@@ -60,31 +64,68 @@ def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
     count = len(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
         return (0,)
+    # A series of one or two points (a position, an angle) is cheap to check for every start and
+    # every short span at once; then each step takes the longest span that fits, with no search.
+    near = _window_fits(points, budget) if points.shape[1] <= SMALL_SERIES and count > 4 * WINDOW else None
     kept = [0]
     a = 0
     while a < count - 1:
-        good, step = a + 1, 1
-        bad = None
-        while True:
-            b = min(a + 2 * step, count - 1)
-            if _span_fits(points, a, b, budget):
-                good = b
-                if b == count - 1:
-                    break
-                step *= 2
-            else:
-                bad = b
-                break
-        if bad is not None:
-            while bad - good > 1:
-                mid = (good + bad) // 2
-                if _span_fits(points, a, mid, budget):
-                    good = mid
-                else:
-                    bad = mid
+        if near is not None:
+            row = near[a]
+            good = a + max(k for k in range(1, len(row)) if row[k])
+            if good < min(count - 1, a + len(row) - 1):
+                kept.append(good)
+                a = good
+                continue
+        else:
+            good = a + 1
+        good = _push(points, a, good, budget)
         kept.append(good)
         a = good
     return tuple(kept)
+
+
+def _push(points: np.ndarray, a: int, good: int, budget: float) -> int:
+    """The span from ``a`` pushed past ``good`` (which fits) as far as it goes: galloping, then bisecting."""
+    count = len(points)
+    step = max(1, (good - a) // 2)
+    bad = None
+    while good < count - 1:
+        b = min(a + 2 * step, count - 1)
+        if b <= good:
+            step *= 2
+            continue
+        if _span_fits(points, a, b, budget):
+            good = b
+            step *= 2
+        else:
+            bad = b
+            break
+    if bad is not None:
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            if _span_fits(points, a, mid, budget):
+                good = mid
+            else:
+                bad = mid
+    return good
+
+
+def _window_fits(points: np.ndarray, budget: float) -> list[list[bool]]:
+    """``fits[a][k]``: linear interpolation from frame ``a`` to ``a + k`` stays within ``budget``
+    (k = 1..WINDOW, frames past the end never fit); a few dozen array operations in all."""
+    count = len(points)
+    window = min(WINDOW, count - 1)
+    fits = np.zeros((count, window + 1), dtype=bool)
+    fits[: count - 1, 1] = True
+    limit = budget * budget
+    for k in range(2, window + 1):
+        n = count - k
+        inner = np.arange(1, k)
+        t = (inner / k)[:, None, None, None]
+        d = points[None, :n] + t * (points[None, k : k + n] - points[None, :n]) - points[inner[:, None] + np.arange(n)]
+        fits[:n, k] = (d * d).sum(axis=-1).max(axis=(0, 2)) <= limit
+    return fits.tolist()
 
 
 def _span_fits(points: np.ndarray, a: int, b: int, budget: float) -> bool:
