@@ -29,7 +29,7 @@ NAMES = ["obama2s.json", "talking.json", "obama2s-2.json", "talking-2.json"]
 
 def toonvec_cli(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    return subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "toonvec", *args], check=False, capture_output=True, text=True,
                           timeout=timeout, env=env)
 
 

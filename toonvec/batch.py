@@ -273,4 +273,4 @@ def _result(future: Future[ExportResult], job: ExportJob) -> ExportResult:
         return ExportResult(job, error=error)
 
 
-__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "worker_counts", "start_worker"]
+__all__ = ["ExportJob", "ExportResult", "WorkerState", "export_many", "export_one", "start_worker", "worker_counts"]

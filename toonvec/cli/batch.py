@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ..batch import ExportJob, ExportResult, export_many
-from ..errors import OptionError, ToonvecError, UsageError
+from ..errors import OptionError, UsageError
 
 #: What a folder given as a source contributes (not recursive): its videos and track files.
 CLIP_SUFFIXES = frozenset({".mp4", ".m4v", ".mov", ".mkv", ".avi", ".webm", ".mpg", ".mpeg", ".gif"})
