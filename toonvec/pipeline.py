@@ -173,6 +173,10 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
     animation = animation_from_track(track, job.model, size=job.size, fps=job.fps,
                                      neutral_frame=job.neutral_frame, with_source=with_source)
     model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
+    # The observations (8 KB a frame, 290 MB at 36,000 frames) are not needed past the poses:
+    # keep what the reports say and let them go before the outputs are written.
+    warnings, blinks, unreliable = track.warnings + model_warnings, track.blinks, track.unreliable
+    del track
     reports = []
     # Every output is written under its private name before any is put in place, so a run that
     # fails part-way (the sound beside a Lottie on a full disk) leaves none of them.
@@ -182,6 +186,6 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
                                                    directory=output.exporter.directory))
             with Progress(animation.frame_count, progress, output.exporter.name) as bar:
                 report = output.exporter.export(animation, private, output.options, bar.update)
-            reports.append(replace(report, path=str(output.path), warnings=track.warnings + model_warnings,
-                                   blinks=track.blinks, unreliable=track.unreliable))
+            reports.append(replace(report, path=str(output.path), warnings=warnings, blinks=blinks,
+                                   unreliable=unreliable))
     return tuple(reports)

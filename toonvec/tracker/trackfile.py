@@ -96,12 +96,20 @@ def _point(value: list[float]) -> tuple[float, float]:
     return (float(value[0]), float(value[1]))
 
 
-def track_from_json(document: Any, *, source: str) -> Track:
-    """A Track from a parsed track document; validates it first."""
+def track_from_json(document: Any, *, source: str, release: bool = False) -> Track:
+    """A Track from a parsed track document; validates it first.
+
+    ``release`` empties the document's frames as they are read, so a long track is never held
+    twice (its numbers as JSON lists and as tuples, which would double its memory).
+    """
     validate(document, SCHEMA, source=source, error=TrackError)
     frames: list[Observation] = []
     previous_index, previous_time = -1, -math.inf
-    for i, item in enumerate(document["frames"]):
+    items = document["frames"]
+    for i in range(len(items)):
+        item = items[i]
+        if release:  # let go of the frame's JSON once it is an Observation
+            items[i] = None
         index, time = int(item["index"]), float(item["time"])
         if index <= previous_index:
             raise TrackError(f"field frames/{i}/index: {index} does not follow {previous_index}", path=source)
@@ -131,4 +139,4 @@ def load_track(path: str | os.PathLike[str]) -> Track:
     """Read and check a track file; any problem is a TrackError naming the file and field."""
     source = os.fspath(path)
     document = read_json(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
-    return track_from_json(document, source=source)
+    return track_from_json(document, source=source, release=True)
