@@ -387,10 +387,10 @@ def _user_folder(folder: Path) -> Path:
 
 
 def _svg_model(folder: Path, inp: Inputs) -> Path:
-    """A model file whose name ends in .svg: draw must not write over it."""
-    target = folder / "m.svg"
-    _model(folder, inp).rename(target)
-    return target
+    """An SVG drawing as the model (what ``toonvec draw`` writes is one): draw must not write over it."""
+    import toonvec
+
+    return toonvec.draw_model(folder / "m.svg", model=_model(folder, inp))
 
 
 def _png_head(inp: Inputs) -> bytes:
