@@ -81,29 +81,33 @@ def test_resvg_draws_every_frame_like_the_reference(animations, name: str) -> No
 
 
 def test_chromium_plays_the_rig_in_lottie_web_and_smil(animations, tmp_path: Path) -> None:
-    animation = animations["animator-face.svg"]
-    export_lottie(animation, tmp_path / "rig.json", TIGHT)
-    export_svg_anim(animation, tmp_path / "rig.svg", TIGHT)
-    document = json.loads((tmp_path / "rig.json").read_text())
-    svg = (tmp_path / "rig.svg").read_bytes()
-    drawings = list(animation.frames())
-    items = {}
-    for part in (None, "mouth", "left-eye"):
-        label = part or "whole"
-        (tmp_path / f"{label}.json").write_text(json.dumps(only_part(document, part)))
-        (tmp_path / f"{label}.svg").write_bytes(svg_only_part(svg, part))
-        items[f"lottie-{label}"] = {"kind": "lottie", "file": str(tmp_path / f"{label}.json"), "frames": list(CHECK)}
-        items[f"svg-{label}"] = {"kind": "svg", "file": str(tmp_path / f"{label}.svg"),
-                                 "times": [f / animation.fps for f in CHECK]}
-    run = run_browser(items, tmp_path / "out", animation.width, animation.height)
+    """The swap layers (whole face, mouth, eye) and the gradients (whole face) in one browser session."""
+    cases = {"swap": ("animator-face.svg", (None, "mouth", "left-eye")), "gradient": ("gradient-face.svg", (None,))}
+    items, shown_by = {}, {}
+    for case, (name, parts) in cases.items():
+        animation = animations[name]
+        export_lottie(animation, tmp_path / f"{case}.json", TIGHT)
+        export_svg_anim(animation, tmp_path / f"{case}.svg", TIGHT)
+        document = json.loads((tmp_path / f"{case}.json").read_text())
+        svg = (tmp_path / f"{case}.svg").read_bytes()
+        drawings = list(animation.frames())
+        for part in parts:
+            label = f"{case}_{part or 'whole'}"
+            (tmp_path / f"{label}.json").write_text(json.dumps(only_part(document, part)))
+            (tmp_path / f"{label}.svg").write_bytes(svg_only_part(svg, part))
+            items[f"lottie-{label}"] = {"kind": "lottie", "file": str(tmp_path / f"{label}.json"), "frames": list(CHECK)}
+            items[f"svg-{label}"] = {"kind": "svg", "file": str(tmp_path / f"{label}.svg"),
+                                     "times": [f / animation.fps for f in CHECK]}
+            for player in ("lottie", "svg"):
+                shown_by[f"{player}-{label}"] = [d if part is None else d.only(part) for d in
+                                                 (drawings[f] for f in CHECK)]
+    run = run_browser(items, tmp_path / "out", 512, 512)
     assert run.errors == []
     failing: dict = {}
     for key, paths in run.captures.items():
-        part = key.split("-", 1)[1]
-        for frame, path in zip(CHECK, paths):
-            shown = drawings[frame] if part == "whole" else drawings[frame].only(part)
+        for frame, path, shown in zip(CHECK, paths, shown_by[key]):
             check_capture(failing, f"{key}/{frame}", png_file(path, shown.width, shown.height), shown,
-                          whole=part == "whole")
+                          whole=key.endswith("whole"))
     assert not failing, sorted(failing.items())
 
 
