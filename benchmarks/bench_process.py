@@ -1,0 +1,154 @@
+"""Whole processes, as a user runs them: wall time of `toonvec track` and `toonvec export` against a
+process that only decodes the clip, and the peak memory of exporting a long track to every format.
+
+    python benchmarks/bench_process.py [--repeat 3] [--minutes 20] [--raster-minutes 1] [--skip-memory]
+
+Speed: a 1080p clip of a few hundred frames is made from obama2s (its frames forward, then
+backward, three times: 360 frames, 12 s, H.264 by the imageio-ffmpeg binary). Each command
+runs as its own process (``python -m toonvec ...``, default settings, ``-q``), ``--repeat``
+times, interleaved with the decode-only process; the fastest run of each is kept, which filters
+out a busy machine, and the ratios are of those. Targets (issue 15): <= 1.5x, moonshot 1.2x.
+
+Memory: obama2s is tracked once, and its track is played forward and back for ``--minutes``
+(20 min at 29.97 fps is 35,964 frames, the most toonvec makes in one run) into a track file,
+which exports without video and without dlib. Every format exports it in its own process
+(the TGS its first 3 s, a sticker's limit; the raster formats, PNG frames and the MP4
+preview, a ``--raster-minutes`` long one, as drawing 36,000 frames at 8x takes half an hour),
+and the process's peak resident memory is reported (``ru_maxrss`` from ``wait4``). Target:
+under 1 GB at 36,000 frames for every format.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+CLIP = ROOT.parent / "shared" / "data" / "obama2s.mp4"
+ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+DECODE_ONLY = """
+import sys, cv2
+capture = cv2.VideoCapture(sys.argv[1])
+frames = 0
+while True:
+    ok, image = capture.read()
+    if not ok:
+        break
+    frames += 1
+print(frames)
+"""
+#: Formats of the memory run, and the file name each is written to.
+KEYFRAMED = {"lottie": "long.json", "svg": "long.svg", "svg-frames": "long-svg", "tgs": "long.tgs"}
+RASTER = {"png-frames": "long-png", "mp4": "long.mp4"}
+
+
+def run(command: list[str]) -> tuple[float, int]:
+    """(wall seconds, peak resident KB) of one process; raises if it fails."""
+    started = time.perf_counter()
+    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(process.pid, 0)
+    elapsed = time.perf_counter() - started
+    process.returncode = os.waitstatus_to_exitcode(status)
+    error = process.stderr.read().decode(errors="replace") if process.stderr else ""
+    if process.returncode != 0:
+        raise SystemExit(f"{' '.join(command)} failed ({process.returncode}): {error.strip()}")
+    return elapsed, usage.ru_maxrss
+
+
+def toonvec(*args: str) -> list[str]:
+    return [sys.executable, "-m", "toonvec", *args, "-q", "-f"]
+
+
+def make_clip(folder: Path) -> Path:
+    """obama2s forward and back, three times: 360 frames of 1080p H.264."""
+    import imageio_ffmpeg
+
+    out = folder / "forward-back-1080p.mp4"
+    graph = "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1:a=0,loop=loop=2:size=120:start=0[v]"
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-y", "-i", str(CLIP), "-filter_complex", graph,
+                    "-map", "[v]", "-c:v", "libx264", "-preset", "veryfast", "-crf", "20", "-pix_fmt", "yuv420p",
+                    str(out)], check=True)
+    return out
+
+
+def speed(folder: Path, repeat: int) -> None:
+    clip = make_clip(folder)
+    track = folder / "clip.track.json"
+    commands = {
+        "decode only (OpenCV)": [sys.executable, "-c", DECODE_ONLY, str(clip)],
+        "toonvec track": toonvec("track", str(clip), "-o", str(track)),
+        "toonvec export (Lottie)": toonvec("export", str(clip), "-o", str(folder / "clip.json")),
+        "toonvec export of the track file": toonvec("export", str(track), "-o", str(folder / "from-track.json")),
+    }
+    run(commands["decode only (OpenCV)"])  # warm the file cache
+    best: dict[str, float] = {}
+    for _ in range(repeat):
+        for name, command in commands.items():
+            best[name] = min(best.get(name, float("inf")), run(command)[0])
+    import cv2
+
+    frames = int(cv2.VideoCapture(str(clip)).get(cv2.CAP_PROP_FRAME_COUNT))
+    print(f"\n## Speed: {clip.name}, 1920x1080, {frames} frames; best of {repeat} whole processes "
+          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+    print("| process | wall s | frames/s | x decode only |")
+    print("|---|---|---|---|")
+    base = best["decode only (OpenCV)"]
+    for name, seconds in best.items():
+        print(f"| {name} | {seconds:.2f} | {frames / seconds:.0f} | {seconds / base:.2f} |")
+
+
+def long_track(folder: Path, minutes: float, name: str) -> tuple[Path, int]:
+    """obama2s's track played forward and back for ``minutes``, saved as a track file."""
+    from bench_size import forward_and_back
+
+    from toonvec.pipeline import load_source
+    from toonvec.tracker.trackfile import save_track
+
+    track = forward_and_back(load_source(CLIP), minutes)
+    path = folder / name
+    save_track(track, path)
+    return path, len(track.frames)
+
+
+def memory(folder: Path, minutes: float, raster_minutes: float) -> None:
+    keyframed, count = long_track(folder, minutes, "long.track.json")
+    raster, raster_count = long_track(folder, raster_minutes, "raster.track.json")
+    print(f"\n## Peak memory: obama2s's track forward and back, exported from a track file (no video, no dlib)")
+    print("| format | frames | wall s | peak MB | KB per frame |")
+    print("|---|---|---|---|---|")
+    for fmt, name in {**KEYFRAMED, **RASTER}.items():
+        source, frames = (raster, raster_count) if fmt in RASTER else (keyframed, count)
+        window = ["--end", "3"] if fmt == "tgs" else []
+        shown = round(3 * 29.97) if fmt == "tgs" else frames
+        seconds, peak_kb = run(toonvec("export", str(source), "--format", fmt, "-o", str(folder / name), *window))
+        print(f"| {fmt} | {shown} | {seconds:.1f} | {peak_kb / 1024:.0f} | {peak_kb / shown:.1f} |")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--minutes", type=float, default=20.0, help="length of the long track (memory)")
+    parser.add_argument("--raster-minutes", type=float, default=1.0, help="length of the raster formats' track")
+    parser.add_argument("--skip-speed", action="store_true")
+    parser.add_argument("--skip-memory", action="store_true")
+    args = parser.parse_args(argv)
+    if not CLIP.is_file():
+        print(f"{CLIP} is absent: nothing to measure")
+        return 1
+    with tempfile.TemporaryDirectory() as tmp:
+        if not args.skip_speed:
+            speed(Path(tmp), args.repeat)
+        if not args.skip_memory:
+            memory(Path(tmp), args.minutes, args.raster_minutes)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
