@@ -30,7 +30,7 @@ def test_every_format_exports_from_an_svg_model(track_file: Path, tmp_path: Path
     extra = ["--end", "1.5"] if fmt == "tgs" else ["--no-audio"] if fmt == "mp4" else []
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track_file), "--model",
                              str(RIGS / "animator-face.svg"), "--format", fmt, "-o", str(out), *extra],
-                            capture_output=True, text=True, timeout=300)
+                            capture_output=True, text=True, timeout=300, check=False)
     assert result.returncode == 0, result.stderr
     assert "Background belong to no face part and stay put" in result.stderr  # the rig's warning reaches the user
     assert out.exists()
@@ -53,6 +53,7 @@ def test_the_svg_model_is_an_input_that_force_never_replaces(tmp_path: Path, tra
     model.write_bytes((RIGS / "animator-face.svg").read_bytes())
     before = model.read_bytes()
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track_file), "--model", str(model),
-                             "--format", "svg", "-o", str(model), "--force"], capture_output=True, text=True, timeout=120)
+                             "--format", "svg", "-o", str(model), "--force"], capture_output=True, text=True, timeout=120,
+                            check=False)
     assert result.returncode != 0 and len(result.stderr.strip().splitlines()) == 1
     assert model.read_bytes() == before

@@ -31,7 +31,7 @@ def _svg(tmp_path: Path, body: str, head: str = "", name: str = "face.svg") -> P
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "toonvec", *args], capture_output=True, text=True, timeout=120, check=False)
 
 
 @pytest.mark.parametrize("head", [
@@ -68,8 +68,8 @@ def test_scripts_links_and_foreign_content_never_reach_an_output(tmp_path: Path)
     assert "Nose" in {s.shape.name for s in model.artwork.shapes}  # the link's content is drawn, not the link
     svg = toonvec.draw_model(tmp_path / "out.svg", model=path).read_bytes()
     lottie = tmp_path / "out.json"
-    from toonvec.formats.lottie import export_lottie
     from toonvec.contracts import Animation
+    from toonvec.formats.lottie import export_lottie
 
     drawing = toonvec.draw_face(model)
     export_lottie(Animation(drawing.width, drawing.height, 30.0, 1, lambda: iter([drawing])), lottie)

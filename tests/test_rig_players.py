@@ -17,7 +17,14 @@ from pathlib import Path
 
 import pytest
 from imaging import PLAYER_ZOOM, downsample, png_to_rgba
-from players import check_capture, only_part, png_file, rlottie_frame, run_browser, svg_only_part
+from players import (
+    check_capture,
+    only_part,
+    png_file,
+    rlottie_frame,
+    run_browser,
+    svg_only_part,
+)
 
 import toonvec
 from toonvec.formats.lottie import export_lottie
