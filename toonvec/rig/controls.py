@@ -22,7 +22,7 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 
 from ..contracts import Op, Point, Recording
-from ..draw.curves import flatten_cubic
+from ..draw.curves import Segment, flatten_cubic
 from ..model.facemodel import (
     CONTOUR_POINTS,
     HAIR_POINTS,
@@ -51,10 +51,14 @@ def outline(recordings: Iterable[Recording], steps: int = 24) -> np.ndarray:
                 last = np.asarray(op.points[0], dtype=float)
                 pts.append(last[None])
             elif op.op is Op.CURVE_TO:
-                seg = ((float(last[0]), float(last[1])), *op.points)
-                pts.append(flatten_cubic(seg, steps))
+                pts.append(flatten_cubic(_segment(last, op.points), steps))
                 last = np.asarray(op.points[2], dtype=float)
     return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def _segment(start: np.ndarray, points: Sequence[Point]) -> Segment:
+    """A cubic from ``start`` through a ``curve_to``'s two handles and end."""
+    return ((float(start[0]), float(start[1])), points[0], points[1], points[2])
 
 
 def contours(rec: Recording, steps: int = 24) -> list[np.ndarray]:
@@ -69,7 +73,7 @@ def contours(rec: Recording, steps: int = 24) -> list[np.ndarray]:
             last = np.asarray(op.points[0], dtype=float)
             out[-1].append(last[None])
         elif op.op is Op.CURVE_TO and out:
-            out[-1].append(flatten_cubic(((float(last[0]), float(last[1])), *op.points), steps))
+            out[-1].append(flatten_cubic(_segment(last, op.points), steps))
             last = np.asarray(op.points[2], dtype=float)
     return [np.vstack(c) for c in out]
 

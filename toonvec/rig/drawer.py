@@ -152,7 +152,7 @@ def rig_shapes(members: Sequence[Member], shapes: Sequence[Shape], points: Mappi
             if chosen is None or not side.any():
                 continue
             w, c = mls_weights(pts[side], np.array([controls[n] for n in chosen]))
-            cols = [names.index(n) for n in chosen]
+            cols = np.array([names.index(n) for n in chosen])
             weights[np.ix_(np.flatnonzero(side), cols)] = w
             offsets[side] = c
         out.append(RiggedShape(shape, member.part, member.role, ops, names, weights, offsets, pts))

@@ -72,13 +72,14 @@ def _shape(member: Member) -> Shape:
     fill = paint.fill
     opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)
     pts = outline([s.path])
-    box = (*pts.min(0), *pts.max(0)) if len(pts) else (0.0, 0.0, 1.0, 1.0)
+    (x0, y0), (x1, y1) = (pts.min(0), pts.max(0)) if len(pts) else ((0.0, 0.0), (1.0, 1.0))
+    box = (float(x0), float(y0), float(x1), float(y1))
 
     def gradient(g: ArtGradient | None) -> Gradient | None:
         if g is None:
             return None
-        (x0, y0), (x1, y1) = g.placed(s.ctm, tuple(float(v) for v in box))
-        return Gradient(g.kind, (float(x0), float(y0)), (float(x1), float(y1)), g.stops)
+        start, end = g.placed(s.ctm, box)
+        return Gradient(g.kind, (float(start[0]), float(start[1])), (float(end[0]), float(end[1])), g.stops)
 
     return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke,
                  stroke_width=width if stroke else 0.0, opacity=opacity,

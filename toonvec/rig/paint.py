@@ -90,26 +90,27 @@ def inherited_paint(parent: Paint, style: dict[str, str], gradients: dict[str, o
         value = style[key].strip()
         grad = _gradient_ref(value, gradients)
         if grad is not None:
-            paint = replace(paint, **{key: flat_colour(grad), f"{key}_gradient": grad})
+            paint = _painted(paint, key, flat_colour(grad), grad)
             continue
         if value.startswith("url("):
             fallback = value.partition(")")[2].strip()
             value = fallback or "none"
             problems.append(f"{key} refers to a paint server toonvec does not read")
         c = colour(value, paint.colour)
-        if c == "" :
+        if c == "":
             problems.append(f"{key} colour {value[:30]!r} is not understood; drawn black")
             c = "#000000"
-        paint = replace(paint, **{key: c, f"{key}_gradient": None})
+        paint = _painted(paint, key, c, None)
     if "stroke-width" in style:
         w = _number(style["stroke-width"])
         if w is not None and w >= 0:
             paint = replace(paint, width=w)
-    for key, attr in (("fill-opacity", "fill_opacity"), ("stroke-opacity", "stroke_opacity")):
-        if key in style:
-            v = _unit(style[key])
-            if v is not None:
-                paint = replace(paint, **{attr: v})
+    fill_alpha = _unit(style["fill-opacity"]) if "fill-opacity" in style else None
+    if fill_alpha is not None:
+        paint = replace(paint, fill_opacity=fill_alpha)
+    stroke_alpha = _unit(style["stroke-opacity"]) if "stroke-opacity" in style else None
+    if stroke_alpha is not None:
+        paint = replace(paint, stroke_opacity=stroke_alpha)
     if "opacity" in style:  # not inherited: it multiplies down the tree
         v = _unit(style["opacity"])
         if v is not None:
@@ -119,6 +120,13 @@ def inherited_paint(parent: Paint, style: dict[str, str], gradients: dict[str, o
     if style.get("stroke-linejoin") in ("miter", "round", "bevel", "miter-clip", "arcs"):
         paint = replace(paint, join="miter" if style["stroke-linejoin"] in ("miter-clip", "arcs") else style["stroke-linejoin"])
     return replace(paint, problems=tuple(problems)) if problems else replace(paint, problems=())
+
+
+def _painted(paint: Paint, key: str, value: str | None, gradient: Gradient | None) -> Paint:
+    """``paint`` with its fill (``key`` "fill") or stroke set to a colour and gradient."""
+    if key == "fill":
+        return replace(paint, fill=value, fill_gradient=gradient)
+    return replace(paint, stroke=value, stroke_gradient=gradient)
 
 
 def colour(value: str, current: str) -> str | None:
@@ -166,7 +174,7 @@ def read_gradients(root) -> dict[str, object]:
         tag = element.tag.rpartition("}")[2] if isinstance(element.tag, str) else ""
         if tag not in ("linearGradient", "radialGradient") or not element.get("id"):
             continue
-        stops = []
+        stops: list[tuple[float, str, float]] = []
         for stop in element:
             if not isinstance(stop.tag, str) or not stop.tag.endswith("stop"):
                 continue

@@ -132,10 +132,10 @@ def _canvas(root, source: str) -> tuple[float, float, Affine]:
         if not (w > 0 and h > 0):
             raise ModelError("the viewBox has no area", path=source)
         return w, h, Affine(1, 0, 0, 1, -x, -y)
-    w, h = _length(root.get("width")), _length(root.get("height"))
-    if w is None or h is None:
+    width, height = _length(root.get("width")), _length(root.get("height"))
+    if width is None or height is None:
         raise ModelError("the SVG has neither a viewBox nor a width and height in user units", path=source)
-    return w, h, Affine()
+    return width, height, Affine()
 
 
 def _gradients(root) -> dict[str, object]:
