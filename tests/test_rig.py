@@ -130,3 +130,28 @@ def test_an_illustrator_export_reads_like_the_same_drawing() -> None:
     for a, b in zip(styled.artwork.shapes, plain.artwork.shapes):
         assert (a.shape.part, a.role, a.shape.fill, a.shape.stroke, a.shape.stroke_width) == \
                (b.shape.part, b.role, b.shape.fill, b.shape.stroke, b.shape.stroke_width)
+
+
+def test_the_svg_written_from_a_rig_opens_as_the_same_rig(tmp_path: Path) -> None:
+    """Ids, labels and part layers survive: what toonvec writes can be edited and used again."""
+    model = toonvec.load_model(RIGS / "animator-face.svg")
+    again = toonvec.load_model(toonvec.draw_model(tmp_path / "again.svg", model=model))
+    def summary(m):
+        return [(s.shape.part, s.role, s.shape.name, s.shape.label) for s in m.artwork.shapes]
+
+    assert summary(again) == summary(model)
+    assert max(math.dist(model.points[n], again.points[n]) for n in model.points) < 0.02
+
+
+def test_swap_layers_hidden_in_the_file_are_still_swapped_in(tmp_path: Path) -> None:
+    """Artists keep blink layers and mouth shapes hidden (display:none, visibility); other hidden art stays out."""
+    text = (RIGS / "animator-face.svg").read_text()
+    text = text.replace('<g id="Ah">', '<g id="Ah" style="display:none">')
+    text = text.replace('id="Left_Blink"', 'id="Left_Blink" visibility="hidden"')
+    text = text.replace("</svg>", '<circle id="Sketch" cx="9" cy="9" r="5" style="display:none"/></svg>')
+    (tmp_path / "hidden.svg").write_text(text)
+    model = toonvec.load_model(tmp_path / "hidden.svg")
+    shapes = {s.shape.name: s for s in model.artwork.shapes}
+    assert "Sketch" not in shapes
+    assert shapes["Left_Blink"].role == "blink" and shapes["Left_Blink"].shape.opacity == 1.0
+    assert {s.role for s in model.artwork.shapes} >= {"viseme:ah", "blink"}

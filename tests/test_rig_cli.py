@@ -27,12 +27,15 @@ def track_file(obama_track, tmp_path_factory) -> Path:
 @pytest.mark.parametrize("fmt", sorted(OUTPUTS))
 def test_every_format_exports_from_an_svg_model(track_file: Path, tmp_path: Path, fmt: str) -> None:
     out = tmp_path / OUTPUTS[fmt]
+    model = tmp_path / "face.svg"  # the Character Animator face and a shape in no part
+    model.write_text((RIGS / "animator-face.svg").read_text().replace(
+        "</svg>", '<circle id="Mole" cx="300" cy="330" r="3" fill="#6b3e1f"/></svg>'))
     extra = ["--end", "1.5"] if fmt == "tgs" else ["--no-audio"] if fmt == "mp4" else []
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(track_file), "--model",
-                             str(RIGS / "animator-face.svg"), "--format", fmt, "-o", str(out), *extra],
+                             str(model), "--format", fmt, "-o", str(out), *extra],
                             capture_output=True, text=True, timeout=300, check=False)
     assert result.returncode == 0, result.stderr
-    assert "Background belong to no face part and stay put" in result.stderr  # the rig's warning reaches the user
+    assert "Mole belongs to no face part and stays put" in result.stderr  # the rig's warning reaches the user
     assert out.exists()
     if fmt == "lottie":
         doc = json.loads(out.read_text())

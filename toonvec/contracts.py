@@ -222,6 +222,8 @@ class Shape:
     opacity: float = 1.0
     fill_gradient: Gradient | None = None
     stroke_gradient: Gradient | None = None
+    #: The name a vector editor shows for it (an artist's layer label), kept on the SVG output.
+    label: str = ""
 
 
 @dataclass(frozen=True, slots=True)

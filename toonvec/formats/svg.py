@@ -69,6 +69,8 @@ def shape_attributes(shape: Shape) -> dict[str, str]:
     attrs = {"fill": _paint(shape, "fill", shape.fill_gradient) if shape.fill else "none"}
     if shape.opacity < 1:
         attrs["opacity"] = fmt(shape.opacity, 3)
+    if shape.label:
+        attrs[f"{{{INKSCAPE_NS}}}label"] = shape.label
     if shape.stroke and shape.stroke_width > 0:
         attrs.update(
             {

@@ -22,7 +22,7 @@ from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
 from .paint import Gradient as ArtGradient
 from .parse import read_art
-from .parts import EXPECTED, PARTS, Member, classify, looked_for, present
+from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, present
 
 #: The output group of shapes that belong to no part (they stay put).
 STATIC_PART = "art"
@@ -32,7 +32,7 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     """The rig of the SVG at ``path``; ``reference`` supplies the points of parts not drawn."""
     source = os.fspath(path)
     art = read_art(source)
-    members = [classify(s) for s in art.shapes]
+    members = [m for m in (classify(s) for s in art.shapes) if not m.shape.hidden or _swapped(m)]
     found = present(members)
     if not found:
         raise ModelError(f"no face part is named in the SVG; toonvec looks for {looked_for()}", path=source)
@@ -40,10 +40,11 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     missing = [p for p in EXPECTED if p not in found]
     if missing:
         warnings.append(f"no {', '.join(missing)} in the drawing: the rest is animated")
-    loose = [m.shape.key for m in members if m.part is None]
+    loose = [m.shape.key for m in members if m.part is None and m.role != "stay"]
     if loose:
         more = f" and {len(loose) - 5} more" if len(loose) > 5 else ""
-        warnings.append(f"{', '.join(loose[:5])}{more} belong to no face part and stay put")
+        verb = "belongs to no face part and stays" if len(loose) == 1 else "belong to no face part and stay"
+        warnings.append(f"{', '.join(loose[:5])}{more} {verb} put")
     for m in members:
         warnings.extend(f"{m.shape.key}: {problem}" for problem in m.shape.paint.problems)
     points, scale = fitted_points(members, reference)
@@ -71,6 +72,8 @@ def _shape(member: Member) -> Shape:
     stroke = paint.stroke if paint.stroke and width > 0 else None
     fill = paint.fill
     opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)
+    if _swapped(member) and opacity == 0:  # hidden in the file (toonvec's own output does so): the rig shows it
+        opacity = 1.0
     pts = outline([s.path])
     (x0, y0), (x1, y1) = (pts.min(0), pts.max(0)) if len(pts) else ((0.0, 0.0), (1.0, 1.0))
     box = (float(x0), float(y0), float(x1), float(y1))
@@ -81,10 +84,19 @@ def _shape(member: Member) -> Shape:
         start, end = g.placed(s.ctm, box)
         return Gradient(g.kind, (float(start[0]), float(start[1])), (float(end[0]), float(end[1])), g.stops)
 
-    return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke,
+    own = [n for n in s.names[0] if n != s.key] if s.names else []
+    if not own and member.role.startswith("viseme:"):  # keep the mouth shape's name on its own element
+        own = [n for level in s.names for n in level if normalise(n) == member.role.partition(":")[2]][:1]
+    label = "".join(ch for ch in own[0] if ch.isprintable())[:80] if own else ""
+    return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke, label=label,
                  stroke_width=width if stroke else 0.0, opacity=opacity,
                  fill_gradient=gradient(paint.fill_gradient) if fill else None,
                  stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
+
+
+def _swapped(member: Member) -> bool:
+    """A swap layer: shown and hidden by the rig, whatever the file shows."""
+    return member.role == "blink" or member.role.startswith("viseme:")
 
 
 def _unique_names(shapes: list[Shape]) -> list[Shape]:

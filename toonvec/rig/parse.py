@@ -57,6 +57,9 @@ class ArtShape:
     paint: Paint
     #: The element's transforms, all the way to the canvas (for its stroke width and gradients).
     ctm: Affine = IDENTITY
+    #: Hidden in the file (``display:none``, ``visibility:hidden``): kept only if it is a swap
+    #: layer (a blink layer or mouth shape), which artists keep hidden and the rig shows.
+    hidden: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,7 +160,8 @@ class _Walker:
         self.where = "<svg>"
         self._keys: set[str] = set()
 
-    def walk(self, element, transform: Affine, paint: Paint, names: tuple[tuple[str, ...], ...]) -> None:
+    def walk(self, element, transform: Affine, paint: Paint, names: tuple[tuple[str, ...], ...],
+             hidden: bool = False) -> None:
         for child in element:
             tag = _local(child.tag)
             if not tag or tag in QUIET or child.tag.startswith("{http://sodipodi"):
@@ -168,8 +172,7 @@ class _Walker:
                 self.warnings.append(f"{label} is not drawn (toonvec draws paths and basic shapes)")
                 continue
             style = cascade(child, tag, self.rules)
-            if style.get("display") == "none":
-                continue
+            here_hidden = hidden or style.get("display") == "none"
             effects = [k for k in ("filter", "mask", "clip-path") if style.get(k, "none").strip() != "none"]
             if effects:
                 self.warnings.append(f"{label}: its {', '.join(effects)} is not drawn (the shapes are, without it)")
@@ -178,13 +181,13 @@ class _Walker:
             here_paint = inherited_paint(paint, style, self.gradients, here)
             here_names = (_names(child), *names)
             if tag in ("g", "svg", "a", "switch"):
-                self.walk(child, here, here_paint, here_names)
+                self.walk(child, here, here_paint, here_names, here_hidden)
                 continue
-            if style.get("visibility") in ("hidden", "collapse"):
-                continue
+            here_hidden = here_hidden or style.get("visibility") in ("hidden", "collapse")
             recording = _geometry(tag, child, here)
             if recording:
-                self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here))
+                self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here,
+                                            here_hidden))
 
     def _key(self, element, tag: str) -> str:
         """A unique, plain identifier for the output (the element's id when it is plain)."""

@@ -33,6 +33,8 @@ PARTS = ("body", "hair", "face", "left-ear", "right-ear", "nose", "left-eyebrow"
          "right-eye", "mouth")
 #: Parts a face is expected to have; a missing one is warned about.
 EXPECTED = ("face", "left-eye", "right-eye", "left-eyebrow", "right-eyebrow", "nose", "mouth")
+#: Names of what belongs to no part and stays put (``art`` is the group toonvec writes such shapes in).
+STAY = ("art", "background", "backdrop", "static")
 SYNONYMS = {"face-contour": "face", "neck": "body", "clothes": "body", "torso": "body", "left-brow": "left-eyebrow", "right-brow": "right-eyebrow",
             "hairs": "hair"}
 
@@ -82,6 +84,8 @@ def classify(shape: ArtShape) -> Member:
         for name in level:
             if name in VISEMES and any("mouth" in outer for outer in levels[depth + 1 : depth + 2]):
                 return Member(shape, "mouth", f"viseme:{name}")
+            if name in STAY:
+                return Member(shape, None, "stay")
             found = _lookup(name)
             if found is not None:
                 return Member(shape, *found)
