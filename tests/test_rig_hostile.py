@@ -100,6 +100,7 @@ def test_a_missing_part_is_warned_about_and_the_rest_animates(tmp_path: Path) ->
     ('<path id="Mouth" d="M 1 2 L 3 1e999"/>', "not finite"),
     ('<g id="Mouth" transform="rotate(1 2)"><path d="M0 0L1 1"/></g>', "rotate"),
     ("<svg", "well-formed"),
+    (FACE.replace('cx="315" cy="245" rx="30"', 'cx="1e9" cy="245" rx="30"'), "far outside the 512x512 canvas"),
 ])
 def test_malformed_and_oversized_files_are_one_line_model_errors(tmp_path: Path, body: str, expected: str) -> None:
     path = _svg(tmp_path, body)

@@ -26,6 +26,8 @@ from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, pre
 
 #: The output group of shapes that belong to no part (they stay put).
 STATIC_PART = "art"
+#: How far outside the canvas a rig's point may lie, as a share of its size (a model file's bound).
+CANVAS_MARGIN = 0.25
 
 
 def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
@@ -50,6 +52,12 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     points, scale = fitted_points(members, reference)
     if not all(math.isfinite(v) for p in points.values() for v in p):
         raise ModelError("the face parts' geometry gives no usable rig", path=source)
+    width, height = art.width, art.height
+    for name, (x, y) in points.items():  # as for a model file: the rig must be drawn on its canvas
+        if not (-CANVAS_MARGIN * width <= x <= (1 + CANVAS_MARGIN) * width
+                and -CANVAS_MARGIN * height <= y <= (1 + CANVAS_MARGIN) * height):
+            raise ModelError(f"the rig's point {name} ({x:.6g}, {y:.6g}) is far outside the "
+                             f"{width:g}x{height:g} canvas", path=source)
     if math.dist(points["3.5"], points["3.6"]) <= 1e-6:
         raise ModelError("the two eyes' pupils coincide", path=source)
     parameters = fitted_parameters(points, members, reference, scale)
