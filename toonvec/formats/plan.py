@@ -53,8 +53,9 @@ ANGLE_PLACES = 3
 #: Share of the error budget given to the roll.
 ROTATION_SHARE = 0.05
 #: A clip longer than twice this many frames chooses each shape's kind of motion on its first
-#: frames, then plans only that one over the whole clip (trying every kind costs minutes there).
-SAMPLE = 600
+#: frames (3 s at 30 fps), then plans only that one over the whole clip: trying every kind took
+#: 4.5 s of a 360-frame export (planning without motion: 0.16 s) and minutes at 36,000 frames.
+SAMPLE = 90
 #: Characters of text gathered before each write of a streamed export.
 WRITE_CHUNK = 1 << 20
 #: gzip's 10-byte header and 8-byte trailer around the deflate stream.
