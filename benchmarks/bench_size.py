@@ -46,7 +46,7 @@ def forward_and_back(track: Track, minutes: float) -> Track:
 
 def measure(name: str, track: Track, model: str, tolerances: list[float], folder: Path) -> None:
     animation = animation_from_track(track, load_model(model), size=512)
-    first_seconds = window(track, None, track.frames[0].time + 2.999, source=name)
+    first_seconds = window(track, None, track.frames[0].time + 3.0 - 1.5 / track.clip.fps, source=name)
     sticker = animation_from_track(first_seconds, load_model(model), size=512)
     for tolerance in tolerances:
         lottie = export_lottie(animation, folder / "a.json", KeyframeOptions(tolerance=tolerance))
