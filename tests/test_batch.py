@@ -20,7 +20,7 @@ import pytest
 import toonvec
 from toonvec.batch import ExportJob, ExportResult, worker_counts
 from toonvec.cli.batch import exit_code, expand_sources, output_names
-from toonvec.errors import ClipError, NoFaceError, OptionError
+from toonvec.errors import ClipError, NoFaceError, OptionError, UsageError
 
 WINDOW = ["--end", "1"]
 #: What each clip of the batch is written as, in the order given.
@@ -190,8 +190,21 @@ def test_bad_batch_arguments_are_one_line(tmp_path: Path) -> None:
         ([f"@{tmp_path / 'fifo'}"], 2, "not a regular file"),  # opened without blocking
         (["a.mp4", "b.mp4", "-o", str(tmp_path / "file")], 2, "is not a folder"),
         (["a.mp4", "b.mp4", "--jobs", "0"], 2, "--jobs must be"),
+        (["a.mp4", "b.mp4", "-o", str(tmp_path / "no" / "out")], 8, "the output folder does not exist"),
     ):
         result = toonvec_cli("export", *args)
         assert result.returncode == code, result.stderr
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0], result.stderr
+    assert not (tmp_path / "no").exists()  # OUTDIR is made in a folder that is there, or not at all
+
+
+def test_export_many_refuses_bad_arguments_at_the_call() -> None:
+    """Before any result is asked for: a generator that raised only on its first result would let a
+    caller think the batch had started."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with pytest.raises(UsageError, match="workers must be"):
+        toonvec.export_many(["a.mp4"], workers=0)
+    with ThreadPoolExecutor(1) as pool, pytest.raises(UsageError, match="its own workers"):
+        toonvec.export_many(["a.mp4"], executor=pool, workers=2)

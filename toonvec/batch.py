@@ -211,7 +211,8 @@ def export_many(jobs: Iterable[ExportJob | str | os.PathLike[str]], *, executor:
     ``Client.get_executor()``, a thread pool); by default a process pool of ``workers``
     processes (one per core), each loading dlib's models once. Stopping early (closing the
     generator, Ctrl-C) cancels the jobs not started, and in the default pool stops the running
-    ones too, leaving no partial output.
+    ones too, leaving no partial output. Arguments that cannot work raise here, at the call, not
+    at the first result.
     """
     todo = [job if isinstance(job, ExportJob) else ExportJob(job) for job in jobs]
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -221,6 +222,11 @@ def export_many(jobs: Iterable[ExportJob | str | os.PathLike[str]], *, executor:
     if executor is None and any(isinstance(job.model, FaceModel) for job in todo):
         raise UsageError("a FaceModel object does not cross to worker processes: give the model's name or "
                          "file, or pass a thread pool as the executor")
+    return _stream(todo, executor, workers)
+
+
+def _stream(todo: list[ExportJob], executor: Executor | None, workers: int | None) -> Iterator[ExportResult]:
+    """:func:`export_many`'s results, on ``executor`` or a process pool of its own."""
     if not todo:
         return
     if executor is not None:

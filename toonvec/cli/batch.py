@@ -120,7 +120,7 @@ def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
     jobs = batch_jobs(args, options, folder)
     created = folder is not None and not os.path.lexists(folder)
     if folder is not None and created:
-        folder.mkdir(parents=True)
+        make_folder(folder)
     results: dict[int, ExportResult] = {}
     index = {id(job): k for k, job in enumerate(jobs)}  # a result carries the very job it was given
     try:
@@ -144,6 +144,19 @@ def run_batch(args: argparse.Namespace, options: dict[str, Any]) -> int:
         for line in table(ordered):
             print(printable(line), file=sys.stderr)
     return exit_code(ordered)
+
+
+def make_folder(folder: Path) -> None:
+    """OUTDIR, made in a folder that exists (as a single export's output must be), so that removing
+    it leaves no trace; a folder that cannot be made is one line naming it."""
+    from ..errors import ExportError
+
+    try:
+        folder.mkdir()
+    except FileNotFoundError:
+        raise ExportError("the output folder does not exist", path=folder.parent) from None
+    except OSError as exc:
+        raise ExportError(f"cannot make the output folder: {exc.strerror or exc}", path=folder) from None
 
 
 def batch_jobs(args: argparse.Namespace, options: dict[str, Any], folder: Path | None) -> list[ExportJob]:
