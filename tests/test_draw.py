@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from lxml import etree
@@ -198,3 +200,29 @@ def test_every_builtin_draws() -> None:
         assert d.title == name and len(names) == 29 and len(set(names)) == 29
         for optional in ("neck", "clothes", "hair-sheen", "teeth", "left-eye-catchlight", "right-eye-catchlight"):
             assert optional in names, (name, optional)
+
+
+def _scaled(model, k: float):
+    """``model`` with every length times ``k``: the same face on a canvas ``k`` times as large."""
+    p = model.parameters
+    lengths = ("eye_height", "mouth_width", "mouth_height", "upper_lip_height", "lower_lip_height", "brow_height",
+               "brow_height_outer", "ear_offset", "iris_radius", "pupil_radius", "max_turn")
+    params = replace(p, **{f: getattr(p, f) * k for f in lengths}, mouth_point=(p.mouth_point[0] * k, p.mouth_point[1] * k))
+    return replace(model, width=round(model.width * k), height=round(model.height * k),
+                   points={n: (x * k, y * k) for n, (x, y) in model.points.items()}, parameters=params,
+                   style={key: replace(s, width=s.width * k) for key, s in model.style.items()})
+
+
+@pytest.mark.parametrize("name", ["male", "female", "child"])
+@pytest.mark.parametrize("share", [0.0, 1.0])
+def test_a_model_on_another_scale_draws_the_same_face(name: str, share: float) -> None:
+    """No offset is in absolute model units: the fringe and neck once were, so a model drawn on a
+    2048 canvas had a fringe a quarter as deep."""
+    model = load_model(name)
+    big = _scaled(model, 4.0)
+    a = draw_face(model, Pose(model.points, turn=share * model.parameters.max_turn), size=big.width)
+    b = draw_face(big, Pose(big.points, turn=share * big.parameters.max_turn))
+    for sa, sb in zip(a.shapes, b.shapes, strict=True):
+        pa = np.array([q for op in sa.path for q in op.points])
+        pb = np.array([q for op in sb.path for q in op.points])
+        assert np.abs(pa - pb).max() < 1e-6, sa.name

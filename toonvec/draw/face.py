@@ -47,6 +47,9 @@ SHOULDER_WIDTH = 0.9
 FRINGE_PASSES = 3
 #: The ear's crest: from its top point towards A (share of the way) and up (share of the ear's height).
 EAR_CREST = (0.4, 0.22)
+#: The eye distance (model units) the fringe's and neck's offsets below are drawn for; a model
+#: on another scale gets them in proportion, so it draws as the same face.
+DRAWN_AT_EYES = 96.0
 
 
 def neutral_pose(model: FaceModel, *, turn: float = 0.0) -> Pose:
@@ -80,7 +83,7 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
     _ears(painter, model, pose.points, pts, turn)
     _face(painter, pts)
     if painter.has("fringe"):
-        _fringe(painter, pts)
+        _fringe(painter, pts, model.inter_ocular / DRAWN_AT_EYES)
     features.nose(painter, pts, mid_y)
     features.eyebrows(painter, model, pts)
     features.eyes(painter, model, pts)
@@ -107,15 +110,18 @@ def _hair(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
         line(painter, "hair", "hair-parting", "parting", corner_cut([crown, bend, end], 1), start=0.0, end=0.7)
 
 
-def _fringe(painter: Painter, pts: Mapping[str, Point]) -> None:
-    """A side-swept fringe over the forehead, from the crown's front to the right temple, by corner cutting."""
+def _fringe(painter: Painter, pts: Mapping[str, Point], u: float) -> None:
+    """A side-swept fringe over the forehead, from the crown's front to the right temple, by corner cutting.
+
+    ``u`` scales the offsets (drawn for an eye distance of :data:`DRAWN_AT_EYES`) to the model's.
+    """
     (x1, y1), (x2, y2), (x2a, y2a) = pts["11.1"], pts["11.2"], pts["11.2a"]
     x3a, y3a = pts["11.3a"]
     cheek_y = pts["10.10"][1]
     loop = [
-        (x3a + 6.0, y3a - 12.0), (x1, y1 - 10.0), (x2a - 4.0, y2a - 8.0), (x2, y2),
-        (x2 + 4.0, y2 + 0.15 * (cheek_y - y2)), (x2 + 0.4 * (x1 - x2), y2a + 24.0), (x1 + 10.0, y1 + 22.0),
-        (x3a - 6.0, y3a + 8.0),
+        (x3a + 6.0 * u, y3a - 12.0 * u), (x1, y1 - 10.0 * u), (x2a - 4.0 * u, y2a - 8.0 * u), (x2, y2),
+        (x2 + 4.0 * u, y2 + 0.15 * (cheek_y - y2)), (x2 + 0.4 * (x1 - x2), y2a + 24.0 * u), (x1 + 10.0 * u, y1 + 22.0 * u),
+        (x3a - 6.0 * u, y3a + 8.0 * u),
     ]
     outline = corner_cut(loop, FRINGE_PASSES, closed=True)  # cut like the hair it belongs to
     painter.add("fringe", "hair-fringe", "fringe", partial(polyline, points=outline, closed=True))
@@ -143,10 +149,9 @@ def _neck(painter: Painter, model: FaceModel, pts: Mapping[str, Point], level: A
     top_y = pts["10.9"][1]
     bottom_y = float(model.height)
     base_x = model.mid_eye[0]
-    left = [(cx - half, top_y), (cx - 0.92 * half, (top_y + pts["2.1"][1]) / 2.0 + 20.0),
-            level.apply((base_x - 1.1 * half, bottom_y))]
-    right = [level.apply((base_x + 1.1 * half, bottom_y)), (cx + 0.92 * half, (top_y + pts["2.1"][1]) / 2.0 + 20.0),
-             (cx + half, top_y)]
+    waist_y = (top_y + pts["2.1"][1]) / 2.0 + 20.0 * model.inter_ocular / DRAWN_AT_EYES
+    left = [(cx - half, top_y), (cx - 0.92 * half, waist_y), level.apply((base_x - 1.1 * half, bottom_y))]
+    right = [level.apply((base_x + 1.1 * half, bottom_y)), (cx + 0.92 * half, waist_y), (cx + half, top_y)]
 
     def build(pen: Pen) -> None:
         arcs(pen, [left], closed=False)
