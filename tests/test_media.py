@@ -142,6 +142,21 @@ def test_a_sound_mp4_cannot_hold_is_encoded_to_aac(clips, tmp_path):
     assert abs(_switch_time(samples) - SWITCH) <= 1 / fps
 
 
+def test_a_sound_that_ends_before_the_picture_is_padded_to_it(clips, obama_track, tmp_path):
+    """AAC from the clip's start is copied only when it lasts the window: copied packets are never
+    padded, and a sound that stops at 1 s would have left the 2 s preview's second half without one."""
+    clip, track = tmp_path / "short.mp4", tmp_path / "short.json"
+    _ffmpeg("-i", str(clips["obama"]), "-f", "lavfi", "-i", f"sine=f={LOW}:d=1:sample_rate={RATE}", "-map", "0:v",
+            "-map", "1:a", "-c:v", "copy", "-c:a", "aac", str(clip))
+    assert ffmpeg.audio_seconds(clip, 3.0) == pytest.approx(1.0, abs=0.03)
+    save_track(dataclasses.replace(obama_track, clip=dataclasses.replace(obama_track.clip, path=str(clip))), track)
+    out = tmp_path / "preview.mp4"
+    assert _export(track, "-o", out) == 0
+    fps, samples = 30000 / 1001, _pcm(out)
+    assert abs(len(samples) / RATE - 60 / fps) <= 1 / fps, len(samples) / RATE
+    assert abs(_pitch(samples[: RATE // 2]) - LOW) < 10 and np.abs(samples[-RATE // 2:]).max() < 1e-3  # then silence
+
+
 def test_no_audio_and_a_silent_clip_give_a_silent_preview(clips, tmp_path):
     assert _export(clips["tone.json"], "-o", tmp_path / "muted.mp4", "--no-audio") == 0
     assert _export(clips["silent.json"], "-o", tmp_path / "silent.mp4") == 0
@@ -368,7 +383,7 @@ def test_the_lottie_page_holds_the_lottie_export(clips, tmp_path):
     assert _export(clips["obama.json"], "-o", tmp_path / "talk.html", "--format", "lottie-html", "--player-url",
                    "lottie.min.js", "--no-audio") == 0
     page = (tmp_path / "talk.html").read_text()
-    found = re.search(r'<script id="toonvec-lottie" type="application/json">(.*?)</script>', page, re.S)
+    found = re.search(r'<script id="toonvec-lottie" type="application/json">(.*?)</script>', page, re.DOTALL)
     assert found is not None and "<" not in found[1]
     assert json.loads(found[1]) == json.loads((tmp_path / "talk.json").read_text())
     assert '<script src="lottie.min.js"></script>' in page and "<audio" not in page

@@ -5,8 +5,8 @@ frame 0) for ``Animation.duration`` seconds, so a Lottie file's ``fr``,
 ``ip`` and ``op`` (or an SVG's ``dur``) and the sound cover the same span.
 A clip's AAC stream is copied when the window starts at the clip's start
 (packets cannot be cut finer than 1024 samples, 23 ms at 44.1 kHz: within a
-frame); otherwise it is decoded, cut exactly and encoded to AAC, padded with
-silence if the clip's sound ends early.
+frame) and the clip's sound lasts the window; otherwise it is decoded, cut exactly
+and encoded to AAC, padded with silence where the clip's sound ends early.
 
 The file written beside a vector output is ``.m4a``, AAC in MP4: every
 browser's ``<audio>`` plays it (Safari does not play Opus in every version),
@@ -15,7 +15,7 @@ and it is what most clips already carry, so it is usually copied untouched.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..atomic import atomic_path
@@ -29,6 +29,9 @@ MIME = "audio/mp4"
 BITRATE = "160k"
 #: A window starting closer than this to the clip's start starts at it (and may be copied).
 AT_START = 1e-6
+#: A copied sound may end this much before the window does (a 1024-sample AAC packet at 44.1 kHz
+#: is 23 ms; ffmpeg reports a stream's time to 10 ms).
+SHORT_BY = 0.03
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +47,13 @@ class Sound:
     codec: str
     start: float
     duration: float
+    #: The clip's sound plays to the window's end (False: it ends early and must be padded).
+    covers: bool = True
+
+    @property
+    def copyable(self) -> bool:
+        """AAC from the clip's start: its packets can go in as they are, if the sound lasts the window."""
+        return self.codec == "aac" and self.start <= AT_START and self.covers
 
     def inputs(self) -> list[str]:
         """ffmpeg arguments that read the window of the clip (as its next input)."""
@@ -51,8 +61,8 @@ class Sound:
         return [*seek, "-t", f"{self.duration:.6f}", "-i", ffmpeg.url(self.clip)]
 
     def codec_arguments(self, *, copy: bool = True) -> list[str]:
-        """Copy AAC from the clip's start; otherwise encode AAC, padded to the window's length."""
-        if copy and self.codec == "aac" and self.start <= AT_START:
+        """Copy AAC from the clip's start when it lasts the window; otherwise encode AAC, padded to the window's length."""
+        if copy and self.copyable:
             return ["-c:a", "copy"]
         return ["-c:a", "aac", "-b:a", BITRATE, "-af", f"apad=whole_dur={self.duration:.6f}"]
 
@@ -64,7 +74,11 @@ def sound_of(animation: Animation) -> Sound | None:
     streams = ffmpeg.probe(animation.clip)
     if streams is None or not streams.audio:
         return None
-    return Sound(animation.clip, streams.audio[0], max(0.0, animation.start), animation.duration)
+    sound = Sound(animation.clip, streams.audio[0], max(0.0, animation.start), animation.duration)
+    if sound.copyable:  # copied packets are never padded: a sound that stops early must be encoded
+        played = ffmpeg.audio_seconds(sound.clip, sound.duration + 1.0)
+        sound = replace(sound, covers=played is not None and played >= sound.duration - SHORT_BY)
+    return sound
 
 
 def has_sound(clip: str | Path) -> bool:

@@ -86,6 +86,28 @@ def probe(path: str | os.PathLike[str]) -> Streams | None:
     return Streams(tuple(video), tuple(audio), tuple(layouts), duration)
 
 
+_TIME = re.compile(r"time=(\d+):(\d\d):(\d\d(?:\.\d+)?)")
+
+
+def audio_seconds(path: str | os.PathLike[str], limit: float) -> float | None:
+    """How long the first audio stream of ``path`` plays, read up to ``limit`` seconds (its packets
+    copied to nowhere, no decoding), or None when ffmpeg cannot say; the container's duration is
+    the longest stream's, so a sound that ends before the picture needs this."""
+    if not os.path.isfile(path):
+        return None
+    try:
+        result = subprocess.run([executable(), "-hide_banner", "-nostdin", "-t", f"{limit:.6f}", "-i", url(path),
+                                 "-map", "0:a:0", "-c", "copy", "-f", "null", "-"], stdin=subprocess.DEVNULL,
+                                capture_output=True, timeout=PROBE_TIMEOUT, check=False)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    found = _TIME.findall(result.stderr.decode("utf-8", "replace"))
+    if result.returncode != 0 or not found:
+        return None
+    hours, minutes, seconds = found[-1]
+    return int(hours) * 3600 + int(minutes) * 60 + float(seconds)
+
+
 def encode(arguments: Sequence[str], path: str | os.PathLike[str], frames: Iterable[bytes] | None = None) -> None:
     """Run ffmpeg with ``arguments`` (its output last), feeding ``frames`` on its standard input.
 
@@ -94,7 +116,8 @@ def encode(arguments: Sequence[str], path: str | os.PathLike[str], frames: Itera
     """
     command = [executable(), "-hide_banner", "-nostdin", "-loglevel", "error", "-y", *arguments]
     try:
-        log = tempfile.TemporaryFile()  # a file, not a pipe: ffmpeg never blocks on its own messages
+        # A file, not a pipe: ffmpeg never blocks on its own messages. Closed by the with below.
+        log = tempfile.TemporaryFile()  # noqa: SIM115
     except OSError as exc:
         raise ExportError(f"cannot make a temporary file for ffmpeg's messages: {exc.strerror or exc}",
                           path=path) from None
