@@ -115,6 +115,25 @@ def test_export_many_yields_every_result_and_the_error_of_a_bad_clip(batch: dict
     assert sorted(p.name for p in (root / "api").iterdir()) == ["talking.json"]
 
 
+def test_a_job_that_writes_the_sound_beside_is_written(obama_track, tmp_path: Path) -> None:
+    """``audio=True`` makes two outputs (the Lottie and OUT.m4a): the job is still one result, ok."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from toonvec.cli.batch import table
+    from toonvec.tracker import save_track
+
+    track = tmp_path / "obama2s.track.json"
+    save_track(obama_track, track)
+    jobs = [ExportJob(track, tmp_path / "out" / "talk.json", options={"audio": True, "end": 0.5})]
+    (tmp_path / "out").mkdir()
+    with ThreadPoolExecutor(1) as pool:
+        (result,) = toonvec.export_many(jobs, executor=pool)
+    assert result.ok, result.error
+    assert Path(result.report.path).name == "talk.json" and [Path(b.path).name for b in result.beside] == ["talk.m4a"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["talk.json", "talk.m4a"]
+    assert "talk.json + talk.m4a" in table([result])[1] and table([result])[1].endswith("ok")
+
+
 def test_a_worker_loads_the_tracker_once_for_all_its_clips(batch: dict[str, object]) -> None:
     """A process pool of one's own, with toonvec's initializer: three clips, one model load."""
     import multiprocessing

@@ -66,6 +66,8 @@ class ExportResult:
     cpu_seconds: float = 0.0
     #: The worker process's peak resident memory so far, in bytes (0 where it cannot be known).
     peak_memory: int = 0
+    #: The reports of what the run wrote beside ``report``'s output (the sound, with ``audio=True``).
+    beside: tuple[ExportReport, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -174,10 +176,10 @@ def export_one(job: ExportJob) -> ExportResult:
                 models = borrowed.enter_context(state.models())
                 tracker = DlibTracker.for_clip(checked.source.clip.frame_count, face=checked.face, models=models)
                 checked = replace(checked, tracker=tracker)
-            (report,) = run(checked, progress=False)
+            report, *beside = run(checked, progress=False)  # the output asked for, then the sound beside it
     except ToonvecError as error:
         return ExportResult(job, error=error, **_costs(began, cpu))
-    return ExportResult(job, report=report, **_costs(began, cpu))
+    return ExportResult(job, report=report, beside=tuple(beside), **_costs(began, cpu))
 
 
 def _costs(began: float, cpu: float) -> dict[str, Any]:

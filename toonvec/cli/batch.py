@@ -222,7 +222,8 @@ def table(results: Sequence[ExportResult]) -> list[str]:
     rows = [("clip", "output", "frames", "size", "time", "status")]
     for r in results:
         if r.report is not None:
-            rows.append((os.fspath(r.job.source), r.report.path, str(r.report.frames), size_text(r.report.bytes),
+            output = " + ".join([r.report.path, *(Path(b.path).name for b in r.beside)])  # out/talk.json + talk.m4a
+            rows.append((os.fspath(r.job.source), output, str(r.report.frames), size_text(r.report.bytes),
                          f"{r.seconds:.1f} s", "ok"))
         else:
             error = r.error
