@@ -187,6 +187,13 @@ def test_sources_expand_and_names_stay_apart(tmp_path: Path) -> None:
     names = [p.name for p in output_names(sources, tmp_path / "out", None)]
     assert names == ["Talk.json", "talk-2.json", "talk-3.json", "talk-4.json"]  # no two alike, even by case
     assert [p.name for p in output_names(sources[:1], None, "svg-frames")] == ["Talk_frames"]
+    # No output is another clip of the batch (with --force, x.mov's preview would overwrite x.mp4),
+    # nor is the sound written beside one.
+    clips = [tmp_path / "a" / "x.mov", tmp_path / "a" / "x.mp4"]
+    assert [p.name for p in output_names(clips, None, "mp4")] == ["x-2.mp4", "x.toon.mp4"]
+    clips = [tmp_path / "a" / "x.mov", tmp_path / "a" / "x.m4a"]  # a video may be named .m4a
+    assert [p.name for p in output_names(clips, None, "lottie", audio=True)] == ["x-2.json", "x-3.json"]
+    assert [p.name for p in output_names(clips, None, "lottie")] == ["x.json", "x-2.json"]
 
 
 def test_the_exit_code_is_the_failures_own_when_they_agree() -> None:

@@ -80,14 +80,28 @@ def _listed(listing: Path) -> list[Path]:
     return paths
 
 
-def output_names(sources: Sequence[Path], folder: Path | None, format: str | None) -> list[Path]:
+def output_names(sources: Sequence[Path], folder: Path | None, format: str | None, *,
+                 audio: bool = False) -> list[Path]:
     """One output per source: its default name (``talk.mp4`` -> ``talk.json``) in ``folder``, or
     beside the source without one. Names that would collide (the same stem twice, compared
-    without case) get ``-2``, ``-3`` ... before the extension, in the order given."""
+    without case) get ``-2``, ``-3`` ... before the extension, in the order given; so does a name
+    that is another clip of the batch (``x.mov`` -> ``x.mp4`` beside a source ``x.mp4``), or
+    whose sound beside it (``audio``) would be: each job guards only its own inputs."""
+    from ..formats.audio import EXTENSION
     from ..formats.registry import exporters
     from ..job import default_output
 
+    def key(path: Path) -> str:
+        return os.path.normcase(os.path.realpath(path)).casefold()
+
+    def keys(path: Path) -> set[str]:
+        if not audio or exporter.name in ("mp4", "m4a"):  # as job.plan_sound places the sound
+            return {key(path)}
+        return {key(path), key(path.with_name(path.name + EXTENSION) if exporter.directory
+                               else path.with_suffix(EXTENSION))}
+
     exporter = exporters()[format or "lottie"]
+    inputs = {key(source) for source in sources}
     taken: set[str] = set()
     names = []
     for source in sources:
@@ -97,10 +111,10 @@ def output_names(sources: Sequence[Path], folder: Path | None, format: str | Non
         extension = "" if exporter.directory else exporter.extensions[0]
         stem = target.name[: len(target.name) - len(extension)]
         number = 1
-        while (key := os.path.normcase(os.path.abspath(target)).casefold()) in taken:
+        while keys(target) & (taken | inputs):
             number += 1
             target = target.with_name(f"{stem}-{number}{extension}")
-        taken.add(key)
+        taken |= keys(target)
         names.append(target)
     return names
 
@@ -177,7 +191,7 @@ def batch_jobs(args: argparse.Namespace, options: dict[str, Any], folder: Path |
         raise UsageError("looks like a file; a batch writes one output per clip into a folder (-o OUTDIR)",
                          path=folder)
     sources = expand_sources(args.source)
-    outputs = output_names(sources, folder, options["format"])
+    outputs = output_names(sources, folder, options["format"], audio=bool(options.get("audio")))
     options = dict(options)
     format, model = options.pop("format"), options.pop("model")
     if args.dask is not None:  # the paths must mean the same on the workers: shared storage, absolute paths
