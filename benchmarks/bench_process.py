@@ -14,7 +14,8 @@ Memory: obama2s is tracked once, and its track is played forward and back for ``
 which exports without video and without dlib. Every format exports it in its own process
 (the TGS its first 3 s, a sticker's limit; the raster formats, PNG frames and the MP4
 preview, a ``--raster-minutes`` long one, as drawing 36,000 frames at 8x takes half an hour),
-and the process's peak resident memory is reported (``ru_maxrss`` from ``wait4``). Target:
+and the process's peak resident memory is reported (``ru_maxrss`` from ``wait4``; the track
+files are made by a process of their own, since a child inherits its parent's high-water mark). Target:
 under 1 GB at 36,000 frames for every format.
 """
 
@@ -105,28 +106,38 @@ def speed(folder: Path, repeat: int) -> None:
 
 
 def long_track(folder: Path, minutes: float, name: str) -> tuple[Path, int]:
-    """obama2s's track played forward and back for ``minutes``, saved as a track file."""
+    """obama2s's track played forward and back for ``minutes``, saved as a track file by a
+    process of its own: a child's peak memory counts its parent's at the fork (Linux carries the
+    high-water mark across exec), so this process stays small."""
+    path = folder / name
+    done = subprocess.run([sys.executable, __file__, "--make-track", str(path), str(minutes)], env=ENV, check=True,
+                          capture_output=True, text=True)
+    return path, int(done.stdout.split()[-1])
+
+
+def make_track(path: str, minutes: float) -> int:
     from bench_size import forward_and_back
 
     from toonvec.pipeline import load_source
     from toonvec.tracker.trackfile import save_track
 
     track = forward_and_back(load_source(CLIP), minutes)
-    path = folder / name
     save_track(track, path)
-    return path, len(track.frames)
+    return len(track.frames)
 
 
-def memory(folder: Path, minutes: float, raster_minutes: float) -> None:
+def memory(folder: Path, minutes: float, raster_minutes: float, formats: list[str]) -> None:
     keyframed, count = long_track(folder, minutes, "long.track.json")
     raster, raster_count = long_track(folder, raster_minutes, "raster.track.json")
     print(f"\n## Peak memory: obama2s's track forward and back, exported from a track file (no video, no dlib)")
     print("| format | frames | wall s | peak MB | KB per frame |")
     print("|---|---|---|---|---|")
     for fmt, name in {**KEYFRAMED, **RASTER}.items():
+        if fmt not in formats:
+            continue
         source, frames = (raster, raster_count) if fmt in RASTER else (keyframed, count)
-        window = ["--end", "3"] if fmt == "tgs" else []
-        shown = round(3 * 29.97) if fmt == "tgs" else frames
+        window = ["--end", "2.95"] if fmt == "tgs" else []  # 3 s of frames, the last one included
+        shown = round(2.95 * 29.97) + 1 if fmt == "tgs" else frames
         seconds, peak_kb = run(toonvec("export", str(source), "--format", fmt, "-o", str(folder / name), *window))
         print(f"| {fmt} | {shown} | {seconds:.1f} | {peak_kb / 1024:.0f} | {peak_kb / shown:.1f} |")
 
@@ -138,7 +149,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--raster-minutes", type=float, default=1.0, help="length of the raster formats' track")
     parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument("--skip-memory", action="store_true")
+    parser.add_argument("--make-track", nargs=2, help=argparse.SUPPRESS)
+    parser.add_argument("--formats", nargs="+", default=[*KEYFRAMED, *RASTER], help="formats of the memory run")
     args = parser.parse_args(argv)
+    if args.make_track:
+        print(make_track(args.make_track[0], float(args.make_track[1])))
+        return 0
     if not CLIP.is_file():
         print(f"{CLIP} is absent: nothing to measure")
         return 1
@@ -146,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         if not args.skip_speed:
             speed(Path(tmp), args.repeat)
         if not args.skip_memory:
-            memory(Path(tmp), args.minutes, args.raster_minutes)
+            memory(Path(tmp), args.minutes, args.raster_minutes, args.formats)
     return 0
 
 
