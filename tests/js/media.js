@@ -17,21 +17,7 @@
 
 const fs = require("fs");
 const path = require("path");
-const { chromium } = require("playwright-core");
-
-const CHROMIUM = process.env.TOONVEC_CHROMIUM || "/usr/bin/chromium";
-const ARGS = [
-  "--headless",
-  "--no-sandbox",
-  "--disable-gpu",
-  "--disable-background-networking",
-  "--disable-component-update",
-  "--disable-sync",
-  "--no-first-run",
-  "--autoplay-policy=no-user-gesture-required",
-];
-
-const fileUrl = (file) => "file://" + path.resolve(file);
+const { fileUrl, run, twoFrames } = require("./browser");
 
 async function playVideo(page, item) {
   const html = path.join(path.dirname(path.resolve(item.file)), "video-page.html");
@@ -55,10 +41,6 @@ async function playVideo(page, item) {
       return { can, error: String(e), readyState: v.readyState };
     }
   }, fileUrl(item.file));
-}
-
-async function twoFrames(page) {
-  await page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
 }
 
 async function playPage(page, item) {
@@ -117,34 +99,11 @@ async function playPage(page, item) {
   return out;
 }
 
-async function main() {
-  const job = JSON.parse(fs.readFileSync(process.argv[2], "utf8"));
-  const browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+const job = JSON.parse(fs.readFileSync(process.argv[2], "utf8"));
+run({ viewport: { width: 800, height: 700 } }, ["--autoplay-policy=no-user-gesture-required"], async (page) => {
   const results = [];
-  const errors = [];
-  try {
-    const context = await browser.newContext({ viewport: { width: 800, height: 700 } });
-    await context.route("**/*", (route) => {
-      const url = route.request().url();
-      if (url.startsWith("file:") || url.startsWith("data:")) return route.continue();
-      errors.push(`blocked network request ${url}`);
-      return route.abort();
-    });
-    const page = await context.newPage();
-    page.on("pageerror", (e) => errors.push(`page error: ${e.message}`));
-    page.on("console", (m) => {
-      if (m.type() === "error") errors.push(`console: ${m.text()}`);
-    });
-    for (const item of job.items) {
-      results.push(item.kind === "video" ? await playVideo(page, item) : await playPage(page, item));
-    }
-  } finally {
-    await browser.close();
+  for (const item of job.items) {
+    results.push(item.kind === "video" ? await playVideo(page, item) : await playPage(page, item));
   }
-  process.stdout.write(JSON.stringify({ results, errors }) + "\n");
-}
-
-main().catch((e) => {
-  process.stderr.write(String((e && e.stack) || e) + "\n");
-  process.exit(1);
+  return { results };
 });

@@ -18,28 +18,7 @@
 
 const fs = require("fs");
 const path = require("path");
-const { chromium } = require("playwright-core");
-
-const CHROMIUM = process.env.TOONVEC_CHROMIUM || "/usr/bin/chromium";
-const ARGS = [
-  "--headless",
-  "--no-sandbox",
-  "--disable-gpu",
-  "--disable-background-networking",
-  "--disable-component-update",
-  "--disable-sync",
-  "--no-first-run",
-];
-
-function fileUrl(file) {
-  return "file://" + path.resolve(file);
-}
-
-async function twoFrames(page) {
-  await page.evaluate(
-    () => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done)))
-  );
-}
+const { fileUrl, run, twoFrames } = require("./browser");
 
 async function shoot(page, job, out, index, written) {
   const file = `${out}_${index}.png`;
@@ -116,40 +95,14 @@ async function renderImg(page, job, item, written) {
   }
 }
 
-async function main() {
-  const job = JSON.parse(fs.readFileSync(process.argv[2], "utf8"));
-  const browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+const job = JSON.parse(fs.readFileSync(process.argv[2], "utf8"));
+const renderers = { lottie: renderLottie, svg: renderSvg, img: renderImg };
+run({ viewport: { width: job.width, height: job.height }, deviceScaleFactor: job.scale || 2 }, [], async (page) => {
   const written = [];
-  const errors = [];
-  try {
-    const context = await browser.newContext({
-      viewport: { width: job.width, height: job.height },
-      deviceScaleFactor: job.scale || 2,
-    });
-    await context.route("**/*", (route) => {
-      const url = route.request().url();
-      if (url.startsWith("file:") || url.startsWith("data:")) return route.continue();
-      errors.push(`blocked network request ${url}`);
-      return route.abort();
-    });
-    const page = await context.newPage();
-    page.on("pageerror", (e) => errors.push(`page error: ${e.message}`));
-    page.on("console", (m) => {
-      if (m.type() === "error") errors.push(`console: ${m.text()}`);
-    });
-    const renderers = { lottie: renderLottie, svg: renderSvg, img: renderImg };
-    for (const item of job.items) {
-      const render = renderers[item.kind];
-      if (!render) throw new Error(`unknown item kind ${item.kind}`);
-      await render(page, job, item, written);
-    }
-  } finally {
-    await browser.close();
+  for (const item of job.items) {
+    const render = renderers[item.kind];
+    if (!render) throw new Error(`unknown item kind ${item.kind}`);
+    await render(page, job, item, written);
   }
-  process.stdout.write(JSON.stringify({ written, errors }) + "\n");
-}
-
-main().catch((e) => {
-  process.stderr.write(String((e && e.stack) || e) + "\n");
-  process.exit(1);
+  return { written };
 });
