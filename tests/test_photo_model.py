@@ -157,6 +157,46 @@ def test_hair_outlines_differ_as_the_photos_do(built):
         assert width_at_brows("astronaut") > width_at_brows("obama") + 0.2
 
 
+def _long_haired(photo: Path, out: Path) -> Path:
+    """The astronaut with long hair: her own hair's texture down both sides of her face, from the
+    temples to two eye distances below the chin (placed by her landmarks, soft-edged)."""
+    from toonvec.tracker import track_clip
+
+    image = cv2.imread(str(photo))
+    seen = next(o for o in track_clip(photo, smoothing=False).frames if o.found)
+    p, u = seen.points, seen.eye_distance
+    (lx, ly), (rx, _), (cx, cy) = p["10.10"], p["10.9"], p["2.1"]
+    crown = image[round(ly - 1.4 * u):round(ly - 0.7 * u), round(lx):round(rx)]  # her hair, above the forehead
+    tile = np.tile(crown, (image.shape[0] // crown.shape[0] + 1, image.shape[1] // crown.shape[1] + 1, 1))
+    mask = np.zeros(image.shape[:2], np.uint8)
+    for x, side in ((lx, -1), (rx, 1)):
+        inner, outer = x - side * 0.05 * u, x + side * 1.0 * u
+        neck = cx + side * 0.45 * u
+        poly = [(inner, ly - 0.4 * u), (x - side * 0.1 * u, cy), (neck, cy + 0.3 * u), (neck, cy + 2.0 * u),
+                (outer, cy + 2.0 * u), (outer, ly - 0.4 * u)]
+        cv2.fillPoly(mask, [np.round(poly).astype(np.int32)], 1)
+    soft = cv2.GaussianBlur(mask.astype(float), (7, 7), 0)[..., None]
+    cv2.imwrite(str(out), (image * (1 - soft) + tile[:image.shape[0], :image.shape[1]] * soft).astype(np.uint8))
+    return out
+
+
+def test_long_hair_hangs_past_the_jaw_beside_the_neck(photos, built, tmp_path):
+    """Hair past the jaw is traced to its ends, outside the jaw's line (GrabCut once cut it off at
+    the ears, and a row under the chin closed it there like a hood)."""
+    model, _ = toonvec.build_model(_long_haired(photos["astronaut"], tmp_path / "long.png"))
+    short = built["astronaut"][1]
+    p, u = model.points, model.inter_ocular
+    for end, jaw, side in (("hair.1", "2.14", -1), ("hair.16", "2.13", 1)):
+        assert p[end][1] > p["2.1"][1] + 0.5 * u, (end, p[end], p["2.1"])  # below the chin
+        assert side * (p[end][0] - p[jaw][0]) > 0.3 * u, (end, p[end], p[jaw])  # outside the jaw
+        assert short.points[end][1] < p["2.1"][1], end  # her own hair ends above the chin
+    hair = _hair_mask(model)
+    x, y = p["2.1"]
+    below = hair[round(y) + 4:round(y + u), round(x - 0.2 * u):round(x + 0.2 * u)]
+    assert below.mean() < 0.05  # none under the chin: the neck shows between the two sides
+    assert hair[round(p["2.1"][1] + 0.5 * u)].sum() > 0.5 * u  # while it hangs beside the neck
+
+
 def test_a_greyscale_photo_gives_a_grey_palette(photos, tmp_path):
     grey = tmp_path / "grey.png"
     cv2.imwrite(str(grey), cv2.cvtColor(cv2.imread(str(photos["astronaut"])), cv2.COLOR_BGR2GRAY))

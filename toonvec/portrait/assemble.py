@@ -24,11 +24,10 @@ import numpy as np
 
 from ..contracts import Point
 from ..errors import OptionError, UsageError
-from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
 from .colours import build_style, sample_palette
-from .outline import head_outline, hair_points
+from .outline import hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
 
@@ -198,7 +197,7 @@ def _nose_bones(points: Mapping[str, Point], base: Mapping[str, Point]) -> dict[
 
 def _fit(points: Mapping[str, Point], base: FaceModel, centre: np.ndarray) -> float:
     """The shrink (about the eyes' midpoint) that keeps the head on the canvas, at most to MIN_FIT."""
-    xs, ys = np.array([p[0] for p in points.values()]), np.array([p[1] for p in points.values()])
+    xs = np.array([p[0] for p in points.values()])
     lo_x, hi_x = MARGIN * base.width, (1 - MARGIN) * base.width
     lo_y, hi_y = MARGIN * base.height, (1 - MARGIN) * base.height
     head = [n for n in points if not n.startswith("hair.") or n in (f"hair.{i}" for i in range(3, 15))]

@@ -178,8 +178,10 @@ def _row_extent(head: np.ndarray, y: float, x_from: float, side: int) -> float:
 
 def _contour_x(pts: Mapping[str, Point], y: float, side: int) -> float:
     """The face contour's x at height ``y`` on one side (image left -1 / right +1); above the
-    ear-height point it goes straight up, below the chin it is the chin's x."""
-    chain = ("10.10", "2.14", "2.1") if side < 0 else ("10.9", "2.13", "2.1")
+    ear-height point it goes straight up, below the jaw's corner straight down (the line long hair
+    hangs outside of: walking out from the chin's x, a row under the chin met the shirt first and
+    stopped there, closing long hair under the chin like a hood)."""
+    chain = ("10.10", "2.14") if side < 0 else ("10.9", "2.13")
     ys = [pts[n][1] for n in chain]
     xs = [pts[n][0] for n in chain]
     return float(np.interp(y, ys, xs))
