@@ -197,6 +197,32 @@ def test_long_hair_hangs_past_the_jaw_beside_the_neck(photos, built, tmp_path):
     assert hair[round(p["2.1"][1] + 0.5 * u)].sum() > 0.5 * u  # while it hangs beside the neck
 
 
+def test_a_bald_head_is_drawn_bald(photos, tmp_path):
+    """Obama with his hair painted over in his forehead's colour (the hair region toonvec found on
+    the real photo, widened and soft-edged): the model says bald and draws the crown as skin, without the hair's sheen."""
+    from toonvec.portrait.photo import find_face
+    from toonvec.portrait.segment import segment
+
+    if "obama" not in photos:
+        pytest.skip("the shared Obama portrait is not here")
+    sitting = find_face(photos["obama"])
+    regions = segment(sitting.image, sitting.points, sitting.roll)
+    height, width = sitting.image.shape[:2]
+    hair = cv2.warpAffine(regions.hair * 255, cv2.invertAffineTransform(regions.matrix), (width, height))
+    hair = cv2.dilate(hair, np.ones((9, 9), np.uint8))
+    p, u = sitting.points, sitting.eye_distance
+    x, y = (p["4.4"][0] + p["4.3"][0]) / 2, min(p["4.4"][1], p["4.3"][1]) - 0.45 * u
+    forehead = sitting.image[round(y - 0.1 * u):round(y + 0.1 * u), round(x - 0.3 * u):round(x + 0.3 * u)]
+    skin = np.clip(forehead.reshape(-1, 3).mean(0) + np.random.default_rng(1).normal(0, 4, sitting.image.shape), 0, 255)
+    soft = cv2.GaussianBlur(hair.astype(float) / 255, (15, 15), 0)[..., None]
+    bald = tmp_path / "bald.png"
+    cv2.imwrite(str(bald), (sitting.image * (1 - soft) + skin * soft).astype(np.uint8))
+    model, report = toonvec.build_model(bald)
+    assert report.bald and "; bald" in report.summary()
+    assert np.linalg.norm(_lab(model.style["hair"].fill) - _lab(model.style["skin"].fill)) < 6  # the crown is skin
+    assert "sheen" not in model.style
+
+
 def test_a_greyscale_photo_gives_a_grey_palette(photos, tmp_path):
     grey = tmp_path / "grey.png"
     cv2.imwrite(str(grey), cv2.cvtColor(cv2.imread(str(photos["astronaut"])), cv2.COLOR_BGR2GRAY))
