@@ -349,6 +349,23 @@ def test_outputs_are_checked_before_any_work(photos, tmp_path, capsys):
     assert load_model(out).name == "me" and b"<svg" in (tmp_path / "me.svg").read_bytes()
 
 
+def test_a_preview_that_cannot_be_written_leaves_no_model_either(photos, tmp_path, monkeypatch):
+    """The model file used to be placed before the preview was drawn, so a failed preview left it."""
+    from toonvec.errors import ExportError
+    from toonvec.formats import raster
+
+    def full_disk(drawing, path, **_):
+        path.write_bytes(b"half a png")
+        raise ExportError("cannot write: No space left on device", path=path)
+
+    monkeypatch.setattr(raster, "write_png", full_disk)
+    photo = tmp_path / "me.png"
+    photo.write_bytes(photos["astronaut"].read_bytes())
+    with pytest.raises(ExportError):
+        toonvec.build_model(photo, tmp_path / "me.json", preview=tmp_path / "me-preview.png")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["me.png"]  # no model, no preview, no temporaries
+
+
 def test_a_photo_cut_through_the_hair_gets_the_fitted_default(photos, tmp_path):
     """The head runs off the photo's top: the hair cannot be traced, so the base model's hair is
     fitted to the face, and the summary says so."""

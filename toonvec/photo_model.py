@@ -8,6 +8,7 @@ is replaced without ``force``. Files appear whole (``atomic.placed``) or not at 
 from __future__ import annotations
 
 import os
+from contextlib import ExitStack
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -57,28 +58,31 @@ def build_model(
         replace_existing[target] = os.path.lexists(target)  # allowed by the check; else created exclusively
     model, report = build_portrait(os.fspath(photo), face=face, base=base, frame=frame, strict=strict,
                                    exaggerate=exaggerate)
-    if output is not None:
-        target = Path(output)
-        with placed(target, replace=replace_existing[target], directory=False) as private:
+    # Both are written under private names before either is placed: a preview that cannot be
+    # written (a full disk) leaves no model file either.
+    with ExitStack() as outputs:
+        if output is not None:
+            target = Path(output)
+            private = outputs.enter_context(placed(target, replace=replace_existing[target], directory=False))
             private.write_text(dump_model(model) + "\n", encoding="utf-8")
-        model = replace(model, source=str(target))
-    if preview is not None:
-        _write_preview(model, Path(preview), replace=replace_existing[Path(preview)])
+            model = replace(model, source=str(target))
+        if preview is not None:
+            target = Path(preview)
+            private = outputs.enter_context(placed(target, replace=replace_existing[target], directory=False))
+            _write_preview(model, private, svg=target.suffix.lower() == ".svg")
     return model, report
 
 
-def _write_preview(model: FaceModel, target: Path, *, replace: bool) -> None:
-    from .atomic import placed
+def _write_preview(model: FaceModel, private: Path, *, svg: bool) -> None:
     from .draw import draw_face
     from .formats.raster import write_png
     from .formats.svg import write_svg
 
     drawing = draw_face(model)
-    with placed(target, replace=replace, directory=False) as private:
-        if target.suffix.lower() == ".svg":
-            write_svg(drawing, private)
-        else:
-            write_png(drawing, private, background="#ffffff")
+    if svg:
+        write_svg(drawing, private)
+    else:
+        write_png(drawing, private, background="#ffffff")
 
 
 __all__ = ["build_model"]
