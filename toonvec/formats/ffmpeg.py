@@ -28,6 +28,8 @@ from ..errors import ExportError
 PROBE_TIMEOUT = 60
 _STREAM = re.compile(r"^\s*Stream #\d+:\d+.*?: (Video|Audio): (\w+)(.*)$")
 _DURATION = re.compile(r"Duration: (\d+):(\d\d):(\d\d(?:\.\d+)?)")
+#: The time ffmpeg has reached, in its progress line.
+_TIME = re.compile(r"time=(\d+):(\d\d):(\d\d(?:\.\d+)?)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,14 +61,8 @@ def url(path: str | os.PathLike[str]) -> str:
 def probe(path: str | os.PathLike[str]) -> Streams | None:
     """The streams of ``path``, or None when ffmpeg cannot read it as media (or it is no regular
     file: a FIFO or a device would block the probe)."""
-    if not os.path.isfile(path):
-        return None
-    try:
-        result = subprocess.run([executable(), "-hide_banner", "-nostdin", "-i", url(path)], stdin=subprocess.DEVNULL,
-                                capture_output=True, timeout=PROBE_TIMEOUT, check=False)
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    text = result.stderr.decode("utf-8", "replace")
+    result = _ask(path, "-i", url(path))
+    text = "" if result is None else result.stderr.decode("utf-8", "replace")
     if "Input #0" not in text:
         return None
     video, audio, layouts = [], [], []
@@ -86,26 +82,28 @@ def probe(path: str | os.PathLike[str]) -> Streams | None:
     return Streams(tuple(video), tuple(audio), tuple(layouts), duration)
 
 
-_TIME = re.compile(r"time=(\d+):(\d\d):(\d\d(?:\.\d+)?)")
-
-
 def audio_seconds(path: str | os.PathLike[str], limit: float) -> float | None:
     """How long the first audio stream of ``path`` plays, read up to ``limit`` seconds (its packets
     copied to nowhere, no decoding), or None when ffmpeg cannot say; the container's duration is
     the longest stream's, so a sound that ends before the picture needs this."""
-    if not os.path.isfile(path):
-        return None
-    try:
-        result = subprocess.run([executable(), "-hide_banner", "-nostdin", "-t", f"{limit:.6f}", "-i", url(path),
-                                 "-map", "0:a:0", "-c", "copy", "-f", "null", "-"], stdin=subprocess.DEVNULL,
-                                capture_output=True, timeout=PROBE_TIMEOUT, check=False)
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    found = _TIME.findall(result.stderr.decode("utf-8", "replace"))
-    if result.returncode != 0 or not found:
+    result = _ask(path, "-t", f"{limit:.6f}", "-i", url(path), "-map", "0:a:0", "-c", "copy", "-f", "null", "-")
+    found = [] if result is None else _TIME.findall(result.stderr.decode("utf-8", "replace"))
+    if result is None or result.returncode != 0 or not found:
         return None
     hours, minutes, seconds = found[-1]
     return int(hours) * 3600 + int(minutes) * 60 + float(seconds)
+
+
+def _ask(path: str | os.PathLike[str], *arguments: str) -> subprocess.CompletedProcess[bytes] | None:
+    """ffmpeg's answer about ``path`` (a regular file only: a FIFO or a device would block it),
+    or None when it could not be asked in time."""
+    if not os.path.isfile(path):
+        return None
+    try:
+        return subprocess.run([executable(), "-hide_banner", "-nostdin", *arguments], stdin=subprocess.DEVNULL,
+                              capture_output=True, timeout=PROBE_TIMEOUT, check=False)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
 
 
 def encode(arguments: Sequence[str], path: str | os.PathLike[str], frames: Iterable[bytes] | None = None) -> None:
