@@ -18,7 +18,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Generator, Iterable, Iterator, Mapping
 from concurrent.futures import Executor, Future, as_completed
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -205,7 +205,7 @@ def default_workers() -> int:
 
 
 def export_many(jobs: Iterable[ExportJob | str | os.PathLike[str]], *, executor: Executor | None = None,
-                workers: int | None = None) -> Iterator[ExportResult]:
+                workers: int | None = None) -> Generator[ExportResult, None, None]:
     """Run every job (an :class:`ExportJob`, or a source exported with the defaults) and yield each
     result as it completes, a failed one with its error.
 
@@ -227,7 +227,8 @@ def export_many(jobs: Iterable[ExportJob | str | os.PathLike[str]], *, executor:
     return _stream(todo, executor, workers)
 
 
-def _stream(todo: list[ExportJob], executor: Executor | None, workers: int | None) -> Iterator[ExportResult]:
+def _stream(todo: list[ExportJob], executor: Executor | None,
+            workers: int | None) -> Generator[ExportResult, None, None]:
     """:func:`export_many`'s results, on ``executor`` or a process pool of its own."""
     if not todo:
         return
