@@ -184,6 +184,8 @@ def test_sources_expand_and_names_stay_apart(tmp_path: Path) -> None:
     sources = expand_sources([str(tmp_path / "a"), f"@{listing}", str(tmp_path / "b" / "talk.track.json")])
     assert [p.relative_to(tmp_path).as_posix() for p in sources] == [
         "a/Talk.MOV", "a/talk.mp4", "b/talk.mp4", "b/talk.track.json"]  # a clip listed twice runs once
+    listing.write_text(f"{tmp_path / 'a'}\n")  # a folder listed, as if typed: its clips
+    assert [p.name for p in expand_sources([f"@{listing}"])] == ["Talk.MOV", "talk.mp4"]
     names = [p.name for p in output_names(sources, tmp_path / "out", None)]
     assert names == ["Talk.json", "talk-2.json", "talk-3.json", "talk-4.json"]  # no two alike, even by case
     assert [p.name for p in output_names(sources[:1], None, "svg-frames")] == ["Talk_frames"]

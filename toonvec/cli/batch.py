@@ -48,13 +48,12 @@ def folder_clips(text: str) -> list[Path]:
 
 def expand_sources(arguments: Sequence[str]) -> list[Path]:
     """Every clip named: the paths as given, a folder's clips (sorted), a list file's lines
-    (blank lines and ``#`` comments skipped; paths as if typed here); each clip once."""
+    (blank lines and ``#`` comments skipped; paths as if typed here, so a folder listed gives its
+    clips too); each clip once."""
     found: list[Path] = []
     for text in arguments:
-        if text.startswith("@"):
-            found.extend(_listed(Path(text[1:])))
-        else:
-            found.extend(folder_clips(text) or [Path(text)])
+        for path in _listed(Path(text[1:])) if text.startswith("@") else [Path(text)]:
+            found.extend(folder_clips(os.fspath(path)) or [path])
     seen: set[str] = set()
     unique = []
     for path in found:
