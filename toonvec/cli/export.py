@@ -42,8 +42,8 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         help="calibrate on this clip frame (default: the first frame with a well-exposed face)")
     parser.add_argument("--side-by-side", action="store_true", help="mp4: show the input frame beside the cartoon")
     parser.add_argument("--audio", action=argparse.BooleanOptionalAction, default=None,
-                        help="the clip's sound: inside mp4 and html (default), beside a lottie, svg, html or frame "
-                        "output as OUT.m4a with --audio; --no-audio leaves it out")
+                        help="the clip's sound: inside mp4 and html (default), beside a lottie, svg, tgs, html or "
+                        "frame output as OUT.m4a with --audio; --no-audio leaves it out")
     parser.add_argument("--player-url", default=None, metavar="URL",
                         help="lottie-html: where the page loads lottie-web's player from (toonvec never fetches it)")
     parser.add_argument("--partial", action="store_true",
@@ -72,11 +72,12 @@ def run_export(args: argparse.Namespace) -> int:
 
 def export_options(args: argparse.Namespace) -> dict[str, Any]:
     """``make_job``'s keyword arguments from the flags: everything but the source and the output."""
-    return dict(
-        format=args.format, model=args.model, size=args.size, fps=args.fps, start=args.start, end=args.end,
-        face=args.face, neutral_frame=args.neutral_frame, partial=args.partial, force=args.force,
-        tolerance=args.tolerance, side_by_side=args.side_by_side, audio=args.audio, player_url=args.player_url,
-    )
+    return {
+        "format": args.format, "model": args.model, "size": args.size, "fps": args.fps, "start": args.start,
+        "end": args.end, "face": args.face, "neutral_frame": args.neutral_frame, "partial": args.partial,
+        "force": args.force, "tolerance": args.tolerance, "side_by_side": args.side_by_side, "audio": args.audio,
+        "player_url": args.player_url,
+    }
 
 
 def summary(report: ExportReport) -> str:
