@@ -98,6 +98,7 @@ def test_a_missing_part_is_warned_about_and_the_rest_animates(tmp_path: Path) ->
     ("<g>" * 5 + "<path/>" * 20_001 + "</g>" * 5, "elements"),
     ('<path id="Mouth" d="M 1 2 L 3"/>', "lacks numbers"),
     ('<path id="Mouth" d="M 1 2 L 3 1e999"/>', "not finite"),
+    ('<path id="Mouth" d="M 1 2 L 3 4 Z 5 6"/>', "numbers after Z"),  # once an endless loop (found by fuzzing)
     ('<g id="Mouth" transform="rotate(1 2)"><path d="M0 0L1 1"/></g>', "rotate"),
     ("<svg", "well-formed"),
     (FACE.replace('cx="315" cy="245" rx="30"', 'cx="1e9" cy="245" rx="30"'), "far outside the 512x512 canvas"),

@@ -96,7 +96,7 @@ def parse_art(data: bytes, *, source: str) -> Art:
     try:
         root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as exc:
-        raise ModelError(f"not well-formed XML: {exc}", path=source) from None
+        raise ModelError(f"not well-formed XML: {' '.join(str(exc).split())}", path=source) from None
     if _local(root.tag) != "svg":
         raise ModelError("the document's root is not <svg>", path=source)
     count = sum(1 for _ in root.iter())
@@ -118,9 +118,13 @@ def _local(tag: object) -> str:
 
 
 def _length(text: str | None) -> float | None:
+    """A positive length in user units (``px`` and other unit suffixes dropped), else None."""
     if not text or text.strip().endswith("%"):
         return None
-    values = numbers(re.sub(r"[a-zA-Z]+\s*$", "", text.strip()))
+    try:
+        values = numbers(re.sub(r"[a-zA-Z]+\s*$", "", text.strip()))
+    except PathSyntaxError:
+        return None
     return values[0] if len(values) == 1 and values[0] > 0 else None
 
 

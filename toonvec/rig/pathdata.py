@@ -98,6 +98,8 @@ def draw_path_data(d: str, pen: Pen, transform: Affine) -> None:
         if n == 0:
             b.close()
             last_c2 = last_q = None
+            if i < len(tokens) and not tokens[i].isalpha():  # Z takes no numbers (and must not loop on them)
+                raise PathSyntaxError("numbers after Z")
             continue
         args = tokens[i : i + n]
         if len(args) < n or any(a.isalpha() for a in args):
