@@ -181,8 +181,8 @@ def _long_haired(photo: Path, out: Path) -> Path:
 
 
 def test_long_hair_hangs_past_the_jaw_beside_the_neck(photos, built, tmp_path):
-    """Hair past the jaw is traced to its ends, outside the jaw's line (GrabCut once cut it off at
-    the ears, and a row under the chin closed it there like a hood)."""
+    """Hair past the jaw is traced to its ends, outside the jaw's line, and not closed under the chin
+    like a hood (a row under the chin used to walk out from the chin's x and stop at the shirt)."""
     model, _ = toonvec.build_model(_long_haired(photos["astronaut"], tmp_path / "long.png"))
     short = built["astronaut"][1]
     p, u = model.points, model.inter_ocular
@@ -389,6 +389,26 @@ def test_exaggerate_moves_every_point_away_from_the_mean_face(photos, tmp_path, 
     assert spread(caricature) > 1.3 * spread(plain)
     code, lines = _run(capsys, "model", photos["astronaut"], "-o", tmp_path / "k.json", "--exaggerate", "9")
     assert code == 2 and "--exaggerate" in lines[0] and not (tmp_path / "k.json").exists()
+
+
+def test_the_strongest_caricature_keeps_every_part_whole(photos):
+    """At the largest K a narrow eye stays open (offsets shut the astronaut's smiling eyes past closed:
+    a negative H'eye, an internal schema error) and the hair keeps its shape around the exaggerated
+    head (its offset from the built-ins' mean hair once made streamers and a cap over the eyes)."""
+    from toonvec.portrait.assemble import EXAGGERATE
+
+    for name in ("astronaut", "hopper"):
+        plain, _ = toonvec.build_model(photos[name])
+        strong, _ = toonvec.build_model(photos[name], exaggerate=EXAGGERATE[1])
+        assert strong.parameters.eye_height > 0.05 * strong.inter_ocular, name
+        for upper, lower in (("3.2", "3.4"), ("3.1", "3.3")):
+            assert strong.points[lower][1] > strong.points[upper][1], (name, upper)
+        # The hair's ends stay where the plain model has them, relative to the chin (within an eye distance).
+        for end in ("hair.1", "hair.16"):
+            drop = lambda m: (m.points[end][1] - m.points["2.1"][1]) / m.inter_ocular  # noqa: E731
+            assert abs(drop(strong) - drop(plain)) < 1.0, (name, end, drop(strong), drop(plain))
+        hairline = max(strong.points[n][1] for n in ("11.1", "11.2a", "11.3a"))
+        assert hairline < min(strong.points["4.4"][1], strong.points["4.3"][1]), name  # above the brows
 
 
 def test_ratio_measures_are_the_photos(built, photos):

@@ -24,10 +24,11 @@ import numpy as np
 
 from ..contracts import Point
 from ..errors import OptionError, UsageError
+from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
 from .colours import build_style, sample_palette
-from .outline import hair_points, head_outline
+from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
 
@@ -43,7 +44,7 @@ MEAN_FACE = ("male", "female")
 #: and beside the neck this many eye distances from the chin's middle.
 SHRINK, NECK = 0.25, 0.45
 #: The caricature factors accepted (beyond them the face leaves its canvas or folds over).
-EXAGGERATE = (0.5, 2.5)
+EXAGGERATE = (0.5, 2.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,8 +156,28 @@ def _caricature(points: Mapping[str, Point], k: float) -> dict[str, Point]:
     """Each point's offset from the mean face (the built-ins' average, same canvas) times ``k``."""
     models = [load_model(name) for name in MEAN_FACE]
     mean = {n: np.mean([m.points[n] for m in models], axis=0) for n in points}
-    return {n: (float(mean[n][0] + k * (x - mean[n][0])), float(mean[n][1] + k * (y - mean[n][1])))
-            for n, (x, y) in points.items()}
+    out = {n: (float(mean[n][0] + k * (x - mean[n][0])), float(mean[n][1] + k * (y - mean[n][1])))
+           for n, (x, y) in points.items()}
+    # The hair and its hairline are a style, not features: their offsets from the built-ins' mean
+    # hair (a short cut and a bob) mean nothing, and exaggerated they became streamers and a
+    # hairline under the brows. They keep their shape and follow the exaggerated face (a
+    # similarity fitted on every other point).
+    styled = [n for n in points if n.startswith("hair.") or n in HAIRLINE]
+    face = [n for n in points if n not in styled]
+    follow = fit_similarity(np.array([points[n] for n in face]), np.array([out[n] for n in face]))
+    out.update({n: follow.apply(points[n]) for n in styled})
+    # An eye's opening is exaggerated as a ratio to the mean's: offsets would shut a narrow eye
+    # past closed (at K = 2.5 the astronaut's lids crossed, a negative H'eye), a ratio never does.
+    # The pupil stays centred between the lids, as _neutralise left it.
+    for upper, lower, pupil in (("3.2", "3.4", "3.6"), ("3.1", "3.3", "3.5")):
+        gap, mean_gap = points[lower][1] - points[upper][1], mean[lower][1] - mean[upper][1]
+        if gap <= 0 or mean_gap <= 0:
+            continue
+        middle = (out[upper][1] + out[lower][1]) / 2.0
+        half = 0.5 * mean_gap * (gap / mean_gap) ** k
+        out[upper], out[lower] = (out[upper][0], middle - half), (out[lower][0], middle + half)
+        out[pupil] = (out[pupil][0], middle)
+    return out
 
 
 def inner_hair(points: Mapping[str, Point]) -> dict[str, Point]:

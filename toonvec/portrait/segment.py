@@ -36,10 +36,6 @@ SKIN_SIGMAS = 3.0
 HEAD_TOP = 1.5
 #: How far below the chin hair may reach, in eye distances.
 HAIR_BELOW_CHIN = 2.2
-#: Where long hair may hang beside the face: from and to these shares of the half face width
-#: out from its middle, down to this many eye distances below the chin.
-HAIR_BESIDE = (0.8, 1.25)
-HAIR_BESIDE_BELOW = 1.8
 
 FACE_OUTLINE = ("10.10", "2.14", "2.1", "2.13", "10.9", "4.5", "4.3", "4.1", "4.2", "4.4", "4.6")
 
@@ -110,11 +106,6 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     chin_y = pts["2.1"][1]
     neck = np.round([(mid_x - 0.5 * half, chin_y - 0.2 * u), (mid_x + 0.5 * half, chin_y + 0.5 * u)]).astype(int)
     cv2.rectangle(mask, tuple(neck[0]), tuple(neck[1]), cv2.GC_PR_FGD, -1)
-    # Beside the jaw and neck, down to where hair may reach: long hair is no part of the head's
-    # ellipse, and left as probable background it was cut off at the ears.
-    for side in (-1, 1):
-        x0, x1 = sorted(round(mid_x + side * share * half) for share in HAIR_BESIDE)
-        cv2.rectangle(mask, (x0, round(brow_y)), (x1, round(chin_y + HAIR_BESIDE_BELOW * u)), cv2.GC_PR_FGD, -1)
     edge = max(2, round(0.06 * u))
     mask[:edge, :] = cv2.GC_BGD
     side_rows = slice(0, max(edge, round(chin_y - 0.3 * u)))
@@ -123,6 +114,7 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     inner = cv2.erode(face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.05 * u)))
     mask[inner > 0] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    cv2.setRNGSeed(0)  # GrabCut's colour models start from k-means: the same photo, the same regions
     cv2.grabCut(work, mask, None, bgd, fgd, 5, cv2.GC_INIT_WITH_MASK)
     person = ((mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)).astype(np.uint8)
     person &= valid | (np.arange(height)[:, None] > chin_y).astype(np.uint8)  # outside the photo: not hair
