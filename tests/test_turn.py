@@ -109,8 +109,8 @@ def test_joins_at_named_points_are_smooth(name: str, share: float) -> None:
     contour = _joins(shapes["face-contour"])
     assert len(contour) == 9 and max(contour) < 0.5  # every named contour point (the 10th closes the loop)
     for ear in ("right-ear-outline", "left-ear-outline"):
-        angles = _joins(shapes[ear])  # the crest, the top and the lobe; A, under the face, is a corner
-        assert len(angles) == 3 and max(angles) < 0.5, (ear, angles)
+        angles = _joins(shapes[ear])  # crest, top, rim, lobe and where it meets the cheek; A, under the face,
+        assert len(angles) == 5 and max(angles) < 0.5, (ear, angles)  # is a corner
     # The nose's bridge runs into its wing at 9.14 without a kink (one side of the tapered line).
     bridge = _joins(shapes["nose-bridge"])
     assert len(bridge) >= 3 and max(bridge[:3]) < 0.5, bridge

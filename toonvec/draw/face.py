@@ -47,6 +47,9 @@ SHOULDER_WIDTH = 0.9
 FRINGE_PASSES = 3
 #: The ear's crest: from its top point towards A (share of the way) and up (share of the ear's height).
 EAR_CREST = (0.4, 0.22)
+#: The rim below the top and the lobe, as (share of the reach outwards, share of the height down).
+EAR_RIM = (0.02, 0.45)
+EAR_LOBE = (0.28, 0.02)
 #: The eye distance (model units) the fringe's and neck's offsets below are drawn for; a model
 #: on another scale gets them in proportion, so it draws as the same face.
 DRAWN_AT_EYES = 96.0
@@ -131,9 +134,12 @@ def _ears(painter: Painter, model: FaceModel, neutral: Mapping[str, Point], pts:
           turn: float) -> None:
     for part, top, lobe, side in (("right-ear", "10.2", "10.8", -1.0), ("left-ear", "10.1", "10.7", 1.0)):
         a = ear_anchor(model, neutral, top, lobe, side, turn)
-        (xt, yt), lobe_point = pts[top], pts[lobe]
-        crest = (xt + (a[0] - xt) * EAR_CREST[0], yt - (lobe_point[1] - yt) * EAR_CREST[1])  # rounds the top
-        loop = (a, crest, (xt, yt), lobe_point, a)
+        (xt, yt), (xl, yl) = pts[top], pts[lobe]
+        out, h = xt - a[0], yl - yt  # the ear's reach beyond A (signed) and its height
+        crest = (xt - EAR_CREST[0] * out, yt - EAR_CREST[1] * h)  # rounds the top
+        rim = (xt + EAR_RIM[0] * out, yt + EAR_RIM[1] * h)  # the outer rim bows out on its way down
+        lobe_round = (xl + EAR_LOBE[0] * out, yl + EAR_LOBE[1] * h)  # a rounded lobe, not a point
+        loop = (a, crest, (xt, yt), rim, lobe_round, (xl, yl), a)
         painter.add(part, f"{part}-outline", "skin", partial(arcs, chain=[loop], closed=True))
 
 
