@@ -96,9 +96,8 @@ class FaceTransformer:
         self._mouth(pts, out)
         self._brows(pts, out)
         s = self.settings
-        turn = -(obs.yaw - self.calibration.yaw) * self.model.parameters.max_turn / s.degrees_for_max_turn
-        limit = self.model.parameters.max_turn
-        return Pose(out, turn=max(-limit, min(limit, turn)), roll=-fit.angle)
+        yaw = -(obs.yaw - self.calibration.yaw) * MAX_YAW / s.degrees_for_max_turn  # positive faces image-left
+        return Pose(out, turn=self.model.turn_for_yaw(yaw), roll=-fit.angle)
 
     def _eyes(self, pts: Mapping[str, Point], out: dict[str, Point], closure: float) -> None:
         m, c = self.model.points, self.calibration
