@@ -166,6 +166,21 @@ def test_no_audio_and_a_silent_clip_give_a_silent_preview(clips, tmp_path):
         assert _frames(tmp_path / name) == 60
 
 
+def test_a_track_whose_clip_is_gone_warns_that_the_page_and_preview_are_silent(obama_track, tmp_path, capsys):
+    """The sound of a track file's run comes from the clip it names: when that clip has moved, the
+    preview and the page are still written, silent, and the summary says why."""
+    track = tmp_path / "moved.json"
+    save_track(dataclasses.replace(obama_track, clip=dataclasses.replace(obama_track.clip,
+                                                                          path=str(tmp_path / "gone.mp4"))), track)
+    for name in ("talk.html", "preview.mp4"):
+        assert main(["export", str(track), "-o", str(tmp_path / name)]) == 0
+        err = capsys.readouterr().err
+        assert f"{name} has no sound" in err and "gone.mp4" in err, err
+    assert ffmpeg.probe(tmp_path / "preview.mp4").audio == ()
+    assert main(["export", str(track), "-o", str(tmp_path / "quiet.html"), "--no-audio"]) == 0
+    assert "no sound" not in capsys.readouterr().err  # asked for: nothing to say
+
+
 def test_audio_beside_a_lottie_has_its_timing(clips, tmp_path):
     out = tmp_path / "talk.json"
     assert _export(clips["tone.json"], "-o", out, "--audio", "--start", "0.5") == 0

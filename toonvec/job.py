@@ -98,6 +98,8 @@ class Job:
     planned_frames: int = field(default=0, compare=False)
     #: The landmark backend for a clip (None: dlib); any ``tracker.backend.Tracker``.
     tracker: Tracker | None = field(default=None, compare=False)
+    #: What the run should say it could not do as asked (a page whose clip's sound is gone).
+    warnings: tuple[str, ...] = field(default=(), compare=False)
 
 
 def is_track_file(path: str | os.PathLike[str]) -> bool:
@@ -315,13 +317,24 @@ def make_job(
     beside = () if sidecar is None else (check_output(sidecar, exporters()["m4a"], exporters()["m4a"].options(),
                                                       source=opened, inputs=inputs, force=force),)
     return Job(opened, face_model, (written, *beside), window, size, fps, face, neutral_frame, partial, count,
-               tracker)
+               tracker, lost_sound(path, exporter, audio, opened))
 
 
 def sound_clip(source: Source) -> Path | None:
     """The clip a run's sound comes from: the source clip, or the clip a track file names."""
     clip = source.path if source.track is None else Path(source.track.clip.path)
     return None if is_sequence_pattern(os.fspath(clip)) else clip
+
+
+def lost_sound(path: Path, exporter: Exporter, audio: bool | None, source: Source) -> tuple[str, ...]:
+    """A warning when an output that carries the sound by default (the preview, the page) will be
+    silent because the clip a track file names is no longer there."""
+    if audio is not None or "audio" not in exporter.option_names() or source.track is None:
+        return ()
+    clip = sound_clip(source)
+    if clip is None or clip.is_file():
+        return ()
+    return (f"{path.name} has no sound: the clip the track file names ({clip}) is not there",)
 
 
 def plan_sound(path: Path, exporter: Exporter, options: Any, audio: bool | None,

@@ -175,7 +175,7 @@ def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
     model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
     # The observations (8 KB a frame, 290 MB at 36,000 frames) are not needed past the poses:
     # keep what the reports say and let them go before the outputs are written.
-    warnings, blinks, unreliable = track.warnings + model_warnings, track.blinks, track.unreliable
+    warnings, blinks, unreliable = track.warnings + model_warnings + job.warnings, track.blinks, track.unreliable
     del track
     reports = []
     # Every output is written under its private name before any is put in place, so a run that
