@@ -140,7 +140,7 @@ def test_awkward_clips_export(obama_clip: Path, work: Path, kind: str) -> None:
     }[kind]
     clip = make(work / "clip.mp4", obama_clip)
     if clip is None:
-        pytest.skip("imageio-ffmpeg (a test extra) is needed to write rotation metadata")
+        pytest.skip("imageio-ffmpeg (a dependency) is needed to write rotation metadata")
     out = work / "clip.json"
     track = work / "clip.track.json"
     result = toonvec("track", str(clip), "-o", str(track), "-q")
