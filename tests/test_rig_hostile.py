@@ -50,6 +50,17 @@ def test_entities_are_refused_in_one_line(tmp_path: Path, head: str) -> None:
     assert not out.exists()
 
 
+def test_entities_are_refused_whatever_the_encoding(tmp_path: Path) -> None:
+    """The byte search for '<!ENTITY' cannot see a UTF-16 file's declaration; the parsed DTD can."""
+    path = tmp_path / "face.svg"
+    text = ('<?xml version="1.0" encoding="UTF-16"?><!DOCTYPE svg [<!ENTITY x "aaaa">]>'
+            f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 512 512">{FACE}<text>&x;</text></svg>')
+    path.write_bytes(text.encode("utf-16"))
+    with pytest.raises(ModelError, match="entities") as caught:
+        toonvec.load_model(path)
+    assert str(path) in str(caught.value)
+
+
 def test_scripts_links_and_foreign_content_never_reach_an_output(tmp_path: Path) -> None:
     body = FACE.replace('<ellipse id="Left_Eyeball"', '<ellipse id="Left_Eyeball" onload="alert(1)"') + """
       <script>alert(2)</script>
@@ -102,6 +113,16 @@ def test_a_missing_part_is_warned_about_and_the_rest_animates(tmp_path: Path) ->
     ('<g id="Mouth" transform="rotate(1 2)"><path d="M0 0L1 1"/></g>', "rotate"),
     ("<svg", "well-formed"),
     (FACE.replace('cx="315" cy="245" rx="30"', 'cx="1e9" cy="245" rx="30"'), "far outside the 512x512 canvas"),
+    # found by hand (review of #11): each was a traceback, or a Lottie export's 'Out of range float values'
+    (FACE + '<path id="arc" d="M10 10 A 1e-300 1e300 45 1 0 20 20"/>', "arc's radii are out of range"),
+    (FACE + '<g transform="scale(1e300)"><path id="big" d="M1e10 1e10 L2e10 0"/></g>', "not finite|out of range"),
+    (FACE + '<path id="far" d="M1e300 1e300 L-1e300 5 L 0 0 Z" fill="#f00"/>', "far lies far outside the 512x512 canvas"),
+    ('<defs><linearGradient id="g" gradientTransform="scale(1e308)"><stop offset="0" stop-color="red"/>'
+     '<stop offset="1" stop-color="blue"/></linearGradient></defs>' + FACE.replace('fill="#b5544a"', 'fill="url(#g)"'),
+     "Mouth: its gradient's coordinates are out of range"),
+    ('<defs><linearGradient id="g" gradientUnits="userSpaceOnUse" x1="-1e300" x2="1e300"><stop offset="0" '
+     'stop-color="red"/><stop offset="1" stop-color="blue"/></linearGradient></defs>'
+     + FACE.replace('fill="#b5544a"', 'fill="url(#g)"'), "Mouth: its gradient's coordinates are out of range"),
 ])
 def test_malformed_and_oversized_files_are_one_line_model_errors(tmp_path: Path, body: str, expected: str) -> None:
     path = _svg(tmp_path, body)

@@ -28,6 +28,9 @@ from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, pre
 STATIC_PART = "art"
 #: How far outside the canvas a rig's point may lie, as a share of its size (a model file's bound).
 CANVAS_MARGIN = 0.25
+#: How far outside the canvas any art (a vertex, a gradient's point) may lie, in canvases: art
+#: may bleed past the edge, but coordinates like 1e300 overflow the writers' arithmetic.
+ART_MARGIN = 100.0
 
 
 def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
@@ -49,19 +52,22 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
         warnings.append(f"{', '.join(loose[:5])}{more} {verb} put")
     for m in members:
         warnings.extend(f"{m.shape.key}: {problem}" for problem in m.shape.paint.problems)
+    for m in members:
+        if not _on_canvas([p for op in m.shape.path for p in op.points], art.width, art.height, ART_MARGIN):
+            raise ModelError(f"{m.shape.key} lies far outside the {art.width:g}x{art.height:g} canvas "
+                             f"(over {ART_MARGIN:g} canvases away)", path=source)
     points, scale = fitted_points(members, reference)
     if not all(math.isfinite(v) for p in points.values() for v in p):
         raise ModelError("the face parts' geometry gives no usable rig", path=source)
     width, height = art.width, art.height
     for name, (x, y) in points.items():  # as for a model file: the rig must be drawn on its canvas
-        if not (-CANVAS_MARGIN * width <= x <= (1 + CANVAS_MARGIN) * width
-                and -CANVAS_MARGIN * height <= y <= (1 + CANVAS_MARGIN) * height):
+        if not _on_canvas([(x, y)], width, height, CANVAS_MARGIN):
             raise ModelError(f"the rig's point {name} ({x:.6g}, {y:.6g}) is far outside the "
                              f"{width:g}x{height:g} canvas", path=source)
     if math.dist(points["3.5"], points["3.6"]) <= 1e-6:
         raise ModelError("the two eyes' pupils coincide", path=source)
     parameters = fitted_parameters(points, members, reference, scale)
-    shapes = _unique_names([_shape(m) for m in members])
+    shapes = _unique_names([_shape(m, source, (width, height)) for m in members])
     rigged = rig_shapes(members, shapes, points)
     visemes = [m for m in members if m.role.startswith("viseme:")]
     mouths = {role: viseme_measure([m for m in visemes if m.role == role]) for role in {m.role for m in visemes}}
@@ -73,7 +79,7 @@ def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
                     artwork=artwork, warnings=tuple(dict.fromkeys(warnings)))
 
 
-def _shape(member: Member) -> Shape:
+def _shape(member: Member, source: str, canvas: tuple[float, float]) -> Shape:
     """The contracts' shape of one art element: its paint, in the part it animates with."""
     s, paint = member.shape, member.shape.paint
     width = paint.width * s.ctm.mean_scale
@@ -90,6 +96,8 @@ def _shape(member: Member) -> Shape:
         if g is None:
             return None
         start, end = g.placed(s.ctm, box)
+        if not _on_canvas([start, end], *canvas, ART_MARGIN):  # a gradientTransform like scale(1e308)
+            raise ModelError(f"{s.key}: its gradient's coordinates are out of range", path=source)
         return Gradient(g.kind, (float(start[0]), float(start[1])), (float(end[0]), float(end[1])), g.stops)
 
     own = [n for n in s.names[0] if n != s.key] if s.names else []
@@ -100,6 +108,12 @@ def _shape(member: Member) -> Shape:
                  stroke_width=width if stroke else 0.0, opacity=opacity,
                  fill_gradient=gradient(paint.fill_gradient) if fill else None,
                  stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
+
+
+def _on_canvas(points, width: float, height: float, margin: float) -> bool:
+    """Whether every point is finite and within ``margin`` canvases of the canvas."""
+    return all(-margin * width <= x <= (1 + margin) * width and -margin * height <= y <= (1 + margin) * height
+               for x, y in points)
 
 
 def _swapped(member: Member) -> bool:

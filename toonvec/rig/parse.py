@@ -12,6 +12,7 @@ sheets (:mod:`toonvec.rig.css`) and ``style=`` are resolved here, once.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -97,6 +98,9 @@ def parse_art(data: bytes, *, source: str) -> Art:
         root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as exc:
         raise ModelError(f"not well-formed XML: {' '.join(str(exc).split())}", path=source) from None
+    dtd = root.getroottree().docinfo.internalDTD  # the byte check misses UTF-16 and other encodings
+    if dtd is not None and next(iter(dtd.iterentities()), None) is not None:
+        raise ModelError("the SVG declares entities, which toonvec does not read", path=source)
     if _local(root.tag) != "svg":
         raise ModelError("the document's root is not <svg>", path=source)
     count = sum(1 for _ in root.iter())
@@ -252,4 +256,7 @@ def _geometry(tag: str, element, transform: Affine) -> Recording:
         draw_points(pen, transform, [num("x1"), num("y1"), num("x2"), num("y2")], closed=False)
     else:
         draw_points(pen, transform, numbers(get("points") or ""), closed=tag == "polygon")
-    return pen.recording()
+    recording = pen.recording()
+    if not all(math.isfinite(v) for op in recording for p in op.points for v in p):
+        raise PathSyntaxError("its coordinates are out of range (a huge transform or arc)")
+    return recording

@@ -144,7 +144,11 @@ def draw_path_data(d: str, pen: Pen, transform: Affine) -> None:
             b.curve(_lerp(b.current, q, 2 / 3), _lerp(end, q, 2 / 3), end)
         elif upper == "A":
             end = pt(5)
-            for c1, c2, p in arc_cubics(b.current, values[0], values[1], values[2], bool(values[3]), bool(values[4]), end):
+            try:
+                arc = arc_cubics(b.current, values[0], values[1], values[2], bool(values[3]), bool(values[4]), end)
+            except (OverflowError, ZeroDivisionError):  # radii like 1e300: squared, they overflow
+                raise PathSyntaxError("an arc's radii are out of range") from None
+            for c1, c2, p in arc:
                 b.curve(c1, c2, p)
         last_c2, last_q = c2_next, q_next
 
