@@ -155,3 +155,13 @@ def test_swap_layers_hidden_in_the_file_are_still_swapped_in(tmp_path: Path) -> 
     assert "Sketch" not in shapes
     assert shapes["Left_Blink"].role == "blink" and shapes["Left_Blink"].shape.opacity == 1.0
     assert {s.role for s in model.artwork.shapes} >= {"viseme:ah", "blink"}
+
+
+def test_visibility_is_inherited_from_groups(tmp_path: Path) -> None:
+    """visibility:hidden on a layer hides its art (a child may show itself again); it was read on elements only."""
+    text = (RIGS / "animator-face.svg").read_text().replace("</svg>", (
+        '<g id="Sketches" visibility="hidden"><circle id="Sketch" cx="9" cy="9" r="5"/>'
+        '<circle id="Shown" cx="20" cy="9" r="5" visibility="visible"/></g></svg>'))
+    (tmp_path / "layers.svg").write_text(text)
+    names = {s.shape.name for s in toonvec.load_model(tmp_path / "layers.svg").artwork.shapes}
+    assert "Sketch" not in names and "Shown" in names

@@ -169,7 +169,9 @@ class _Walker:
         self._keys: set[str] = set()
 
     def walk(self, element, transform: Affine, paint: Paint, names: tuple[tuple[str, ...], ...],
-             hidden: bool = False) -> None:
+             hidden: bool = False, invisible: bool = False) -> None:
+        """``hidden``: under ``display:none``; ``invisible``: the inherited ``visibility`` is hidden
+        (unlike display, a child may set ``visibility:visible`` again)."""
         for child in element:
             tag = _local(child.tag)
             if not tag or tag in QUIET or child.tag.startswith("{http://sodipodi"):
@@ -181,6 +183,8 @@ class _Walker:
                 continue
             style = cascade(child, tag, self.rules)
             here_hidden = hidden or style.get("display") == "none"
+            vis = style.get("visibility", "inherit").strip()
+            here_invisible = invisible if vis == "inherit" else vis in ("hidden", "collapse")
             effects = [k for k in ("filter", "mask", "clip-path") if style.get(k, "none").strip() != "none"]
             if effects:
                 self.warnings.append(f"{label}: its {', '.join(effects)} is not drawn (the shapes are, without it)")
@@ -189,9 +193,9 @@ class _Walker:
             here_paint = inherited_paint(paint, style, self.gradients, here)
             here_names = (_names(child), *names)
             if tag in ("g", "svg", "a", "switch"):
-                self.walk(child, here, here_paint, here_names, here_hidden)
+                self.walk(child, here, here_paint, here_names, here_hidden, here_invisible)
                 continue
-            here_hidden = here_hidden or style.get("visibility") in ("hidden", "collapse")
+            here_hidden = here_hidden or here_invisible
             recording = _geometry(tag, child, here)
             if recording:
                 self.shapes.append(ArtShape(self._key(child, tag), here_names, recording, here_paint, here,
