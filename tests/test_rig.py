@@ -165,3 +165,19 @@ def test_visibility_is_inherited_from_groups(tmp_path: Path) -> None:
     (tmp_path / "layers.svg").write_text(text)
     names = {s.shape.name for s in toonvec.load_model(tmp_path / "layers.svg").artwork.shapes}
     assert "Sketch" not in names and "Shown" in names
+
+
+@pytest.mark.parametrize(("compact", "spaced"), [
+    ("M0 0a5 5 0 1110 10", "M0 0 a 5 5 0 1 1 10 10"),
+    ("M0 0A5 5 0 0120 0 5 5 0 11.5.5", "M0 0 A 5 5 0 0 1 20 0 A 5 5 0 1 1 .5 .5"),
+])
+def test_arc_flags_run_together_by_minifiers_are_read(compact: str, spaced: str) -> None:
+    """svgo writes flags without separators; '1110' was read as one number (an error, or a wrong arc)."""
+    from toonvec.draw.pens import RecordingPen
+    from toonvec.geometry import Affine
+    from toonvec.rig.pathdata import draw_path_data
+
+    pens = RecordingPen(), RecordingPen()
+    for d, pen in zip((compact, spaced), pens, strict=True):
+        draw_path_data(d, pen, Affine())
+    assert pens[0].recording() == pens[1].recording() and len(pens[0].recording()) > 2

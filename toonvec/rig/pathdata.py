@@ -101,6 +101,8 @@ def draw_path_data(d: str, pen: Pen, transform: Affine) -> None:
             if i < len(tokens) and not tokens[i].isalpha():  # Z takes no numbers (and must not loop on them)
                 raise PathSyntaxError("numbers after Z")
             continue
+        if upper == "A":
+            _split_flags(tokens, i)
         args = tokens[i : i + n]
         if len(args) < n or any(a.isalpha() for a in args):
             raise PathSyntaxError(f"command {command!r} lacks numbers")
@@ -151,6 +153,17 @@ def draw_path_data(d: str, pen: Pen, transform: Affine) -> None:
             for c1, c2, p in arc:
                 b.curve(c1, c2, p)
         last_c2, last_q = c2_next, q_next
+
+
+def _split_flags(tokens: list[str], i: int) -> None:
+    """Split an arc's flags where minifiers (svgo) run them together: ``a5 5 0 1110 10`` is
+    ``a 5 5 0 1 1 10 10`` (a flag is one character, so what follows it starts the next number)."""
+    for j in (i + 3, i + 4):
+        if j < len(tokens) and len(tokens[j]) > 1 and tokens[j][0] in "01":
+            rest = tokens[j][1:]
+            if not _TOKEN.fullmatch(rest) or rest.isalpha():
+                raise PathSyntaxError(f"an arc flag must be 0 or 1, not {tokens[j][:20]!r}")
+            tokens[j : j + 1] = [tokens[j][0], rest]
 
 
 def _lerp(a: Point, b: Point, t: float) -> Point:
