@@ -133,6 +133,15 @@ def test_longer_than_3_s_is_refused(tmp_path):
     assert not (tmp_path / "long.tgs").exists()
 
 
+def test_three_seconds_of_an_ntsc_clip_fit(tmp_path):
+    """``--end 3`` on a 29.97 fps clip gives 90 frames, 3.003 s: within half a sticker frame of 3 s,
+    so it is written as a 3 s sticker (it used to be refused as lasting "3.00 s")."""
+    report = export_tgs(talking_animation(90, fps=30000 / 1001), tmp_path / "ntsc.tgs")
+    assert report.frames == 90 and report.duration == pytest.approx(3.0)
+    with pytest.raises(ExportError, match=r"3\.036 s \(91 frames at 29\.97 fps\)"):
+        export_tgs(talking_animation(91, fps=30000 / 1001), tmp_path / "long.tgs")
+
+
 def test_tolerance_is_raised_to_fit(tmp_path):
     full = export_tgs(talking_animation(90), tmp_path / "a.tgs")
     small = export_tgs(talking_animation(90), tmp_path / "b.tgs", StickerOptions(limit=full.bytes * 2 // 3))

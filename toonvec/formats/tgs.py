@@ -11,7 +11,8 @@ fits; if it never does, the export fails and nothing is written.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from itertools import islice
 from pathlib import Path
 
 from ..atomic import write_bytes_atomic
@@ -55,16 +56,21 @@ def export_tgs(
 ) -> ExportReport:
     """Write ``animation`` as a ``.tgs`` sticker, or raise ExportError saying which limit it breaks."""
     tolerance, limit = options.tolerance, options.limit
-    if animation.duration > MAX_SECONDS + 1e-6:
+    fps = sticker_rate(animation.fps)
+    # Half a sticker frame of slack: 3 s of a 29.97 fps clip is 90 frames, 3.003 s, and resamples
+    # to the 90 frames of a 3 s sticker.
+    if animation.duration > MAX_SECONDS + 0.5 / fps:
         raise ExportError(
             f"a Telegram sticker lasts at most {MAX_SECONDS:g} s and this animation lasts "
-            f"{animation.duration:.2f} s; pick at most 3 s of the clip with --start/--end",
+            f"{animation.duration:.3f} s ({animation.frame_count} frames at {animation.fps:g} fps); "
+            f"pick at most 3 s of the clip with --start/--end",
             path=path,
         )
-    fps = sticker_rate(animation.fps)
     sticker = resample(fit_canvas(animation, SIZE, SIZE), fps)
-    if sticker.frame_count / fps > MAX_SECONDS + 1e-6:
-        raise ExportError(f"resampled to {fps} fps the sticker would exceed {MAX_SECONDS:g} s; use --start/--end", path=path)
+    most = round(MAX_SECONDS * fps)
+    if sticker.frame_count > most:  # within the slack: drop the frame past 3 s
+        frames = sticker.frames
+        sticker = replace(sticker, frame_count=most, frames=lambda: islice(frames(), most))
     tracks = read_tracks(sticker, progress)
     tried = tolerance
     while True:
