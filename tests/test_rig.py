@@ -181,3 +181,20 @@ def test_arc_flags_run_together_by_minifiers_are_read(compact: str, spaced: str)
     for d, pen in zip((compact, spaced), pens, strict=True):
         draw_path_data(d, pen, Affine())
     assert pens[0].recording() == pens[1].recording() and len(pens[0].recording()) > 2
+
+
+def test_a_zero_length_gradient_paints_its_last_stop(tmp_path: Path) -> None:
+    """SVG paints x1 = x2, y1 = y2 in the last stop's colour (browsers do); the raster painted the first."""
+    text = (RIGS / "animator-face.svg").read_text().replace("</svg>", (
+        '<defs><linearGradient id="flat" x1="0.5" x2="0.5"><stop offset="0" stop-color="#ff0000"/>'
+        '<stop offset="1" stop-color="#0000ff"/></linearGradient></defs>'
+        '<rect id="Badge" x="10" y="10" width="40" height="40" fill="url(#flat)"/></svg>'))
+    (tmp_path / "flat.svg").write_text(text)
+    model = toonvec.load_model(tmp_path / "flat.svg")
+    badge = next(s.shape for s in model.artwork.shapes if s.shape.name == "Badge")
+    assert badge.fill == "#0000ff" and {c for _, c, _ in badge.fill_gradient.stops} == {"#0000ff"}
+    image = toonvec.draw_model(tmp_path / "flat.png", model=tmp_path / "flat.svg")
+    from PIL import Image
+
+    r, g, b, _ = Image.open(image).convert("RGBA").getpixel((30, 30))
+    assert b > 200 and r < 50, (r, g, b)

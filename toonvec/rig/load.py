@@ -21,6 +21,7 @@ from .controls import (
 from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
 from .paint import Gradient as ArtGradient
+from .paint import flat_colour
 from .parse import read_art
 from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, present
 
@@ -98,16 +99,25 @@ def _shape(member: Member, source: str, canvas: tuple[float, float]) -> Shape:
         start, end = g.placed(s.ctm, box)
         if not _on_canvas([start, end], *canvas, ART_MARGIN):  # a gradientTransform like scale(1e308)
             raise ModelError(f"{s.key}: its gradient's coordinates are out of range", path=source)
-        return Gradient(g.kind, (float(start[0]), float(start[1])), (float(end[0]), float(end[1])), g.stops)
+        a = (float(start[0]), float(start[1]))
+        if math.dist(start, end) < 1e-9:  # SVG paints a zero-length gradient in its last stop's colour
+            last = g.stops[-1]
+            return Gradient(g.kind, a, (a[0] + 1.0, a[1]), ((0.0, *last[1:]), (1.0, *last[1:])))
+        return Gradient(g.kind, a, (float(end[0]), float(end[1])), g.stops)
 
     own = [n for n in s.names[0] if n != s.key] if s.names else []
     if not own and member.role.startswith("viseme:"):  # keep the mouth shape's name on its own element
         own = [n for level in s.names for n in level if normalise(n) == member.role.partition(":")[2]][:1]
     label = "".join(ch for ch in own[0] if ch.isprintable())[:80] if own else ""
+    fill_gradient = gradient(paint.fill_gradient) if fill else None
+    stroke_gradient = gradient(paint.stroke_gradient) if stroke else None
+    if fill_gradient is not None:  # the plain colour is the gradient's mean (a degenerate one's changed)
+        fill = flat_colour(ArtGradient(fill_gradient.kind, fill_gradient.stops))
+    if stroke_gradient is not None:
+        stroke = flat_colour(ArtGradient(stroke_gradient.kind, stroke_gradient.stops))
     return Shape(part=member.part or STATIC_PART, name=s.key, path=s.path, fill=fill, stroke=stroke, label=label,
                  stroke_width=width if stroke else 0.0, opacity=opacity,
-                 fill_gradient=gradient(paint.fill_gradient) if fill else None,
-                 stroke_gradient=gradient(paint.stroke_gradient) if stroke else None)
+                 fill_gradient=fill_gradient, stroke_gradient=stroke_gradient)
 
 
 def _on_canvas(points, width: float, height: float, margin: float) -> bool:
