@@ -198,3 +198,19 @@ def test_a_zero_length_gradient_paints_its_last_stop(tmp_path: Path) -> None:
 
     r, g, b, _ = Image.open(image).convert("RGBA").getpixel((30, 30))
     assert b > 200 and r < 50, (r, g, b)
+
+
+@pytest.mark.parametrize(("declared", "fill", "warned"), [
+    ({"fill": "#ff000080"}, "#ff0000", "alpha is not read"),  # was black, 'not understood'
+    ({"fill": "#f008"}, "#ff0000", "alpha is not read"),
+    ({"fill": "rgb(255 0 0 / 50%)"}, "#ff0000", "alpha is not read"),  # CSS 4's spaces: was black
+    ({"fill": "rgba(255,0,0,0.5)"}, "#ff0000", "alpha is not read"),  # was opaque without a word
+    ({"fill": "rgba(255, 0, 0, 1)"}, "#ff0000", ""),
+    ({"color": "hsl(1, 2%, 3%)", "fill": "currentColor"}, "#000000", "color 'hsl"),  # was silent
+])
+def test_colours_editors_write_are_read_or_warned_about(declared: dict, fill: str, warned: str) -> None:
+    from toonvec.rig.paint import Paint, inherited_paint
+
+    paint = inherited_paint(Paint(), declared, {})
+    assert paint.fill == fill
+    assert (warned in " ".join(paint.problems)) if warned else paint.problems == ()

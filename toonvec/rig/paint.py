@@ -83,6 +83,8 @@ def inherited_paint(parent: Paint, style: dict[str, str], gradients: dict[str, o
     problems: list[str] = []
     if "color" in style:
         c = colour(style["color"], parent.colour)
+        if c == "":
+            problems.append(f"color {style['color'].strip()[:30]!r} is not understood; currentColor stays as it was")
         paint = replace(paint, colour=c or parent.colour)
     for key in ("fill", "stroke"):
         if key not in style:
@@ -97,6 +99,8 @@ def inherited_paint(parent: Paint, style: dict[str, str], gradients: dict[str, o
             value = fallback or "none"
             problems.append(f"{key} refers to a paint server toonvec does not read")
         c = colour(value, paint.colour)
+        if _translucent(value):
+            problems.append(f"{key} {value[:30]!r}: the colour's alpha is not read (use {key}-opacity); drawn opaque")
         if c == "":
             problems.append(f"{key} colour {value[:30]!r} is not understood; drawn black")
             c = "#000000"
@@ -136,13 +140,13 @@ def colour(value: str, current: str) -> str | None:
         return None
     if v == "currentcolor":
         return current
-    if re.fullmatch(r"#[0-9a-f]{6}", v):
-        return v
-    if re.fullmatch(r"#[0-9a-f]{3}", v):
-        return "#" + "".join(ch * 2 for ch in v[1:])
+    if re.fullmatch(r"#[0-9a-f]{6}(?:[0-9a-f]{2})?", v):  # an alpha (#rrggbbaa) is warned about by the caller
+        return v[:7]
+    if re.fullmatch(r"#[0-9a-f]{3,4}", v):
+        return "#" + "".join(ch * 2 for ch in v[1:4])
     match = re.fullmatch(r"rgba?\(([^)]*)\)", v)
     if match:
-        parts = [p.strip() for p in match.group(1).replace("/", ",").split(",") if p.strip()]
+        parts = _channels(match.group(1))
         if len(parts) >= 3:
             try:
                 rgb = [float(p[:-1]) * 2.55 if p.endswith("%") else float(p) for p in parts[:3]]
@@ -150,6 +154,22 @@ def colour(value: str, current: str) -> str | None:
                 return ""
             return "#" + "".join(f"{max(0, min(255, round(c))):02x}" for c in rgb)
     return NAMED.get(v, "")
+
+
+def _translucent(value: str) -> bool:
+    """An ``rgba()``/``#rrggbbaa`` colour whose alpha is below 1 (toonvec keeps only the colour)."""
+    v = value.strip().lower()
+    match = re.fullmatch(r"rgba?\(([^)]*)\)", v)
+    if match:
+        parts = _channels(match.group(1))
+        alpha = _unit(parts[3]) if len(parts) > 3 else None
+        return alpha is not None and alpha < 1
+    return (bool(re.fullmatch(r"#[0-9a-f]{8}", v)) and v[7:] != "ff") or (len(v) == 5 and v[4] != "f")
+
+
+def _channels(text: str) -> list[str]:
+    """``rgb()``'s channels, comma- or (CSS 4) space-separated, the alpha after ``/`` or a comma."""
+    return [p for p in re.split(r"[\s,/]+", text.strip()) if p]
 
 
 def flat_colour(gradient: Gradient) -> str:
