@@ -9,6 +9,7 @@ reference raster, or the drawings' geometry, frame by frame.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -214,3 +215,25 @@ def test_colours_editors_write_are_read_or_warned_about(declared: dict, fill: st
     paint = inherited_paint(Paint(), declared, {})
     assert paint.fill == fill
     assert (warned in " ".join(paint.problems)) if warned else paint.problems == ()
+
+
+@pytest.mark.parametrize(("size", "box"), [
+    ('width="135.4667mm" height="135.4667mm"', 'viewBox="0 0 5.12 5.12"'),  # Inkscape in mm, small units
+    ('width="512" height="512"', 'viewBox="-100 0 1024 1024"'),  # a viewBox in other units, offset
+    ('width="5.3333in" height="5.3333in"', ""),  # no viewBox: user units are px
+])
+def test_the_canvas_is_the_documents_size_as_a_browser_shows_it(tmp_path: Path, size: str, box: str) -> None:
+    """A viewBox of a few units gave a 5x5 px model (its export kept 29 of 1740 keyframes); mm were px."""
+    text = (RIGS / "animator-face.svg").read_text()
+    head = text[text.index("<svg"): text.index(">", text.index("<svg")) + 1]
+    inner = {'viewBox="0 0 5.12 5.12"': "scale(0.01)", 'viewBox="-100 0 1024 1024"': "translate(-100 0) scale(2 2)"}
+    body = text[text.index(">", text.index("<svg")) + 1 : text.rindex("</svg>")]
+    if box in inner:
+        body = f'<g transform="{inner[box]}">{body}</g>'
+    new_head = re.sub(r'\s(width|height|viewBox)="[^"]*"', "", head).replace("<svg", f"<svg {size} {box}")
+    (tmp_path / "sized.svg").write_text(text.replace(head, new_head).replace(text[text.index(head) + len(head):
+                                        text.rindex("</svg>")], body))
+    sized, plain = toonvec.load_model(tmp_path / "sized.svg"), toonvec.load_model(RIGS / "animator-face.svg")
+    assert (sized.width, sized.height) == (plain.width, plain.height) == (512, 512)
+    for name, p in plain.points.items():
+        assert math.dist(p, sized.points[name]) < 0.05, (name, p, sized.points[name])

@@ -121,20 +121,30 @@ def _local(tag: object) -> str:
     return tag.rpartition("}")[2] if isinstance(tag, str) else ""
 
 
+#: CSS pixels per unit of an SVG length (``width="210mm"`` is 793.7 px wide, as browsers show it).
+UNITS = {"": 1.0, "px": 1.0, "mm": 96 / 25.4, "cm": 96 / 2.54, "in": 96.0, "pt": 96 / 72, "pc": 16.0}
+
+
 def _length(text: str | None) -> float | None:
-    """A positive length in user units (``px`` and other unit suffixes dropped), else None."""
-    if not text or text.strip().endswith("%"):
+    """A positive length in CSS pixels (``mm``, ``in``, ``pt``... converted), else None (``%``, ``em``)."""
+    match = re.fullmatch(r"\s*([-+.\deE]+?)\s*([a-zA-Z]*)\s*", text or "")
+    if not match or match.group(2).lower() not in UNITS:
         return None
     try:
-        values = numbers(re.sub(r"[a-zA-Z]+\s*$", "", text.strip()))
+        values = numbers(match.group(1))
     except PathSyntaxError:
         return None
-    return values[0] if len(values) == 1 and values[0] > 0 else None
+    return values[0] * UNITS[match.group(2).lower()] if len(values) == 1 and values[0] > 0 else None
 
 
 def _canvas(root, source: str) -> tuple[float, float, Affine]:
-    """Canvas size in user units, and the map from the root's user space onto it (viewBox origin at 0)."""
+    """Canvas size in pixels, and the map from the root's user space onto it.
+
+    The size is the root's ``width`` and ``height`` where they are lengths, else the viewBox's;
+    the viewBox is fitted into it as SVG's default ``xMidYMid meet`` does, so a drawing in
+    millimetres or in a viewBox of a few units is as large as a browser shows it."""
     box = root.get("viewBox")
+    width, height = _length(root.get("width")), _length(root.get("height"))
     if box:
         try:
             x, y, w, h = numbers(box)
@@ -142,10 +152,13 @@ def _canvas(root, source: str) -> tuple[float, float, Affine]:
             raise ModelError(f"cannot read viewBox {box[:40]!r}", path=source) from None
         if not (w > 0 and h > 0):
             raise ModelError("the viewBox has no area", path=source)
-        return w, h, Affine(1, 0, 0, 1, -x, -y)
-    width, height = _length(root.get("width")), _length(root.get("height"))
+        if width is None or height is None:
+            return w, h, Affine(1, 0, 0, 1, -x, -y)
+        k = min(width / w, height / h)
+        dx, dy = (width - k * w) / 2, (height - k * h) / 2
+        return width, height, Affine(k, 0, 0, k, dx - k * x, dy - k * y)
     if width is None or height is None:
-        raise ModelError("the SVG has neither a viewBox nor a width and height in user units", path=source)
+        raise ModelError("the SVG has neither a viewBox nor a width and height", path=source)
     return width, height, Affine()
 
 
