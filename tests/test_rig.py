@@ -237,3 +237,15 @@ def test_the_canvas_is_the_documents_size_as_a_browser_shows_it(tmp_path: Path, 
     assert (sized.width, sized.height) == (plain.width, plain.height) == (512, 512)
     for name, p in plain.points.items():
         assert math.dist(p, sized.points[name]) < 0.05, (name, p, sized.points[name])
+
+
+def test_a_nested_svg_is_placed_in_its_viewport(tmp_path: Path) -> None:
+    """Its x, y, width, height and viewBox were ignored, so its art was drawn at the origin, unscaled."""
+    text = (RIGS / "animator-face.svg").read_text().replace("</svg>", (
+        '<svg x="100" y="100" width="20" height="20" viewBox="0 0 10 10">'
+        '<rect id="Badge" width="10" height="10" fill="#f00"/></svg></svg>'))
+    (tmp_path / "nested.svg").write_text(text)
+    model = toonvec.load_model(tmp_path / "nested.svg")
+    badge = next(s.shape for s in model.artwork.shapes if s.shape.name == "Badge")
+    points = [p for op in badge.path for p in op.points]
+    assert min(points) == pytest.approx((100, 100)) and max(points) == pytest.approx((120, 120))

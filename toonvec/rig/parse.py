@@ -154,12 +154,32 @@ def _canvas(root, source: str) -> tuple[float, float, Affine]:
             raise ModelError("the viewBox has no area", path=source)
         if width is None or height is None:
             return w, h, Affine(1, 0, 0, 1, -x, -y)
-        k = min(width / w, height / h)
-        dx, dy = (width - k * w) / 2, (height - k * h) / 2
-        return width, height, Affine(k, 0, 0, k, dx - k * x, dy - k * y)
+        return width, height, _fitted((x, y, w, h), width, height)
     if width is None or height is None:
         raise ModelError("the SVG has neither a viewBox nor a width and height", path=source)
     return width, height, Affine()
+
+
+def _fitted(box: tuple[float, float, float, float], width: float, height: float) -> Affine:
+    """A viewBox into a ``width`` x ``height`` viewport at the origin, as ``xMidYMid meet`` does."""
+    x, y, w, h = box
+    k = min(width / w, height / h)
+    dx, dy = (width - k * w) / 2, (height - k * h) / 2
+    return Affine(k, 0, 0, k, dx - k * x, dy - k * y)
+
+
+def _nested_viewport(element) -> Affine:
+    """A nested ``<svg>``'s map into its parent: placed at ``x``, ``y``, its viewBox fitted into its
+    ``width`` x ``height`` when all are given (its viewport does not clip the art)."""
+    try:
+        x, y = (numbers(element.get(k) or "0")[:1] or [0.0] for k in ("x", "y"))
+        box = numbers(element.get("viewBox") or "")
+    except PathSyntaxError:
+        return Affine()
+    width, height = _length(element.get("width")), _length(element.get("height"))
+    fit = (_fitted((box[0], box[1], box[2], box[3]), width, height)
+           if len(box) == 4 and box[2] > 0 and box[3] > 0 and width and height else Affine())
+    return fit.then(Affine(1, 0, 0, 1, x[0], y[0]))
 
 
 def _gradients(root) -> dict[str, object]:
@@ -202,6 +222,8 @@ class _Walker:
             if effects:
                 self.warnings.append(f"{label}: its {', '.join(effects)} is not drawn (the shapes are, without it)")
             own = parse_transform(child.get("transform", "")) if child.get("transform") else Affine()
+            if tag == "svg":
+                own = _nested_viewport(child).then(own)
             here = own.then(transform)
             here_paint = inherited_paint(paint, style, self.gradients, here)
             here_names = (_names(child), *names)
