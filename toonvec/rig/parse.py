@@ -33,6 +33,10 @@ from .pathdata import (
     parse_transform,
 )
 
+#: Illustrator's "Save As" SVG with "Preserve Illustrator Editing Capabilities" declares entities;
+#: its "Export As" SVG does not.
+ENTITIES = ("the SVG declares entities, which toonvec does not read (from Illustrator, "
+            "use File > Export > Export As... SVG)")
 MAX_SVG_BYTES = 5_000_000
 MAX_ELEMENTS = 20_000
 SVG_NS = "http://www.w3.org/2000/svg"
@@ -91,7 +95,7 @@ def parse_art(data: bytes, *, source: str) -> Art:
     from lxml import etree
 
     if re.search(rb"<!ENTITY", data, re.IGNORECASE):
-        raise ModelError("the SVG declares entities, which toonvec does not read", path=source)
+        raise ModelError(ENTITIES, path=source)
     parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
                              huge_tree=False, remove_comments=True, remove_pis=True)
     try:
@@ -100,7 +104,7 @@ def parse_art(data: bytes, *, source: str) -> Art:
         raise ModelError(f"not well-formed XML: {' '.join(str(exc).split())}", path=source) from None
     dtd = root.getroottree().docinfo.internalDTD  # the byte check misses UTF-16 and other encodings
     if dtd is not None and next(iter(dtd.iterentities()), None) is not None:
-        raise ModelError("the SVG declares entities, which toonvec does not read", path=source)
+        raise ModelError(ENTITIES, path=source)
     if _local(root.tag) != "svg":
         raise ModelError("the document's root is not <svg>", path=source)
     count = sum(1 for _ in root.iter())
