@@ -249,3 +249,17 @@ def test_a_nested_svg_is_placed_in_its_viewport(tmp_path: Path) -> None:
     badge = next(s.shape for s in model.artwork.shapes if s.shape.name == "Badge")
     points = [p for op in badge.path for p in op.points]
     assert min(points) == pytest.approx((100, 100)) and max(points) == pytest.approx((120, 120))
+
+
+def test_a_bounding_box_gradient_turns_with_its_element(tmp_path: Path) -> None:
+    """objectBoundingBox fractions are in the element's own space: a rect turned 90 degrees has its
+    left-to-right gradient running top to bottom (it was taken on the canvas box, so it stayed level)."""
+    text = (RIGS / "animator-face.svg").read_text().replace("</svg>", (
+        '<defs><linearGradient id="across"><stop offset="0" stop-color="#ff0000"/>'
+        '<stop offset="1" stop-color="#0000ff"/></linearGradient></defs>'
+        '<rect id="Badge" x="0" y="0" width="40" height="20" fill="url(#across)" '
+        'transform="translate(50 10) rotate(90)"/></svg>'))
+    (tmp_path / "turned.svg").write_text(text)
+    model = toonvec.load_model(tmp_path / "turned.svg")
+    g = next(s.shape for s in model.artwork.shapes if s.shape.name == "Badge").fill_gradient
+    assert g.start == pytest.approx((50, 10)) and g.end == pytest.approx((50, 50))

@@ -55,6 +55,14 @@ class Affine:
         x, y = p
         return (self.a * x + self.c * y + self.e, self.b * x + self.d * y + self.f)
 
+    def inverted(self) -> Affine | None:
+        """The inverse map, or None for a singular one (a scale of 0)."""
+        det = self.a * self.d - self.b * self.c
+        if abs(det) < 1e-12:
+            return None
+        a, b, c, d = self.d / det, -self.b / det, -self.c / det, self.a / det
+        return Affine(a, b, c, d, -(a * self.e + c * self.f), -(b * self.e + d * self.f))
+
     @property
     def mean_scale(self) -> float:
         """Scale factor for stroke widths (geometric mean of the axes)."""

@@ -8,6 +8,8 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from ..contracts import Gradient, Shape
 from ..errors import ModelError
 from ..model.facemodel import FaceModel, default_oblique_weights
@@ -20,8 +22,8 @@ from .controls import (
 )
 from .drawer import RigArtwork, eye_clips, rig_shapes
 from .model import RigModel
+from .paint import IDENTITY, flat_colour
 from .paint import Gradient as ArtGradient
-from .paint import flat_colour
 from .parse import read_art
 from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, present
 
@@ -89,14 +91,18 @@ def _shape(member: Member, source: str, canvas: tuple[float, float]) -> Shape:
     opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)
     if _swapped(member) and opacity == 0:  # hidden in the file (toonvec's own output does so): the rig shows it
         opacity = 1.0
+    local = s.ctm.inverted()  # the bounding box is taken in the element's own user space
+    ctm = s.ctm if local is not None else IDENTITY
     pts = outline([s.path])
+    if local is not None and len(pts):
+        pts = pts @ np.array([[local.a, local.b], [local.c, local.d]]) + (local.e, local.f)
     (x0, y0), (x1, y1) = (pts.min(0), pts.max(0)) if len(pts) else ((0.0, 0.0), (1.0, 1.0))
     box = (float(x0), float(y0), float(x1), float(y1))
 
     def gradient(g: ArtGradient | None) -> Gradient | None:
         if g is None:
             return None
-        start, end = g.placed(s.ctm, box)
+        start, end = g.placed(ctm, box)
         if not _on_canvas([start, end], *canvas, ART_MARGIN):  # a gradientTransform like scale(1e308)
             raise ModelError(f"{s.key}: its gradient's coordinates are out of range", path=source)
         a = (float(start[0]), float(start[1]))

@@ -46,7 +46,8 @@ class Gradient:
 
     def placed(self, ctm: Affine, box: tuple[float, float, float, float]) -> tuple[Point, Point]:
         """Its two points on the canvas (linear: start, end; radial: centre, a point at the radius
-        across), for an element with transform ``ctm`` and canvas bounding box ``box``."""
+        across), for an element with transform ``ctm`` and bounding box ``box`` in its own user
+        space (where ``objectBoundingBox`` fractions are taken, so a rotated element's gradient turns)."""
         if self.kind == "linear":
             a, b = (self.coords[0], self.coords[1]), (self.coords[2], self.coords[3])
         else:
@@ -55,7 +56,7 @@ class Gradient:
         a, b = self.transform.apply(a), self.transform.apply(b)
         if self.bounding_box:
             x0, y0, x1, y1 = box
-            return (x0 + a[0] * (x1 - x0), y0 + a[1] * (y1 - y0)), (x0 + b[0] * (x1 - x0), y0 + b[1] * (y1 - y0))
+            a, b = (x0 + a[0] * (x1 - x0), y0 + a[1] * (y1 - y0)), (x0 + b[0] * (x1 - x0), y0 + b[1] * (y1 - y0))
         return ctm.apply(a), ctm.apply(b)
 
 
