@@ -159,15 +159,7 @@ def _neck(painter: Painter, model: FaceModel, pts: Mapping[str, Point], level: A
     left = [(cx - half, top_y), (cx - 0.92 * half, waist_y), level.apply((base_x - 1.1 * half, bottom_y))]
     right = [level.apply((base_x + 1.1 * half, bottom_y)), (cx + 0.92 * half, waist_y), (cx + half, top_y)]
 
-    def build(pen: Pen) -> None:
-        arcs(pen, [left], closed=False)
-        pen.line_to(right[0])
-        for _, c1, c2, p in through_bezier(right):
-            pen.curve_to(c1, c2, p)
-        pen.line_to(left[0])
-        pen.close_path()
-
-    painter.add("body", "neck", "neck", build)
+    painter.add("body", "neck", "neck", partial(_sides, left=left, right=[right], back=True))
 
 
 def _clothes(painter: Painter, model: FaceModel, level: Affine) -> None:
@@ -182,15 +174,21 @@ def _clothes(painter: Painter, model: FaceModel, level: Affine) -> None:
     right = [(cx + reach, bottom), (cx + 0.6 * reach, shoulder_y + 0.25 * drop), (cx + collar, shoulder_y)]
     neckline = [(cx + collar, shoulder_y), (cx, shoulder_y + 0.45 * drop), (cx - collar, shoulder_y)]
 
-    def build(pen: Pen) -> None:
-        arcs(pen, [left], closed=False)
-        pen.line_to(right[0])
-        for arc in (right, neckline):
-            for _, c1, c2, p in through_bezier(arc):
-                pen.curve_to(c1, c2, p)
-        pen.close_path()
+    painter.add("body", "clothes", "clothes", partial(_sides, left=left, right=[right, neckline], back=False),
+                through=level)
 
-    painter.add("body", "clothes", "clothes", build, through=level)
+
+def _sides(pen: Pen, left: list[Point], right: list[list[Point]], *, back: bool) -> None:
+    """A body part: down its left side, straight across the bottom, up the arcs of ``right``, and
+    (``back``) straight across the top; the operations never depend on the coordinates."""
+    arcs(pen, [left], closed=False)
+    pen.line_to(right[0][0])
+    for arc in right:
+        for _, c1, c2, p in through_bezier(arc):
+            pen.curve_to(c1, c2, p)
+    if back:
+        pen.line_to(left[0])
+    pen.close_path()
 
 
 def _towards(p: Point, centre: Point, share: float) -> Point:

@@ -20,6 +20,7 @@ import numpy as np
 from ..clip import open_clip
 from ..contracts import Point
 from ..errors import ClipError, NoFaceError, OptionError, UsageError
+from ..model.facemodel import MAX_YAW
 from .segment import eye_centres
 
 if TYPE_CHECKING:
@@ -28,8 +29,8 @@ if TYPE_CHECKING:
 #: Smallest distance between the eye centres, in pixels, a model is built from (a face about
 #: 90 px wide; below it the lids and lips are a few pixels each and their measures are noise).
 MIN_EYE_DISTANCE = 40.0
-#: Head turn (degrees of yaw) past which a photo is refused; past :data:`WARN_YAW` it is warned of.
-MAX_YAW = 30.0
+#: Head turn (degrees of yaw) past which a photo is warned of; past the largest turn toonvec draws
+#: (:data:`~toonvec.model.facemodel.MAX_YAW`) it is refused.
 WARN_YAW = 12.0
 #: Head roll (degrees) past which a photo is refused; any roll below it is removed.
 MAX_ROLL = 35.0
