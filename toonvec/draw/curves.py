@@ -22,28 +22,33 @@ def through_bezier(points: Sequence[Point], *, closed: bool = False) -> list[Seg
     Uniform Catmull-Rom is C1 at every interior point (both sides share the
     tangent ``(P[i+1] - P[i-1]) / 2``). Open ends take a phantom point by
     quadratic extrapolation, so a three-point arc bends like a parabola
-    instead of pointing straight at its middle point.
+    instead of pointing straight at its middle point. Plain float arithmetic:
+    the arcs are a handful of points each, where numpy's per-call cost is most
+    of the work (every frame draws a few hundred of them).
     """
-    p = np.asarray(points, dtype=float)
+    p = [(float(x), float(y)) for x, y in points]
     n = len(p)
     if n < 2:
         raise ValueError("an arc needs at least two points")
     if closed:
-        ext = np.vstack([p[-1], p, p[0], p[1]])
+        ext = [p[-1], *p, p[0], p[1]]
     else:
+        (x0, y0), (x1, y1) = p[0], p[1]
+        (xa, ya), (xb, yb) = p[-1], p[-2]
         if n == 2:
-            before, after = 2 * p[0] - p[1], 2 * p[1] - p[0]
+            before, after = (2 * x0 - x1, 2 * y0 - y1), (2 * x1 - x0, 2 * y1 - y0)
         else:
-            before = 3 * p[0] - 3 * p[1] + p[2]
-            after = 3 * p[-1] - 3 * p[-2] + p[-3]
-        ext = np.vstack([before, p, after])
-    count = n if closed else n - 1
+            (x2, y2), (xc, yc) = p[2], p[-3]
+            before = (3 * x0 - 3 * x1 + x2, 3 * y0 - 3 * y1 + y2)
+            after = (3 * xa - 3 * xb + xc, 3 * ya - 3 * yb + yc)
+        ext = [before, *p, after]
     segments: list[Segment] = []
-    for i in range(count):
-        q0, q1, q2, q3 = ext[i], ext[i + 1], ext[i + 2], ext[i + 3]
-        c1 = q1 + (q2 - q0) / 6.0
-        c2 = q2 - (q3 - q1) / 6.0
-        segments.append((_t(q1), _t(c1), _t(c2), _t(q2)))
+    for i in range(n if closed else n - 1):
+        (ax, ay), q1, q2, (dx, dy) = ext[i : i + 4]
+        (bx, by), (cx, cy) = q1, q2
+        c1 = (bx + (cx - ax) / 6.0, by + (cy - ay) / 6.0)
+        c2 = (cx - (dx - bx) / 6.0, cy - (dy - by) / 6.0)
+        segments.append((q1, c1, c2, q2))
     return segments
 
 
@@ -54,18 +59,15 @@ def corner_cut(points: Sequence[Point], passes: int, *, closed: bool = False) ->
     uniform quadratic B-spline of the polygon. Open polylines keep both end
     points (n points become 2n), so an eyebrow keeps its tips.
     """
-    p = np.asarray(points, dtype=float)
+    p = [(float(x), float(y)) for x, y in points]
     if len(p) < 2:
         raise ValueError("corner cutting needs at least two points")
     for _ in range(passes):
-        nxt = np.roll(p, -1, axis=0) if closed else p[1:]
-        cur = p if closed else p[:-1]
-        q = 0.75 * cur + 0.25 * nxt
-        r = 0.25 * cur + 0.75 * nxt
-        cut = np.empty((2 * len(cur), 2))
-        cut[0::2], cut[1::2] = q, r
-        p = cut if closed else np.vstack([p[:1], cut, p[-1:]])
-    return [_t(v) for v in p]
+        edges = zip(p, p[1:] + p[:1]) if closed else zip(p, p[1:])
+        cut = [v for (ax, ay), (bx, by) in edges
+               for v in ((0.75 * ax + 0.25 * bx, 0.75 * ay + 0.25 * by), (0.25 * ax + 0.75 * bx, 0.25 * ay + 0.75 * by))]
+        p = cut if closed else [p[0], *cut, p[-1]]
+    return p
 
 
 def cubic_point(seg: Segment, t: np.ndarray | float) -> np.ndarray:
@@ -80,6 +82,3 @@ def flatten_cubic(seg: Segment, steps: int) -> np.ndarray:
     """``steps`` points along the cubic, excluding its start (so contours chain without repeats)."""
     return cubic_point(seg, np.linspace(0.0, 1.0, steps + 1)[1:])
 
-
-def _t(v: np.ndarray) -> Point:
-    return (float(v[0]), float(v[1]))

@@ -141,13 +141,15 @@ class LidBounds:
         order = np.argsort(pts[:, 0], kind="stable")
         return pts[order, 0], pts[order, 1]
 
-    def clamp(self, p: Point) -> Point:
-        """``p`` pulled inside the lids."""
+    def clamp(self, points: Sequence[Point]) -> list[Point]:
+        """``points`` pulled inside the lids."""
         lo, hi = self._x_range
-        x = min(max(p[0], lo), hi)
-        y_up = float(np.interp(x, *self._upper))
-        y_down = float(np.interp(x, *self._lower))
-        return (x, min(max(p[1], min(y_up, y_down)), max(y_up, y_down)))
+        p = np.asarray(points, dtype=float)
+        x = np.minimum(np.maximum(p[:, 0], lo), hi)
+        y_up = np.interp(x, *self._upper)
+        y_down = np.interp(x, *self._lower)
+        y = np.minimum(np.maximum(p[:, 1], np.minimum(y_up, y_down)), np.maximum(y_up, y_down))
+        return list(zip(x.tolist(), y.tolist()))
 
 
 def teeth_depth(pts: Mapping[str, Point]) -> float:

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from ..contracts import Shape
 from ..geometry import Affine
 from ..model.facemodel import PartStyle
-from .pens import Pen, RecordingPen, TransformPen
+from .pens import Pen, RecordingPen
 
 
 @dataclass
@@ -49,8 +49,7 @@ class Painter:
 
     def _append(self, part: str, name: str, build: Callable[[Pen], None], fill: str | None, stroke: str | None,
                 width: float, through: Affine | None) -> None:
-        rec = RecordingPen()
-        transform = self.to_canvas if through is None else through.then(self.to_canvas)
-        build(TransformPen(rec, transform))
+        rec = RecordingPen(self.to_canvas if through is None else through.then(self.to_canvas))
+        build(rec)
         self.shapes.append(Shape(part=part, name=name, path=rec.recording(), fill=fill, stroke=stroke,
                                  stroke_width=width if stroke else 0.0))

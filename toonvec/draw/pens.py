@@ -31,19 +31,28 @@ class Pen(Protocol):
 
 
 class RecordingPen:
-    """Records pen calls as plain data."""
+    """Records pen calls as plain data, each point mapped through ``transform`` first if given
+    (what a :class:`TransformPen` in front would do, without a second call per point)."""
 
-    def __init__(self) -> None:
+    def __init__(self, transform: Affine | None = None) -> None:
         self._ops: list[PathOp] = []
+        t = transform or Affine()
+        self._m = (t.a, t.b, t.c, t.d, t.e, t.f)
+
+    def _pt(self, p: Point) -> Point:
+        a, b, c, d, e, f = self._m
+        x, y = p
+        return (float(a * x + c * y + e), float(b * x + d * y + f))
 
     def move_to(self, p: Point) -> None:
-        self._ops.append(PathOp(Op.MOVE_TO, (_pt(p),)))
+        self._ops.append(PathOp(Op.MOVE_TO, (self._pt(p),)))
 
     def line_to(self, p: Point) -> None:
-        self._ops.append(PathOp(Op.LINE_TO, (_pt(p),)))
+        self._ops.append(PathOp(Op.LINE_TO, (self._pt(p),)))
 
     def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
-        self._ops.append(PathOp(Op.CURVE_TO, (_pt(c1), _pt(c2), _pt(p))))
+        pt = self._pt
+        self._ops.append(PathOp(Op.CURVE_TO, (pt(c1), pt(c2), pt(p))))
 
     def close_path(self) -> None:
         self._ops.append(PathOp(Op.CLOSE_PATH))
@@ -95,6 +104,3 @@ def transformed(recording: Recording, transform: Affine) -> Recording:
     replay(recording, TransformPen(pen, transform))
     return pen.recording()
 
-
-def _pt(p: Point) -> Point:
-    return (float(p[0]), float(p[1]))

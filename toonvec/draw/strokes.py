@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
 from ..contracts import Point
 from .curves import Segment
 from .pens import Pen
@@ -36,9 +34,13 @@ def circle_segments(centre: Point, radius: float) -> list[Segment]:
     ]
 
 
-def clamped(segments: Sequence[Segment], clamp: Callable[[Point], Point]) -> list[Segment]:
-    """Every end point and handle passed through ``clamp`` (a curve stays in the hull of its points)."""
-    return [tuple(clamp(p) for p in seg) for seg in segments]  # type: ignore[misc]
+def clamped(segments: Sequence[Segment], clamp: Callable[[Sequence[Point]], list[Point]]) -> list[Segment]:
+    """Every end point and handle passed through ``clamp`` (a curve stays in the hull of its points).
+
+    ``clamp`` takes all the points at once (one vectorised call instead of one per point).
+    """
+    flat = clamp([p for seg in segments for p in seg])
+    return [tuple(flat[i : i + 4]) for i in range(0, len(flat), 4)]  # type: ignore[misc]
 
 
 def draw_segments(pen: Pen, segments: Sequence[Segment], *, closed: bool) -> None:
@@ -83,17 +85,17 @@ def tapered(pen: Pen, segments: Sequence[Segment], width: float, *, start: float
     pen.close_path()
 
 
-def _normal(p0: Point, c1: Point, c2: Point, p1: Point, end: int) -> np.ndarray:
+def _normal(p0: Point, c1: Point, c2: Point, p1: Point, end: int) -> Point:
     """Unit normal (left of the direction of travel) at one end of a cubic."""
     a, b = (p0, c1) if end == 0 else (c2, p1)
-    d = np.subtract(b, a)
-    if math.hypot(*d) < 1e-9:  # a handle on its end point: use the chord
-        d = np.subtract(p1, p0)
-    length = math.hypot(*d)
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    if math.hypot(dx, dy) < 1e-9:  # a handle on its end point: use the chord
+        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+    length = math.hypot(dx, dy)
     if length < 1e-9:
-        return np.array([0.0, 0.0])
-    return np.array([-d[1], d[0]]) / length
+        return (0.0, 0.0)
+    return (-dy / length, dx / length)
 
 
-def _off(p: Point, normal: np.ndarray, distance: float) -> Point:
-    return (float(p[0] + normal[0] * distance), float(p[1] + normal[1] * distance))
+def _off(p: Point, normal: Point, distance: float) -> Point:
+    return (p[0] + normal[0] * distance, p[1] + normal[1] * distance)
