@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import stat
+from collections.abc import Callable
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -24,10 +25,12 @@ def _refuse_constant(name: str) -> Any:
     raise ValueError(f"{name} is not a number JSON allows")
 
 
-def parse_json(text: str | bytes, *, source: str, error: type[ToonvecError]) -> Any:
-    """Parse JSON text, raising ``error`` (naming ``source``) for anything malformed."""
+def parse_json(text: str | bytes, *, source: str, error: type[ToonvecError],
+               object_hook: Callable[[dict[str, Any]], Any] | None = None) -> Any:
+    """Parse JSON text, raising ``error`` (naming ``source``) for anything malformed;
+    ``object_hook`` (as for :func:`json.loads`) may replace each object as it is parsed."""
     try:
-        return json.loads(text, parse_constant=_refuse_constant)
+        return json.loads(text, parse_constant=_refuse_constant, object_hook=object_hook)
     except RecursionError:
         raise error("nested too deeply to be a valid file", path=source) from None
     except UnicodeDecodeError as exc:

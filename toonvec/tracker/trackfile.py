@@ -5,7 +5,8 @@ the target folder, renamed into place when complete (:func:`toonvec.atomic.atomi
 track is ever left. Reading treats the file as untrusted: its size is bounded before parsing,
 NaN/Infinity are refused, deep nesting is caught, the schema bounds every array and number,
 and frames must come in order. Every problem is a :class:`TrackError` naming the file and the
-field.
+field. Each frame is checked and packed as it is parsed (:mod:`toonvec.tracker.packed`), so a
+36,000-frame track is held in about 70 MB, never as the 530 MB of its JSON objects.
 
 Numbers are rounded on writing (points to 1/1000 px, angles to 1/1000 degree; times are kept
 exactly, they are the container's): far below the
@@ -22,12 +23,15 @@ import math
 import os
 from typing import Any
 
+import jsonschema
+
 from toonvec.atomic import atomic_path
 from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
-from toonvec.jsonio import read_json, validate
+from toonvec.jsonio import load_schema, parse_json, read_bounded, validate
 from toonvec.tracker.names import POINT_NAMES
+from toonvec.tracker.packed import NamedPoints, PackedPoints, offsets
 
 SCHEMA = "track.schema.json"
 FORMAT = "toonvec-track"
@@ -92,41 +96,41 @@ def save_track(track: Track, path: str | os.PathLike[str]) -> None:
         tmp.write_text(text + "\n", encoding="utf-8")
 
 
-def _point(value: list[float]) -> tuple[float, float]:
-    return (float(value[0]), float(value[1]))
+#: Where each named point sits in a frame's packed points (one mapping shared by every frame).
+OFFSETS = offsets(POINT_NAMES)
+#: What stands in for a frame already read when the rest of the document is checked.
+_READ = {"index": 0, "time": 0, "found": False}
 
 
-def track_from_json(document: Any, *, source: str, release: bool = False) -> Track:
-    """A Track from a parsed track document; validates it first.
+def _observation(item: dict[str, Any]) -> Observation:
+    """The Observation of one valid frame, its points packed (:mod:`toonvec.tracker.packed`)."""
+    index, time = int(item["index"]), float(item["time"])
+    if not item["found"]:
+        return Observation.missing(index, time)
+    return Observation(
+        index, time, True, NamedPoints.of(OFFSETS, item["points"]), PackedPoints.of(item["landmarks"]),
+        float(item["yaw"]), float(item["pitch"]), float(item["roll"]), float(item["confidence"]),
+        float(item.get("exposure", 0.0)), eye_contrast=float(item.get("eye_contrast", 0.0)),
+    )
 
-    ``release`` empties the document's frames as they are read, so a long track is never held
-    twice (its numbers as JSON lists and as tuples, which would double its memory).
-    """
+
+def track_from_json(document: Any, *, source: str) -> Track:
+    """A Track from a parsed track document; validates it first."""
     validate(document, SCHEMA, source=source, error=TrackError)
-    frames: list[Observation] = []
+    return _track(document, [_observation(item) for item in document["frames"]], source)
+
+
+def _track(document: dict[str, Any], frames: list[Observation], source: str) -> Track:
+    """The Track of a valid document whose frames have been read into ``frames``; frames must
+    come in order."""
     previous_index, previous_time = -1, -math.inf
-    items = document["frames"]
-    for i in range(len(items)):
-        item = items[i]
-        if release:  # let go of the frame's JSON once it is an Observation
-            items[i] = None
-        index, time = int(item["index"]), float(item["time"])
-        if index <= previous_index:
-            raise TrackError(f"field frames/{i}/index: {index} does not follow {previous_index}", path=source)
-        if time < previous_time:
-            raise TrackError(f"field frames/{i}/time: {time} comes before the previous frame's {previous_time}",
+    for i, obs in enumerate(frames):
+        if obs.index <= previous_index:
+            raise TrackError(f"field frames/{i}/index: {obs.index} does not follow {previous_index}", path=source)
+        if obs.time < previous_time:
+            raise TrackError(f"field frames/{i}/time: {obs.time} comes before the previous frame's {previous_time}",
                              path=source)
-        previous_index, previous_time = index, time
-        if not item["found"]:
-            frames.append(Observation.missing(index, time))
-            continue
-        frames.append(Observation(
-            index, time, True,
-            {name: _point(item["points"][name]) for name in POINT_NAMES},
-            tuple(_point(p) for p in item["landmarks"]),
-            float(item["yaw"]), float(item["pitch"]), float(item["roll"]), float(item["confidence"]),
-            float(item.get("exposure", 0.0)), eye_contrast=float(item.get("eye_contrast", 0.0)),
-        ))
+        previous_index, previous_time = obs.index, obs.time
     clip = document["clip"]
     info = ClipInfo(str(clip["path"]), int(clip["width"]), int(clip["height"]), float(clip["fps"]),
                     int(clip["frame_count"]))
@@ -138,5 +142,25 @@ def track_from_json(document: Any, *, source: str, release: bool = False) -> Tra
 def load_track(path: str | os.PathLike[str]) -> Track:
     """Read and check a track file; any problem is a TrackError naming the file and field."""
     source = os.fspath(path)
-    document = read_json(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
-    return track_from_json(document, source=source, release=True)
+    frame = jsonschema.Draft202012Validator(load_schema(SCHEMA)["properties"]["frames"]["items"])
+
+    def read_frame(item: dict[str, Any]) -> Any:
+        # Each frame is checked and packed as soon as it is parsed, so the document's frames
+        # never exist as JSON lists (15 KB a frame): a frame-like object anywhere else, or an
+        # invalid frame, stays as it is and the document's check below names it.
+        return _observation(item) if "found" in item and frame.is_valid(item) else item
+
+    data = read_bounded(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
+    document = parse_json(data, source=source, error=TrackError, object_hook=read_frame)
+    del data
+    items = document.get("frames") if isinstance(document, dict) else None
+    if not isinstance(items, list):
+        validate(document, SCHEMA, source=source, error=TrackError)  # refuses it, naming what is wrong
+        raise TrackError("field frames: not a list of frames", path=source)  # (not reached)
+    frames = [item for item in items if isinstance(item, Observation)]
+    # The rest of the document is checked with a valid stand-in for each frame already read.
+    validate({**document, "frames": [_READ if isinstance(item, Observation) else item for item in items]},
+             SCHEMA, source=source, error=TrackError)
+    if len(frames) != len(items):  # the check passed, so the frames left as objects are valid too
+        frames = [item if isinstance(item, Observation) else _observation(item) for item in items]
+    return _track(document, frames, source)
