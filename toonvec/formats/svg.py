@@ -1,17 +1,20 @@
 """Static SVG: one labelled group per face part, true cubic ``C`` commands.
 
-Written with lxml rather than svgwrite: lxml escapes every attribute and text
-node itself, needs no monkey-patching of the standard library (svgwrite
-patches its XML serializer at import and is no longer maintained), and is
-what the project already uses to parse SVG safely. Output is deterministic:
-ids come from part and shape names, numbers from one formatter.
+Written as text by a small serialiser of its own rather than an XML tree, so the animated SVG
+can stream a long clip (one shape at a time) instead of holding its whole tree and then its
+whole text (2 GB at 36,000 frames). The output is what lxml's pretty printer wrote before,
+byte for byte: two spaces an indentation level, attributes in the order given, every attribute
+and text node escaped here (``&``, ``<``, ``>``, quotes and line breaks in attributes), and a
+string that XML cannot hold (control characters) refused, as lxml refused it. Output is
+deterministic: ids come from part and shape names, numbers from one formatter.
 """
 
 from __future__ import annotations
 
+import re
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
-
-from lxml import etree
 
 from ..atomic import write_bytes_atomic
 from ..contracts import Drawing, Gradient, Point, Recording, Shape
@@ -19,15 +22,63 @@ from ..draw.pens import replay
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
-NSMAP = {None: SVG_NS, "inkscape": INKSCAPE_NS}
 #: Decimal places of coordinates: 1/100 px is far below what any screen shows.
 PLACES = 2
+XML_DECLARATION = "<?xml version='1.0' encoding='UTF-8'?>\n"
+#: A string XML 1.0 can hold: its characters are all in the spec's ``Char`` production.
+_XML_TEXT = re.compile("[\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]*")
+_ATTRIBUTE_ESCAPES = (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ('"', "&quot;"),
+                      ("\n", "&#10;"), ("\r", "&#13;"), ("\t", "&#9;"))
+_TEXT_ESCAPES = (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ("\r", "&#13;"))
 
 
 def fmt(value: float, places: int = PLACES) -> str:
     """The one number formatter: fixed places, no trailing zeros, never ``-0``."""
     text = f"{value:.{places}f}".rstrip("0").rstrip(".")
     return "0" if text in ("-0", "") else text
+
+
+def _escape(text: str, escapes: tuple[tuple[str, str], ...]) -> str:
+    if _XML_TEXT.fullmatch(text) is None:
+        raise ValueError("All strings must be XML compatible: Unicode or ASCII, no NULL bytes or control characters")
+    for char, entity in escapes:
+        if char in text:
+            text = text.replace(char, entity)
+    return text
+
+
+@dataclass(frozen=True, slots=True)
+class Element:
+    """One element to write: a tag (``prefix:name`` for Inkscape's), attributes in order, and
+    either children or text."""
+
+    tag: str
+    attrs: Mapping[str, str]
+    children: tuple[Element, ...] = ()
+    text: str | None = None
+
+
+def start_tag(tag: str, attrs: Mapping[str, str], depth: int, *, empty: bool = False) -> str:
+    """The line opening an element at ``depth`` (``empty``: one that closes itself)."""
+    written = "".join(f' {name}="{_escape(value, _ATTRIBUTE_ESCAPES)}"' for name, value in attrs.items())
+    return f"{'  ' * depth}<{tag}{written}{'/' if empty else ''}>\n"
+
+
+def end_tag(tag: str, depth: int) -> str:
+    return f"{'  ' * depth}</{tag}>\n"
+
+
+def xml_lines(element: Element, depth: int) -> Iterator[str]:
+    """``element`` as indented lines of XML."""
+    if element.text is not None:
+        yield f"{start_tag(element.tag, element.attrs, depth)[:-1]}{_escape(element.text, _TEXT_ESCAPES)}</{element.tag}>\n"
+    elif element.children:
+        yield start_tag(element.tag, element.attrs, depth)
+        for child in element.children:
+            yield from xml_lines(child, depth + 1)
+        yield end_tag(element.tag, depth)
+    else:
+        yield start_tag(element.tag, element.attrs, depth, empty=True)
 
 
 class PathDataPen:
@@ -70,7 +121,7 @@ def shape_attributes(shape: Shape) -> dict[str, str]:
     if shape.opacity < 1:
         attrs["opacity"] = fmt(shape.opacity, 3)
     if shape.label:
-        attrs[f"{{{INKSCAPE_NS}}}label"] = shape.label
+        attrs["inkscape:label"] = shape.label
     if shape.stroke and shape.stroke_width > 0:
         attrs.update(
             {
@@ -87,8 +138,9 @@ def _paint(shape: Shape, kind: str, gradient: Gradient | None) -> str:
     return f"url(#{shape.name}-{kind}-gradient)" if gradient is not None else str(getattr(shape, kind))
 
 
-def paint_servers(parent: etree._Element, shape: Shape) -> None:
+def paint_servers(shape: Shape) -> list[Element]:
     """The gradients a shape paints with, as elements its ``url(#...)`` finds (put before it)."""
+    servers = []
     for kind, gradient in (("fill", shape.fill_gradient), ("stroke", shape.stroke_gradient)):
         if gradient is None or (kind == "fill" and not shape.fill) or (kind == "stroke" and not shape.stroke):
             continue
@@ -97,40 +149,29 @@ def paint_servers(parent: etree._Element, shape: Shape) -> None:
             tag, coords = "linearGradient", {"x1": sx, "y1": sy, "x2": ex, "y2": ey}
         else:
             tag, coords = "radialGradient", {"cx": sx, "cy": sy, "r": ((ex - sx) ** 2 + (ey - sy) ** 2) ** 0.5}
-        element = etree.SubElement(parent, f"{{{SVG_NS}}}{tag}", attrib={
-            "id": f"{shape.name}-{kind}-gradient", "gradientUnits": "userSpaceOnUse",
-            **{k: fmt(v, 3) for k, v in coords.items()}})
+        stops = []
         for offset, colour, opacity in gradient.stops:
             stop = {"offset": fmt(offset, 4), "stop-color": colour}
             if opacity < 1:
                 stop["stop-opacity"] = fmt(opacity, 3)
-            etree.SubElement(element, f"{{{SVG_NS}}}stop", attrib=stop)
+            stops.append(Element("stop", stop))
+        attrs = {"id": f"{shape.name}-{kind}-gradient", "gradientUnits": "userSpaceOnUse",
+                 **{k: fmt(v, 3) for k, v in coords.items()}}
+        servers.append(Element(tag, attrs, tuple(stops)))
+    return servers
 
 
-def svg_root(drawing: Drawing) -> etree._Element:
-    """The ``<svg>`` element with its title, sized to the drawing."""
-    root = etree.Element(
-        f"{{{SVG_NS}}}svg",
-        nsmap=NSMAP,
-        attrib={
-            "width": str(drawing.width),
-            "height": str(drawing.height),
-            "viewBox": f"0 0 {drawing.width} {drawing.height}",
-            "version": "1.1",
-        },
-    )
-    if drawing.title:
-        etree.SubElement(root, f"{{{SVG_NS}}}title").text = f"toonvec: {drawing.title}"
-    return root
+def svg_start(drawing: Drawing) -> str:
+    """The declaration, the ``<svg>`` start tag sized to the drawing, and its title."""
+    attrs = {"xmlns": SVG_NS, "xmlns:inkscape": INKSCAPE_NS, "width": str(drawing.width),
+             "height": str(drawing.height), "viewBox": f"0 0 {drawing.width} {drawing.height}", "version": "1.1"}
+    title = "".join(xml_lines(Element("title", {}, text=f"toonvec: {drawing.title}"), 1)) if drawing.title else ""
+    return XML_DECLARATION + start_tag("svg", attrs, 0) + title
 
 
-def part_group(parent: etree._Element, part: str) -> etree._Element:
+def part_attributes(part: str) -> dict[str, str]:
     """A group that vector editors (Inkscape, Illustrator via id) show as a named layer."""
-    return etree.SubElement(
-        parent,
-        f"{{{SVG_NS}}}g",
-        attrib={"id": part, f"{{{INKSCAPE_NS}}}groupmode": "layer", f"{{{INKSCAPE_NS}}}label": part},
-    )
+    return {"id": part, "inkscape:groupmode": "layer", "inkscape:label": part}
 
 
 def rotate_value(angle: float, pivot: tuple[float, float]) -> str:
@@ -138,27 +179,23 @@ def rotate_value(angle: float, pivot: tuple[float, float]) -> str:
     return f"{fmt(angle, 3)} {fmt(pivot[0], 3)} {fmt(pivot[1], 3)}"
 
 
-def head_group(root: etree._Element, drawing: Drawing) -> etree._Element:
+def head_attributes(drawing: Drawing) -> dict[str, str]:
     """The group that holds every part and carries the head's roll."""
-    head = etree.SubElement(root, f"{{{SVG_NS}}}g", attrib={"id": "head"})
+    attrs = {"id": "head"}
     if drawing.rotation:
-        head.set("transform", f"rotate({rotate_value(drawing.rotation, drawing.pivot)})")
-    return head
+        attrs["transform"] = f"rotate({rotate_value(drawing.rotation, drawing.pivot)})"
+    return attrs
 
 
 def drawing_to_svg(drawing: Drawing) -> bytes:
     """The drawing as a standalone SVG document."""
-    root = svg_root(drawing)
-    head = head_group(root, drawing)
-    groups: dict[str, etree._Element] = {}
+    parts: dict[str, list[Element]] = {}  # a part split by another part is still one group
     for shape in drawing.shapes:
-        group = groups.get(shape.part)
-        if group is None:
-            group = groups[shape.part] = part_group(head, shape.part)
         attrs = {"id": shape.name, "d": path_data(shape.path), **shape_attributes(shape)}
-        paint_servers(group, shape)
-        etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+        parts.setdefault(shape.part, []).extend([*paint_servers(shape), Element("path", attrs)])
+    groups = tuple(Element("g", part_attributes(part), tuple(members)) for part, members in parts.items())
+    head = "".join(xml_lines(Element("g", head_attributes(drawing), groups), 1))
+    return (svg_start(drawing) + head + end_tag("svg", 0)).encode("utf-8")
 
 
 def write_svg(drawing: Drawing, path: str | Path) -> None:

@@ -8,27 +8,30 @@ interpolate rather than jump. The base ``d`` is frame 0, what renderers
 without SMIL (resvg, CairoSVG, Inkscape) draw. Timing follows FORMATS.md
 section 4: keyTime = frame / frame count, ``dur`` = frame count / fps, and the
 last value is repeated at keyTime 1. Nothing external, no script: the file
-plays inside ``<img>`` too.
+plays inside ``<img>`` too. The document is written as it is made, one shape at a time
+(:func:`animated_svg_text`), so a long clip's SVG is never held whole.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
-
-from lxml import etree
 
 from ..contracts import Animation, Drawing, ExportReport, ProgressCallback
 from .plan import KeyframeOptions, KeyframePlan, ShapeKeys, export_plan, part_runs
 from .svg import (
-    SVG_NS,
+    Element,
     PathDataPen,
+    end_tag,
     fmt,
-    head_group,
+    head_attributes,
     paint_servers,
-    part_group,
+    part_attributes,
     rotate_value,
     shape_attributes,
-    svg_root,
+    start_tag,
+    svg_start,
+    xml_lines,
 )
 from .tracks import draw_contours
 
@@ -51,58 +54,75 @@ def key_times(frames: tuple[float, ...], frame_count: int) -> list[float]:
     return times
 
 
-def _animate(
-    parent: etree._Element, tag: str, attrib: dict[str, str], frames: tuple[float, ...], values: list[str], frame_count: int
-) -> None:
-    """A SMIL animation of ``parent`` through ``values`` at the kept ``frames`` (the last value held to the end)."""
+def _animate(tag: str, attrib: dict[str, str], frames: tuple[float, ...], values: list[str], frame_count: int) -> Element:
+    """A SMIL animation through ``values`` at the kept ``frames`` (the last value held to the end)."""
     times = key_times(frames, frame_count)
     held = values + [values[-1]] * (len(times) - len(values))
     keyed = {"keyTimes": ";".join(fmt(t, TIME_PLACES) for t in times), "values": ";".join(held)}
-    etree.SubElement(parent, f"{{{SVG_NS}}}{tag}", attrib={**attrib, **keyed})
+    return Element(tag, {**attrib, **keyed})
 
 
-def _animate_opacity(element: etree._Element, keys: ShapeKeys, timing: dict[str, str], frame_count: int) -> None:
+def _animate_opacity(keys: ShapeKeys, timing: dict[str, str], frame_count: int) -> list[Element]:
     """A shape shown and hidden in turns (an artist's blink layer, mouth shapes): discrete opacity steps."""
     steps = keys.track.opacity_steps()
-    if len(steps) > 1:
-        # Each step begins half a frame early, so a player seeking to the frame's time (rounded
-        # either way) lands inside it: a discrete animation has no in-between to forgive it.
-        frames = tuple(max(f - 0.5, 0.0) for f, _ in steps)
-        values = [fmt(v, 3) for _, v in steps]
-        what = {"attributeName": "opacity", **timing, "calcMode": "discrete"}
-        _animate(element, "animate", what, frames, values, frame_count)
+    if len(steps) <= 1:
+        return []
+    # Each step begins half a frame early, so a player seeking to the frame's time (rounded
+    # either way) lands inside it: a discrete animation has no in-between to forgive it.
+    frames = tuple(max(f - 0.5, 0.0) for f, _ in steps)
+    values = [fmt(v, 3) for _, v in steps]
+    what = {"attributeName": "opacity", **timing, "calcMode": "discrete"}
+    return [_animate("animate", what, frames, values, frame_count)]
 
 
-def animated_svg(plan: KeyframePlan) -> bytes:
-    """The plan as one SVG document (deterministic: same plan, same bytes); paths morph, so a
-    plan whose shapes move through transforms (``motion=True``) is refused."""
+def animated_svg_text(plan: KeyframePlan) -> Iterator[str]:
+    """The plan as one SVG document, in pieces as it is made (deterministic: same plan, same
+    text); paths morph, so a plan whose shapes move through transforms (``motion=True``) is refused."""
     if any(keys.motion is not None for keys in plan.shapes):
         raise ValueError("the animated SVG morphs paths: plan its keyframes with motion=False")
     tracks = plan.tracks
     roll = plan.rotation
+    count = tracks.frame_count
     first = Drawing(tracks.width, tracks.height, (), tracks.title, float(roll.values[0]), tracks.pivot)
-    root = svg_root(first)
-    head = head_group(root, first)
-    dur = fmt(tracks.frame_count / tracks.fps, TIME_PLACES)
+    yield svg_start(first)
+    head = head_attributes(first)
+    dur = fmt(count / tracks.fps, TIME_PLACES)
     timing = {"dur": f"{dur}s", "repeatCount": "indefinite", "fill": "freeze", "calcMode": "linear"}
-    if not roll.static:
-        angles = [rotate_value(float(v), tracks.pivot) for v in roll.values]
-        head.set("transform", f"rotate({angles[0]})")
-        what = {"attributeName": "transform", "type": "rotate"}
-        _animate(head, "animateTransform", {**what, **timing}, roll.frames, angles, tracks.frame_count)
-    for part, members in part_runs(plan.shapes):
-        group = part_group(head, part)
-        for keys in members:
-            shape = keys.track.shape
-            values = [keyframe_path_data(keys, k, plan.places) for k in range(len(keys.frames))]
-            attrs = {"id": shape.name, "d": values[0], **shape_attributes(shape)}
-            paint_servers(group, shape)
-            element = etree.SubElement(group, f"{{{SVG_NS}}}path", attrib=attrs)
-            _animate_opacity(element, keys, timing, tracks.frame_count)
-            if keys.static:
-                continue
-            _animate(element, "animate", {"attributeName": "d", **timing}, keys.frames, values, tracks.frame_count)
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    if roll.static and not plan.shapes:
+        yield start_tag("g", head, 1, empty=True)
+    else:
+        if not roll.static:
+            angles = [rotate_value(float(v), tracks.pivot) for v in roll.values]
+            head["transform"] = f"rotate({angles[0]})"
+        yield start_tag("g", head, 1)
+        if not roll.static:
+            what = {"attributeName": "transform", "type": "rotate", **timing}
+            yield from xml_lines(_animate("animateTransform", what, roll.frames, angles, count), 2)
+        for part, members in part_runs(plan.shapes):
+            yield start_tag("g", part_attributes(part), 2)
+            for keys in members:
+                yield from _shape_lines(keys, plan.places, timing, count)
+            yield end_tag("g", 2)
+        yield end_tag("g", 1)
+    yield end_tag("svg", 0)
+
+
+def _shape_lines(keys: ShapeKeys, places: int, timing: dict[str, str], frame_count: int) -> Iterator[str]:
+    """One shape's gradients and its path, with its animations."""
+    shape = keys.track.shape
+    values = [keyframe_path_data(keys, k, places) for k in range(len(keys.frames))]
+    animations = _animate_opacity(keys, timing, frame_count)
+    if not keys.static:
+        animations.append(_animate("animate", {"attributeName": "d", **timing}, keys.frames, values, frame_count))
+    for server in paint_servers(shape):
+        yield from xml_lines(server, 3)
+    path = {"id": shape.name, "d": values[0], **shape_attributes(shape)}
+    yield from xml_lines(Element("path", path, tuple(animations)), 3)
+
+
+def animated_svg(plan: KeyframePlan) -> bytes:
+    """The whole document of :func:`animated_svg_text` (for a page that inlines it)."""
+    return "".join(animated_svg_text(plan)).encode("utf-8")
 
 
 def export_svg_anim(
@@ -111,5 +131,6 @@ def export_svg_anim(
     options: KeyframeOptions | None = None,
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
-    """Write ``animation`` as one SMIL-animated SVG; keyframes within ``options.tolerance`` px are dropped."""
-    return export_plan(animation, path, options, progress, format="svg", encode=animated_svg)
+    """Write ``animation`` as one SMIL-animated SVG, as it is made; keyframes within
+    ``options.tolerance`` px are dropped."""
+    return export_plan(animation, path, options, progress, format="svg", encode=animated_svg_text)
