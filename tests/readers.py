@@ -1,7 +1,7 @@
 """Independent readers of what the exporters write, for the tests.
 
 They decode a Lottie document or an animated SVG the way the formats define
-it (linear keyframes, tangents relative to vertices, earlier Lottie items on
+it (linear or eased keyframes, tangents relative to vertices, earlier Lottie items on
 top, SMIL keyTimes) back into a :class:`Drawing`, without using the
 exporters' code, so the tests can check that the numbers in a file mean the
 geometry we claim, and render that geometry with the OpenCV reference.
@@ -21,8 +21,25 @@ from toonvec.draw.pens import RecordingPen
 SVG = "{http://www.w3.org/2000/svg}"
 
 
+def _first(value) -> float:
+    return float(value[0] if isinstance(value, list) else value)
+
+
+def eased(key: dict, t: float) -> float:
+    """The progress a keyframe's easing (``o`` and ``i``, a cubic Bezier timing curve from (0, 0)
+    through (o.x, o.y) and (i.x, i.y) to (1, 1)) gives at time share ``t``: x(u) = t is solved
+    for u as a polynomial's real root in 0..1 (numpy's companion-matrix roots), then y(u)."""
+    x1, y1, x2, y2 = _first(key["o"]["x"]), _first(key["o"]["y"]), _first(key["i"]["x"]), _first(key["i"]["y"])
+    if (x1, y1, x2, y2) == (0.0, 0.0, 1.0, 1.0) or t <= 0.0 or t >= 1.0:
+        return t
+    # x(u) = 3(1-u)^2 u x1 + 3(1-u) u^2 x2 + u^3, in powers of u.
+    roots = np.roots([1 + 3 * x1 - 3 * x2, 3 * x2 - 6 * x1, 3 * x1, -t])
+    u = min((r.real for r in roots if abs(r.imag) < 1e-9 and -1e-9 <= r.real <= 1 + 1e-9), key=lambda r: abs(r - t))
+    return 3 * (1 - u) ** 2 * u * y1 + 3 * (1 - u) * u**2 * y2 + u**3
+
+
 def _lerp_keyframes(prop: dict, frame: float):
-    """A property's value at ``frame``: static, or linear between keyframes (last value held)."""
+    """A property's value at ``frame``: static, or eased between keyframes (last value held)."""
     if not prop["a"]:
         return prop["k"]
     keys = prop["k"]
@@ -30,7 +47,7 @@ def _lerp_keyframes(prop: dict, frame: float):
         return keys[0]["s"][0]
     for a, b in itertools.pairwise(keys):
         if a["t"] <= frame < b["t"]:
-            t = (frame - a["t"]) / (b["t"] - a["t"])
+            t = eased(a, (frame - a["t"]) / (b["t"] - a["t"]))
             return {
                 "c": a["s"][0]["c"],
                 **{k: (1 - t) * np.asarray(a["s"][0][k], float) + t * np.asarray(b["s"][0][k], float) for k in "vio"},

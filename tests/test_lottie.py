@@ -166,12 +166,23 @@ def test_keyframes_easing_and_constant_vertex_counts(exported):
             assert keys[0]["t"] == 0 and keys[-1]["t"] == FRAMES - 1
             assert [k["t"] for k in keys] == sorted({k["t"] for k in keys})
             for k in keys[:-1]:
-                assert k["o"] == {"x": 0, "y": 0} and k["i"] == {"x": 1, "y": 1}, name
+                assert set(k["o"]) == set(k["i"]) == {"x", "y"}, name
+                assert 0 <= k["o"]["x"] <= 1 and 0 <= k["i"]["x"] <= 1, name  # time stays in the span
                 assert "h" not in k
             assert set(keys[-1]) == {"t", "s"}
             counts = {len(k["s"][0][field]) for k in keys for field in "vio"}
             assert len(counts) == 1, f"{name}: vertex counts {counts}"
             assert {k["s"][0]["c"] for k in keys} == {keys[0]["s"][0]["c"]}
+
+
+def test_spans_are_linear_or_eased(exported):
+    """Linear where a line fits; an eased span somewhere in the default file (a mouth that opens
+    and settles), each of the timing curves a plain number pair."""
+    _, doc, _ = exported["default"]
+    easings = {(k["o"]["x"], k["o"]["y"], k["i"]["x"], k["i"]["y"])
+               for _, sh in _paths(doc) if sh["ks"]["a"] for k in sh["ks"]["k"][:-1]}
+    assert (0, 0, 1, 1) in easings and len(easings) > 1
+    assert all(isinstance(v, (int, float)) for e in easings for v in e)
 
 
 def test_closed_contours_drop_the_repeated_vertex(exported):
@@ -213,7 +224,8 @@ def test_geometry_stays_within_the_tolerance(exported, exact):
         report, doc, _ = exported[name]
         worst = max(_deviation(exact[f], lottie_drawing(doc, f)) for f in range(FRAMES))
         assert worst <= tol + 1e-9
-        assert report.max_error == pytest.approx(worst, abs=1e-6)
+        # The planner measures against the drawings as held for export (float32: within 3e-5 px).
+        assert report.max_error == pytest.approx(worst, abs=1e-4)
 
 
 def test_keyframes_are_reduced(exported):

@@ -162,4 +162,5 @@ def export_lottie_html(animation: Animation, path: str | Path, options: LottiePa
         raise ExportError("a lottie-html page needs the URL of lottie-web's player (--player-url)", path=path)
     src = _sound_source(animation, options, Path(path))
     return export_plan(animation, path, KeyframeOptions(options.tolerance), progress, format="lottie-html",
-                       encode=lambda plan: lottie_page(plan, animation, src, options.player_url), motion=True)
+                       encode=lambda plan: lottie_page(plan, animation, src, options.player_url), motion=True,
+                       easing=True)

@@ -38,6 +38,7 @@ from .lottie_objects import (
 )
 from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
+from .reduction import rounded
 from .tracks import ShapeTrack, split_contours
 
 #: Decimal places of the head's pivot: it is written once, so keep it exact.
@@ -54,8 +55,8 @@ def _beziers(keys: ShapeKeys, index: int, places: int) -> list[Bezier]:
             Bezier(
                 closed=layout.closed,
                 vertices=v,
-                in_tangents=np.round(i - v, places) + 0.0,
-                out_tangents=np.round(o - v, places) + 0.0,
+                in_tangents=rounded(i - v, places),
+                out_tangents=rounded(o - v, places),
             )
         )
     return out
@@ -70,7 +71,7 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
         if keys.static:
             prop: Static | Animated = Static(value=per_key[0][c])
         else:
-            prop = keyframes(keys.frames, [[per_key[k][c]] for k in range(len(keys.frames))])
+            prop = keyframes(keys.frames, [[per_key[k][c]] for k in range(len(keys.frames))], keys.easing)
         items.append(ShapePath(shape=prop))
     if shape.stroke and shape.stroke_width > 0:
         width = Static(value=round(shape.stroke_width, WIDTH_PLACES))
@@ -188,4 +189,4 @@ def export_lottie(
     progress: ProgressCallback | None = None,
 ) -> ExportReport:
     """Write ``animation`` as Lottie JSON; keyframes within ``options.tolerance`` px are dropped."""
-    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_text, motion=True)
+    return export_plan(animation, path, options, progress, format="lottie", encode=lottie_text, motion=True, easing=True)

@@ -20,6 +20,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .easing import EASINGS, LINEAR
+
 #: The bodymovin version written as ``v``: rlottie refuses a file without one.
 BODYMOVIN_VERSION = "5.7.0"
 #: Decimal places of colour channels: enough to give back the exact 8-bit value.
@@ -315,14 +317,19 @@ def colour(hex_colour: str) -> Static:
     return Static(value=(*rgb, 1))
 
 
-def keyframes(frames: Sequence[int], values: Sequence[Any]) -> Animated:
-    """Linear keyframes; every one but the last carries its easing (rlottie needs it)."""
+def keyframes(frames: Sequence[int], values: Sequence[Any], easing: Sequence[int] = ()) -> Animated:
+    """Keyframes, each span linear or eased by its curve in ``easing`` (indices into
+    :data:`.easing.EASINGS`); every keyframe but the last carries its span's easing (rlottie needs it)."""
     last = len(frames) - 1
-    return Animated(
-        keyframes=[
-            Keyframe(time=t, start=values[k])
-            if k == last
-            else Keyframe(time=t, start=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN)
-            for k, t in enumerate(frames)
-        ]
-    )
+    out = []
+    for k, t in enumerate(frames):
+        if k == last:
+            out.append(Keyframe(time=t, start=values[k]))
+            continue
+        curve = easing[k] if easing else LINEAR
+        if curve == LINEAR:
+            out.append(Keyframe(time=t, start=values[k], ease_out=LINEAR_OUT, ease_in=LINEAR_IN))
+        else:
+            x1, y1, x2, y2 = EASINGS[curve]
+            out.append(Keyframe(time=t, start=values[k], ease_out=Easing(x=x1, y=y1), ease_in=Easing(x=x2, y=y2)))
+    return Animated(keyframes=out)

@@ -18,11 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .reduction import CHUNK, Keys, interpolate, reduce_keyframes, rounding_error
+from .easing import LINEAR_ONLY
+from .reduction import CHUNK, MAX_PLACES, Keys, fit_keys, interpolate, reduce_keyframes, rounded, rounding_error
 
-#: Decimal places of the rotation (degrees) and the scale (percent): far finer than a pixel.
-ANGLE_PLACES = 3
-SCALE_PLACES = 3
+#: Share of a rotation's or a scale's budget its rounding may take: its decimal places are the
+#: fewest that keep within it (a brow's angle needs two, a pupil's scale one).
+ROUNDING_SHARE = 0.8
 #: The kinds of motion tried: translation; with rotation and uniform scale; with a scale per axis.
 KINDS = ("translate", "similarity", "stretch")
 #: Shares of a shape's budget given to the transform (the residual path gets the rest).
@@ -64,10 +65,10 @@ def path_cost(keys: Keys) -> int:
     return len(keys.frames) * (KEYFRAME_BYTES + NUMBER_BYTES * keys.values[0].size)
 
 
-def shown(motion: Motion | None, frames: tuple[int, ...], values: np.ndarray, count: int, start: int = 0) -> np.ndarray:
-    """The points a linear player draws at frames ``start``..``count``-1: the path's keyframes
-    through the transform (scale, then rotation, about the anchor; then the position)."""
-    local = interpolate(frames, values, count, start)
+def shown(motion: Motion | None, path: Keys, count: int, start: int = 0) -> np.ndarray:
+    """The points a player draws at frames ``start``..``count``-1: the ``path`` keyframes through
+    the transform (scale, then rotation, about the anchor; then the position)."""
+    local = interpolate(path.frames, path.values, count, start, path.easing)
     if motion is None:
         return local
     rel = local - np.asarray(motion.anchor)
@@ -125,8 +126,8 @@ def _local(points: np.ndarray, centre: np.ndarray, kind: str, mean: np.ndarray,
     return angle, scale, local
 
 
-def plan_motion(points: np.ndarray, budget: float, places: int, *, limit: float = np.inf,
-                only: tuple[str, float] | None = None) -> list[tuple[Motion, Keys]]:
+def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY, *,
+                limit: float = np.inf, only: tuple[str, float] | None = None, fit: bool = True) -> list[tuple[Motion, Keys]]:
     """Candidate (transform, residual keyframes) pairs for one shape: every kind and share (or
     ``only`` one), leaving out those whose transform alone costs ``limit`` or more.
 
@@ -135,7 +136,9 @@ def plan_motion(points: np.ndarray, budget: float, places: int, *, limit: float 
     with, so the two together give the frame back exactly. The position is the centroid.
     Budgets: the transform's share splits evenly over its properties (an angle error of e
     radians, or a scale error of e, moves a point by at most the shape's radius times e); the
-    residual gets the rest, shrunk by the largest scale, since the transform magnifies it.
+    residual gets the rest, shrunk by the largest scale, since the transform magnifies it. The
+    residual's spans may take ``easings``; the transform's are linear. ``fit`` fits the keyframes' values (:func:`.reduction.fit_keys`); without it they are the
+    samples' own, which is quicker and sizes a candidate nearly as well.
     """
     fine = places + 1
     count = len(points)
@@ -154,22 +157,36 @@ def plan_motion(points: np.ndarray, budget: float, places: int, *, limit: float 
             each = (share * budget - rounding_error(fine)) / parts
             if each <= 0:
                 continue
-            position = _keys(centre, np.ones(2), each, fine)
-            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, ANGLE_PLACES)
-            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, SCALE_PLACES)
+            position = _keys(centre, np.ones(2), each, fit, fine)
+            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, fit)
+            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, fit)
             motion = Motion(anchor, position, rotation, scaled, kind, share)
             if motion.cost() >= limit:
                 continue
-            frames = reduce_keyframes(local, (1.0 - share) * budget / stretch)
-            candidates.append((motion, Keys(frames, np.round(local[list(frames)], places) + 0.0)))
+            candidates.append((motion, _series_keys(local, (1.0 - share) * budget / stretch, places, fit, easings)))
         del local
     return candidates
 
 
-def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, places: int) -> Keys:
+def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, fit: bool, places: int | None = None) -> Keys:
     """Keyframes of a (frames, d) series whose error of one unit in column j moves a point by
-    ``px_per_unit[j]`` px, within ``budget`` px, rounded to ``places``."""
+    ``px_per_unit[j]`` px, within ``budget`` px, rounded to ``places`` (by default the fewest
+    whose rounding takes at most ROUNDING_SHARE of the budget, which is then left to the keys)."""
+    if places is None:
+        reach = float(np.sqrt((np.asarray(px_per_unit, dtype=float) ** 2).sum()))
+        places = next((p for p in range(MAX_PLACES + 2) if 0.5 * 10.0**-p * reach <= ROUNDING_SHARE * budget), MAX_PLACES + 1)
+        budget -= 0.5 * 10.0**-places * reach
     weighted = series * px_per_unit
     pseudo = weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1)
-    frames = reduce_keyframes(pseudo[:, None, :], budget)
-    return Keys(frames, np.round(series[list(frames)], places) + 0.0)
+    fitted = _series_keys(pseudo[:, None, :], budget, places + 6, fit)
+    values = fitted.values[:, 0, : series.shape[1]] / px_per_unit
+    return Keys(fitted.frames, rounded(values, places))
+
+
+def _series_keys(points: np.ndarray, budget: float, places: int, fit: bool,
+                 easings: tuple[int, ...] = LINEAR_ONLY) -> Keys:
+    """Keyframes within ``budget``: fitted values, or (``fit`` off) the samples' own."""
+    if fit:
+        return fit_keys(points, budget, places, easings)
+    frames, curves = reduce_keyframes(points, budget, easings)
+    return Keys(frames, rounded(points[list(frames)], places), curves if any(curves) else ())

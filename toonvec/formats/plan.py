@@ -25,7 +25,7 @@ import math
 import os
 import zlib
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -34,14 +34,16 @@ from ..atomic import atomic_path, write_bytes_atomic
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from ..geometry import rotate_points
+from .easing import ALL, LINEAR_ONLY
 from .motion import Motion, path_cost, plan_motion, shown
 from .reduction import (
     CHUNK,
     Keys,
     deviation,
+    fit_keys,
     interpolate,
     places_for,
-    reduce_keyframes,
+    rounded,
     rounding_error,
 )
 from .tracks import ShapeTrack, Tracks, read_tracks
@@ -75,8 +77,8 @@ class ShapeKeys(Keys):
     """The keyframes kept for one shape: ``values`` are its rounded control points (in the
     shape's own frame when ``motion`` moves it, else on the canvas)."""
 
-    track: ShapeTrack
-    motion: Motion | None = None
+    track: ShapeTrack = field(kw_only=True)
+    motion: Motion | None = field(default=None, kw_only=True)
 
     @property
     def kept(self) -> int:
@@ -111,14 +113,16 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
     # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
     arc = np.radians(tracks.rotation)[:, None, None] * radius
-    frames = reduce_keyframes(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget)
-    return Keys(frames, np.round(tracks.rotation[list(frames)], ANGLE_PLACES) + 0.0)
+    fitted = fit_keys(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget, ANGLE_PLACES + 4)
+    return Keys(fitted.frames, rounded(np.degrees(fitted.values[:, 0, 0] / radius), ANGLE_PLACES))
 
 
-def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, motion: bool = False) -> KeyframePlan:
+def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, motion: bool = False,
+                   easing: bool = False) -> KeyframePlan:
     """Choose keyframes and rounding for every shape and the roll; measure the error actually left.
 
-    ``motion`` lets shapes move through their group transform where that is smaller.
+    ``motion`` lets shapes move through their group transform where that is smaller; ``easing``
+    lets a path's span between keyframes follow one of :data:`.easing.EASINGS` instead of a line.
     """
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
@@ -130,33 +134,35 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     shown_angle = interpolate(rotation.frames, rotation.values[:, None, None], tracks.frame_count)[:, 0, 0]
     angle = shown_angle if rolled else None
     sample = _first_frames(tracks, SAMPLE) if motion and tracks.frame_count > 2 * SAMPLE else None
+    easings = ALL if easing else LINEAR_ONLY
     keys: list[ShapeKeys] = []
     worst = 0.0
     for k, track in enumerate(tracks.shapes):
         only = None
         if sample is not None:  # a long clip: choose the kind of motion on its first frames
-            chosen, _ = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance, None if angle is None else angle[:SAMPLE], True)
+            chosen, _ = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance,
+                                    None if angle is None else angle[:SAMPLE], True, easings)
             if chosen.motion is None:
                 only = ("none", 0.0)
             else:
                 only = (chosen.motion.kind, chosen.motion.share)
-        chosen, error = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, only)
+        chosen, error = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings, only)
         worst = max(worst, error)
         keys.append(chosen)
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
 
 
 def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, tolerance: float,
-                angle: np.ndarray | None, motion: bool, only: tuple[str, float] | None = None) -> tuple[ShapeKeys, float]:
+                angle: np.ndarray | None, motion: bool, easings: tuple[int, ...],
+                only: tuple[str, float] | None = None) -> tuple[ShapeKeys, float]:
     """One shape's keyframes: the path morphed, or (``motion``) moved by a transform where that is
     smaller and measured within the tolerance; with the error a player shows."""
-    frames = reduce_keyframes(track.points, budget)
-    plain = ShapeKeys(frames, np.round(track.points[list(frames)], places) + 0.0, track)
+    plain = _shape_keys(fit_keys(track.points, budget, places, easings), track)
     # A gradient is painted where it was drawn: a group transform would carry it along.
     painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
     limit = path_cost(plain)
     candidates = [] if plain.static or not motion or painted or (only is not None and only[0] == "none") else [
-        ShapeKeys(k.frames, k.values, track, m) for m, k in plan_motion(track.points, budget, places, limit=limit, only=only)
+        _shape_keys(k, track, m) for m, k in plan_motion(track.points, budget, places, easings, limit=limit, only=only)
     ]
     candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())
     for candidate in (c for c in candidates if path_cost(c) + c.motion.cost() < limit):
@@ -164,6 +170,10 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
         if error <= tolerance:
             return candidate, error
     return plain, _error(tracks, plain, angle)
+
+
+def _shape_keys(keys: Keys, track: ShapeTrack, motion: Motion | None = None) -> ShapeKeys:
+    return ShapeKeys(keys.frames, keys.values, keys.easing, track=track, motion=motion)
 
 
 def _first_frames(tracks: Tracks, count: int) -> Tracks:
@@ -179,7 +189,7 @@ def _error(tracks: Tracks, keys: ShapeKeys, shown_angle: np.ndarray | None) -> f
     count = tracks.frame_count
     for start in range(0, count, CHUNK):
         stop = min(count, start + CHUNK)
-        drawn = shown(keys.motion, keys.frames, keys.values, stop, start)
+        drawn = shown(keys.motion, keys, stop, start)
         exact = keys.track.points[start:stop]
         if shown_angle is not None:
             angle = radians(shown_angle[start:stop])
@@ -237,12 +247,13 @@ def export_plan(
     format: str,
     encode: Callable[[KeyframePlan], bytes | Iterable[str]],
     motion: bool = False,
+    easing: bool = False,
 ) -> ExportReport:
-    """Plan the keyframes of ``animation`` (default options if none; ``motion`` as for
-    :func:`plan_keyframes`), write what ``encode`` makes of them (bytes, or text in pieces,
-    which is written as it comes), and report."""
+    """Plan the keyframes of ``animation`` (default options if none; ``motion`` and ``easing``
+    as for :func:`plan_keyframes`), write what ``encode`` makes of them (bytes, or text in
+    pieces, which is written as it comes), and report."""
     tolerance = (options or KeyframeOptions()).tolerance
-    plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=motion)
+    plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=motion, easing=easing)
     data = encode(plan)
     if isinstance(data, bytes):
         write_bytes_atomic(path, data)

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .easing import LINEAR, LINEAR_ONLY, frame_progress, span_progress
+
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
 #: Series of at most this many points per frame are checked span by span for every start at
@@ -28,10 +30,13 @@ CHUNK = 1024
 
 @dataclass(frozen=True, slots=True)
 class Keys:
-    """Kept keyframes: frame numbers and the rounded values at them."""
+    """Kept keyframes: frame numbers, the rounded values at them, and each span's timing."""
 
     frames: tuple[int, ...]
     values: np.ndarray
+    #: The easing curve (an index into :data:`.easing.EASINGS`) of each span between
+    #: consecutive frames; empty: every span is linear.
+    easing: tuple[int, ...] = ()
 
     @property
     def static(self) -> bool:
@@ -43,6 +48,12 @@ def rounding_error(places: int) -> float:
     return math.sqrt(2.0) * 0.5 * 10.0**-places
 
 
+def rounded(values: np.ndarray, places: int) -> np.ndarray:
+    """``values`` as doubles rounded to ``places`` (without -0): what a file writes, whatever the
+    precision the drawings are held in (a float32 rounded to 0.1 would print as 0.10000000149)."""
+    return np.round(np.asarray(values, dtype=np.float64), places) + 0.0
+
+
 def places_for(tolerance: float) -> int:
     """Fewest decimal places whose rounding uses at most half the tolerance."""
     for places in range(MAX_PLACES + 1):
@@ -51,23 +62,32 @@ def places_for(tolerance: float) -> int:
     return MAX_PLACES
 
 
-def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
-    """Frames to keep so that linear interpolation stays within ``budget`` of ``points``.
+def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...] = LINEAR_ONLY) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Frames to keep, and each span's easing, so that a player stays within ``budget`` of ``points``.
 
     ``points`` is (frames, n, 2). One keyframe (frame 0) when every frame is
     within the budget of the first: the path is static. Otherwise the first
     and last frames are kept, and from each kept frame the next is pushed as
-    far as it will go (galloping, then bisecting). Every accepted span is
-    checked on every frame inside it, so the bound holds even where the
-    search misses a longer span.
+    far as it will go (galloping, then bisecting), with the first of ``easings``
+    (indices into :data:`.easing.EASINGS`, linear first) that fits. Every
+    accepted span is checked on every frame inside it, so the bound holds even
+    where the search misses a longer span.
     """
     count = len(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
-        return (0,)
+        return (0,), ()
+    return _greedy(points, budget, easings)
+
+
+def _greedy(points: np.ndarray, budget: float, easings: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """:func:`reduce_keyframes` without its static case: the first and last frames are always kept."""
+    count = len(points)
     # A series of one or two points (a position, an angle) is cheap to check for every start and
     # every short span at once; then each step takes the longest span that fits, with no search.
-    near = _window_fits(points, budget) if points.shape[1] <= SMALL_SERIES and count > 4 * WINDOW else None
+    small = points.shape[1] <= SMALL_SERIES and count > 4 * WINDOW and easings == LINEAR_ONLY
+    near = _window_fits(points, budget) if small else None
     kept = [0]
+    curves: list[int] = []
     a = 0
     while a < count - 1:
         if near is not None:
@@ -75,28 +95,33 @@ def reduce_keyframes(points: np.ndarray, budget: float) -> tuple[int, ...]:
             good = a + max(k for k in range(1, len(row)) if row[k])
             if good < min(count - 1, a + len(row) - 1):
                 kept.append(good)
+                curves.append(LINEAR)
                 a = good
                 continue
         else:
             good = a + 1
-        good = _push(points, a, good, budget)
+        good, curve = _push(points, a, good, budget, easings)
         kept.append(good)
+        curves.append(curve)
         a = good
-    return tuple(kept)
+    return tuple(kept), tuple(curves)
 
 
-def _push(points: np.ndarray, a: int, good: int, budget: float) -> int:
-    """The span from ``a`` pushed past ``good`` (which fits) as far as it goes: galloping, then bisecting."""
+def _push(points: np.ndarray, a: int, good: int, budget: float, easings: tuple[int, ...]) -> tuple[int, int]:
+    """The span from ``a`` pushed past ``good`` (which fits linearly) as far as it goes, galloping
+    then bisecting; with the easing it fits with."""
     count = len(points)
     step = max(1, (good - a) // 2)
     bad = None
+    curve = LINEAR
     while good < count - 1:
         b = min(a + 2 * step, count - 1)
         if b <= good:
             step *= 2
             continue
-        if _span_fits(points, a, b, budget):
-            good = b
+        fitted = _span_fits(points, a, b, budget, easings)
+        if fitted is not None:
+            good, curve = b, fitted
             step *= 2
         else:
             bad = b
@@ -104,11 +129,12 @@ def _push(points: np.ndarray, a: int, good: int, budget: float) -> int:
     if bad is not None:
         while bad - good > 1:
             mid = (good + bad) // 2
-            if _span_fits(points, a, mid, budget):
-                good = mid
+            fitted = _span_fits(points, a, mid, budget, easings)
+            if fitted is not None:
+                good, curve = mid, fitted
             else:
                 bad = mid
-    return good
+    return good, curve
 
 
 def _window_fits(points: np.ndarray, budget: float) -> list[list[bool]]:
@@ -128,16 +154,119 @@ def _window_fits(points: np.ndarray, budget: float) -> list[list[bool]]:
     return fits.tolist()
 
 
-def _span_fits(points: np.ndarray, a: int, b: int, budget: float) -> bool:
+def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple[int, ...]) -> int | None:
+    """The first of ``easings`` along which the span from ``a`` to ``b`` stays within ``budget``, or None."""
     if b - a < 2:
-        return True
-    for lo in range(a + 1, b, CHUNK):
-        hi = min(b, lo + CHUNK)
-        t = (np.arange(lo, hi) - a) / (b - a)
-        lerp = points[a] + t[:, None, None] * (points[b] - points[a])
-        if deviation(lerp - points[lo:hi]) > budget:
-            return False
-    return True
+        return easings[0]
+    start, step = points[a], points[b] - points[a]
+    limit = budget * budget
+    for curve in easings:
+        timing = span_progress(curve, b - a)[:, None, None]
+        for lo, hi in _pieces(a + 1, b):
+            d = start + timing[lo - a : hi - a] * step - points[lo:hi]
+            if float((d * d).sum(axis=-1).max()) > limit:
+                break
+        else:
+            return curve
+    return None
+
+
+def _pieces(lo: int, hi: int) -> list[tuple[int, int]]:
+    """``lo``..``hi`` in pieces of at most CHUNK frames."""
+    return [(x, min(hi, x + CHUNK)) for x in range(lo, hi, CHUNK)]
+
+
+def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY) -> Keys:
+    """Keyframes for a player that stay within ``budget`` of ``points`` (frames, n, 2), their
+    values rounded to ``places`` (the caller leaves room for the rounding), each span eased by
+    one of ``easings``.
+
+    A keyframe's value need not be the frame's own: a line through noisy samples has to hit
+    the noise at its ends, a line fitted through them need not, so fitted values cover longer
+    spans. One keyframe when a single value (the middle of each point's range) is within the
+    budget of every frame. Otherwise the frames are chosen through the samples with a wider
+    budget (:func:`reduce_keyframes`), and the values refitted window by window
+    (:func:`_refit`); a window whose refit misses the budget is chosen again with a narrower
+    one, down to the budget itself, where the samples' own values always fit. So the bound
+    holds on every frame.
+    """
+    count = len(points)
+    middle = (_range_min(points) + _range_max(points)) / 2.0
+    if count == 1 or all(deviation(points[a : a + CHUNK] - middle) <= budget for a in range(0, count, CHUNK)):
+        return Keys((0,), rounded(middle[None], places))
+    frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings)
+    return Keys(frames, rounded(values, places), curves if any(curves) else ())
+
+
+#: How much wider than the budget frames are first chosen, then chosen again where a refit misses.
+WIDENINGS = (1.4, 1.15, 1.0)
+
+
+def _fitted(points: np.ndarray, first: int, last: int, budget: float, widenings: tuple[float, ...],
+            easings: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...], np.ndarray]:
+    """Keyframes from ``first`` to ``last`` (both kept with their samples' values): frames, easings, values."""
+    frames, curves = _greedy(points[first : last + 1], budget * widenings[0], easings)
+    frames = tuple(first + f for f in frames)
+    out_frames, out_curves, out_values = [first], [], [points[first]]
+    for w0 in range(0, len(frames) - 1, REFIT_WINDOW):
+        w1 = min(len(frames) - 1, w0 + REFIT_WINDOW)
+        keys, spans = frames[w0 : w1 + 1], curves[w0:w1]
+        values = _refit(points, keys, spans, budget)
+        if values is None and len(widenings) > 1:
+            keys, spans, values = _fitted(points, keys[0], keys[-1], budget, widenings[1:], easings)
+        elif values is None:
+            values = points[list(keys)]
+        out_frames.extend(keys[1:])
+        out_curves.extend(spans)
+        out_values.extend(values[1:])
+    return tuple(out_frames), tuple(out_curves), np.array(out_values)
+
+
+def _range_min(points: np.ndarray) -> np.ndarray:
+    return np.min([points[a : a + CHUNK].min(axis=0) for a in range(0, len(points), CHUNK)], axis=0)
+
+
+def _range_max(points: np.ndarray) -> np.ndarray:
+    return np.max([points[a : a + CHUNK].max(axis=0) for a in range(0, len(points), CHUNK)], axis=0)
+
+
+#: Keyframes refitted together, and the reweighting passes that push the fit from least
+#: squares toward the smallest worst error (Lawson's iteration).
+REFIT_WINDOW = 32
+REFIT_PASSES = 5
+
+
+def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], budget: float) -> np.ndarray | None:
+    """Values at ``keys`` (the first and last keep their samples', so windows are independent)
+    fitted to every frame between by reweighted least squares along the spans' ``curves``;
+    None if the worst error left is over ``budget``."""
+    span = points[keys[0] : keys[-1] + 1]
+    values = points[list(keys)].copy()
+    basis = _basis(keys, curves)
+    if len(keys) > 2:
+        flat = span.reshape(len(span), -1)
+        ends = basis[:, [0, -1]] @ values[[0, -1]].reshape(2, -1)
+        inner = basis[:, 1:-1]
+        weight = np.ones(len(span))
+        for _ in range(REFIT_PASSES):
+            weighted = inner * weight[:, None]
+            solved = np.linalg.solve(weighted.T @ inner + 1e-9 * np.eye(inner.shape[1]), weighted.T @ (flat - ends))
+            values[1:-1] = solved.reshape(len(keys) - 2, *points.shape[1:])
+            error = np.sqrt(((basis @ values.reshape(len(keys), -1) - flat).reshape(span.shape) ** 2).sum(axis=-1)).max(axis=-1)
+            weight = weight * (error / max(float(error.max()), 1e-12)) + 1e-3
+    drawn = (basis @ values.reshape(len(keys), -1)).reshape(span.shape)
+    return values if deviation(drawn - span) <= budget else None
+
+
+def _basis(keys: tuple[int, ...], curves: tuple[int, ...]) -> np.ndarray:
+    """(frames, keys): the weight of each keyframe's value at each frame from the first key to the last."""
+    f = np.arange(keys[0], keys[-1] + 1)
+    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
+    t = frame_progress(keys, curves, f, j)
+    basis = np.zeros((len(f), len(keys)))
+    basis[np.arange(len(f)), j] = 1.0 - t
+    basis[np.arange(len(f)), j + 1] += t
+    return basis
 
 
 def deviation(diff: np.ndarray) -> float:
@@ -147,12 +276,12 @@ def deviation(diff: np.ndarray) -> float:
     return float(np.sqrt((diff**2).sum(axis=-1)).max())
 
 
-def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0) -> np.ndarray:
-    """What a linear player shows at frames ``start``..``count``-1, from keyframes ``frames``."""
+def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0, easing: Sequence[int] = ()) -> np.ndarray:
+    """What a player shows at frames ``start``..``count``-1, from keyframes ``frames`` and the spans' ``easing``."""
     if len(frames) == 1:
         return np.broadcast_to(values[0], (count - start, *values.shape[1:]))
     keys = np.asarray(frames)
     f = np.arange(start, count)
     j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
-    t = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)[:, None, None]
+    t = frame_progress(frames, easing, f, j)[:, None, None]
     return values[j] * (1.0 - t) + values[j + 1] * t

@@ -74,7 +74,7 @@ def export_tgs(
     tracks = read_tracks(sticker, progress)
     tried = tolerance
     while True:
-        plan = plan_keyframes(tracks, tried, motion=True)
+        plan = plan_keyframes(tracks, tried, motion=True, easing=True)
         data = gzip_bytes(lottie_bytes(plan, tgs=True))
         if len(data) <= limit:
             break

@@ -1,0 +1,70 @@
+"""Keyframe timing: the few easing curves a span between two keyframes may take.
+
+A player moves a property from one keyframe's value to the next along ``v(τ) = A + e(τ)(B - A)``,
+τ the share of the span's frames gone by and ``e`` a cubic Bezier timing curve from (0, 0) to
+(1, 1) with control points (x1, y1) and (x2, y2): Lottie's keyframe easing (``o`` and ``i``
+of the span's first keyframe), SMIL's ``keySplines``. A mouth that opens fast and settles, or a
+lid that drops and stops, is one eased span where a straight one needs several keyframes.
+
+Only a fixed set is tried (linear first, then CSS's ``ease-in-out``, ``ease-in`` and
+``ease-out``): fitting free control points per span would cost four numbers a keyframe, where a
+curve repeated from a small set costs gzip almost nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cache
+
+import numpy as np
+
+#: (x1, y1, x2, y2) of each timing curve; index 0, linear, is the default of every span.
+EASINGS: tuple[tuple[float, float, float, float], ...] = (
+    (0.0, 0.0, 1.0, 1.0),
+    (0.42, 0.0, 0.58, 1.0),
+    (0.42, 0.0, 1.0, 1.0),
+    (0.0, 0.0, 0.58, 1.0),
+)
+LINEAR = 0
+#: Every curve, and linear alone.
+ALL = tuple(range(len(EASINGS)))
+LINEAR_ONLY = (LINEAR,)
+#: Bisection steps solving x(u) = τ: 2^-40 of the span, far below any pixel.
+STEPS = 40
+
+
+def progress(curve: np.ndarray | int, tau: np.ndarray) -> np.ndarray:
+    """``e(τ)`` for each τ in 0..1, with ``curve`` an index into EASINGS (one, or one per τ)."""
+    table = np.asarray(EASINGS)[np.asarray(curve)]
+    x1, y1, x2, y2 = (np.broadcast_to(table[..., k], np.shape(tau)) for k in range(4))
+    tau = np.asarray(tau, dtype=float)
+    lo, hi = np.zeros_like(tau), np.ones_like(tau)
+    for _ in range(STEPS):  # x(u) rises from 0 to 1 since 0 <= x1, x2 <= 1
+        u = (lo + hi) / 2
+        below = _bezier(u, x1, x2) < tau
+        lo, hi = np.where(below, u, lo), np.where(below, hi, u)
+    return np.where(np.asarray(curve) == LINEAR, tau, _bezier((lo + hi) / 2, y1, y2))
+
+
+def _bezier(u: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+    """One coordinate of the cubic from 0 through ``p1``, ``p2`` to 1, at ``u``."""
+    v = 1.0 - u
+    return 3.0 * v * v * u * p1 + 3.0 * v * u * u * p2 + u * u * u
+
+
+@cache
+def span_progress(curve: int, length: int) -> np.ndarray:
+    """``e`` at frames 0..length of a span ``length`` frames long (a pure function's memo: the
+    reduction checks the same few spans thousands of times)."""
+    values = progress(curve, np.arange(length + 1) / length)
+    values.setflags(write=False)
+    return values
+
+
+def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """``e`` at frames ``f``, each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``)."""
+    keys = np.asarray(frames)
+    tau = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)
+    if not easing or not any(easing):
+        return tau
+    return progress(np.asarray(easing)[j], tau)
