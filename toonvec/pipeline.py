@@ -13,7 +13,6 @@ once the clip is decoded (its real timeline) is checked here, before drawing.
 
 from __future__ import annotations
 
-import bisect
 import math
 import os
 import warnings
@@ -25,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .atomic import placed
-from .contracts import Animation, Drawing, ExportReport, Pose, Track
+from .contracts import Animation, Drawing, ExportReport, Track
 from .draw.face import draw_face
 from .errors import OptionError
 from .job import (
@@ -43,7 +42,8 @@ from .model.facemodel import FaceModel
 from .progress import Progress
 from .tracker.backend import Tracker
 from .tracker.window import window as limit_to
-from .transform import TimedPose, TransformSettings, track_poses
+from .transform import TransformSettings, track_poses
+from .transform.series import PoseSeries, pose_series
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,17 +91,9 @@ def timeline_for(track: Track, fps: float | None) -> Timeline:
     return Timeline(fps=float(rate), start=first, frame_count=max(1, round(duration * rate)))
 
 
-def resample(poses: list[TimedPose], timeline: Timeline) -> list[Pose]:
-    """For each output frame, the pose of the track frame nearest in time."""
-    times = [p.time for p in poses]
-    out: list[Pose] = []
-    for k in range(timeline.frame_count):
-        t = timeline.time(k)
-        i = bisect.bisect_left(times, t)
-        if i > 0 and (i == len(times) or t - times[i - 1] <= times[i] - t):
-            i -= 1
-        out.append(poses[i].pose)
-    return out
+def resample(poses: PoseSeries, timeline: Timeline) -> np.ndarray:
+    """For each output frame, which pose of the track (the frame nearest in time) it shows."""
+    return poses.nearest(timeline.start + np.arange(timeline.frame_count) / timeline.fps)
 
 
 def animation_from_track(
@@ -120,15 +112,17 @@ def animation_from_track(
     side-by-side preview) from the clip the track names.
     """
     timeline = timeline_for(track, fps)
-    timed = list(track_poses(track, model, settings, neutral_frame=neutral_frame))
-    poses = resample(timed, timeline)
-    first = draw_face(model, poses[0], size=size)
+    # Held as arrays (1.2 KB a frame), not as Pose objects (6 KB): see transform/series.py.
+    poses = pose_series(track_poses(track, model, settings, neutral_frame=neutral_frame), tuple(model.points),
+                        len(track.frames))
+    shown = resample(poses, timeline).tolist()
+    first = draw_face(model, poses.pose(shown[0]), size=size)
 
     def frames() -> Iterator[Drawing]:
         # The drawer's operations depend on the model alone; the exporters that morph
         # (keyframes, resampling) check every frame against the first themselves.
-        for k, pose in enumerate(poses):
-            yield first if k == 0 else draw_face(model, pose, size=size)
+        for k, i in enumerate(shown):
+            yield first if k == 0 else draw_face(model, poses.pose(i), size=size)
 
     def source_frames() -> Iterator[np.ndarray]:
         return _source_frames(track, timeline)
