@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Callable
 from typing import Any
 
 import jsonschema
@@ -30,6 +31,7 @@ from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import load_schema, parse_json, read_bounded, validate
+from toonvec.quickschema import Unsupported, compile_schema
 from toonvec.tracker.names import POINT_NAMES
 from toonvec.tracker.packed import NamedPoints, PackedPoints, offsets
 
@@ -114,9 +116,24 @@ def _observation(item: dict[str, Any]) -> Observation:
     )
 
 
+def _check(schema: dict[str, Any]) -> Callable[[Any], bool]:
+    """Whether a value satisfies ``schema``: compiled (:mod:`toonvec.quickschema`, 40 us a frame
+    where jsonschema takes 3 ms), or jsonschema's answer if the schema uses more than it compiles."""
+    try:
+        return compile_schema(schema)
+    except Unsupported:
+        return jsonschema.Draft202012Validator(schema).is_valid
+
+
+def _validate(document: Any, source: str) -> None:
+    """Raise a TrackError naming the field if ``document`` is not a valid track (jsonschema explains)."""
+    if not _check(load_schema(SCHEMA))(document):
+        validate(document, SCHEMA, source=source, error=TrackError)
+
+
 def track_from_json(document: Any, *, source: str) -> Track:
     """A Track from a parsed track document; validates it first."""
-    validate(document, SCHEMA, source=source, error=TrackError)
+    _validate(document, source)
     return _track(document, [_observation(item) for item in document["frames"]], source)
 
 
@@ -142,25 +159,24 @@ def _track(document: dict[str, Any], frames: list[Observation], source: str) -> 
 def load_track(path: str | os.PathLike[str]) -> Track:
     """Read and check a track file; any problem is a TrackError naming the file and field."""
     source = os.fspath(path)
-    frame = jsonschema.Draft202012Validator(load_schema(SCHEMA)["properties"]["frames"]["items"])
+    frame = _check(load_schema(SCHEMA)["properties"]["frames"]["items"])
 
     def read_frame(item: dict[str, Any]) -> Any:
         # Each frame is checked and packed as soon as it is parsed, so the document's frames
         # never exist as JSON lists (15 KB a frame): a frame-like object anywhere else, or an
         # invalid frame, stays as it is and the document's check below names it.
-        return _observation(item) if "found" in item and frame.is_valid(item) else item
+        return _observation(item) if "found" in item and frame(item) else item
 
     data = read_bounded(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
     document = parse_json(data, source=source, error=TrackError, object_hook=read_frame)
     del data
     items = document.get("frames") if isinstance(document, dict) else None
     if not isinstance(items, list):
-        validate(document, SCHEMA, source=source, error=TrackError)  # refuses it, naming what is wrong
+        _validate(document, source)  # refuses it, naming what is wrong
         raise TrackError("field frames: not a list of frames", path=source)  # (not reached)
     frames = [item for item in items if isinstance(item, Observation)]
     # The rest of the document is checked with a valid stand-in for each frame already read.
-    validate({**document, "frames": [_READ if isinstance(item, Observation) else item for item in items]},
-             SCHEMA, source=source, error=TrackError)
+    _validate({**document, "frames": [_READ if isinstance(item, Observation) else item for item in items]}, source)
     if len(frames) != len(items):  # the check passed, so the frames left as objects are valid too
         frames = [item if isinstance(item, Observation) else _observation(item) for item in items]
     return _track(document, frames, source)
