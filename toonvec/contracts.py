@@ -171,13 +171,15 @@ class PathOp:
     points: tuple[Point, ...] = ()
 
     def __post_init__(self) -> None:
-        try:
-            op = Op(self.op)
-        except ValueError:
-            raise ValueError(f"unknown pen operation {self.op!r}") from None
-        if len(self.points) != op.arity:
+        op = self.op
+        if type(op) is not Op:  # a drawer passes an Op: no enum lookup (a frame makes hundreds)
+            try:
+                op = Op(op)
+            except ValueError:
+                raise ValueError(f"unknown pen operation {self.op!r}") from None
+            object.__setattr__(self, "op", op)
+        if len(self.points) != _ARITY[op]:
             raise ValueError(f"{op.value} takes {op.arity} points, not {len(self.points)}")
-        object.__setattr__(self, "op", op)
 
 
 Recording = tuple[PathOp, ...]
