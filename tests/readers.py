@@ -74,7 +74,7 @@ def _hex(colour: list[float]) -> str:
 
 
 def _scalar_at(prop: dict, frame: float) -> float:
-    """A one-dimensional property (such as rotation) at ``frame``, linear between keyframes."""
+    """A one-dimensional property (such as rotation) at ``frame``, eased between keyframes."""
     if not prop["a"]:
         value = prop["k"]
         return float(value[0] if isinstance(value, list) else value)
@@ -84,13 +84,14 @@ def _scalar_at(prop: dict, frame: float) -> float:
         return first(keys[0])
     for a, b in itertools.pairwise(keys):
         if a["t"] <= frame < b["t"]:
-            t = (frame - a["t"]) / (b["t"] - a["t"])
+            t = eased(a, (frame - a["t"]) / (b["t"] - a["t"]))
             return (1 - t) * first(a) + t * first(b)
     return first(keys[-1])
 
 
 def _values_at(prop: dict, frame: float) -> np.ndarray:
-    """A property of one or more numbers (position, scale, rotation) at ``frame``, linear between keyframes."""
+    """A property of one or more numbers (position, scale, rotation) at ``frame``, eased between keyframes
+    (one easing for every number, as toonvec writes it)."""
     if not prop["a"]:
         return np.atleast_1d(np.asarray(prop["k"], float))
     keys = prop["k"]
@@ -99,7 +100,7 @@ def _values_at(prop: dict, frame: float) -> np.ndarray:
         return value(keys[0])
     for a, b in itertools.pairwise(keys):
         if a["t"] <= frame < b["t"]:
-            t = (frame - a["t"]) / (b["t"] - a["t"])
+            t = eased(a, (frame - a["t"]) / (b["t"] - a["t"]))
             return (1 - t) * value(a) + t * value(b)
     return value(keys[-1])
 

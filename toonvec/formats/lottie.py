@@ -128,7 +128,7 @@ def _motion_transform(motion: Motion | None) -> GroupTransform:
         values = [value(v) for v in keys.values.tolist()]
         if keys.static:
             return Static(value=values[0][0] if len(values[0]) == 1 else values[0])
-        return keyframes(keys.frames, values)
+        return keyframes(keys.frames, values, keys.easing)
 
     transform = GroupTransform(anchor=Static(value=motion.anchor), position=prop(motion.position, list))
     if motion.rotation is not None:

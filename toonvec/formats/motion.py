@@ -34,6 +34,8 @@ MIN_SCALE, MAX_SCALE = 0.2, 5.0
 #: Rough JSON cost of one keyframe and of one number, in bytes (to choose between candidates).
 KEYFRAME_BYTES = 40
 NUMBER_BYTES = 5
+#: Rough gzipped cost of a keyframe repeated byte for byte nearby.
+REPEAT_BYTES = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,6 +61,10 @@ class Motion:
         keys = [k for k in (self.position, self.rotation, self.scale) if k is not None]
         return sum(len(k.frames) * (KEYFRAME_BYTES + NUMBER_BYTES * k.values[0].size) for k in keys)
 
+    def repeat_cost(self) -> int:
+        """Rough gzipped bytes of the same keyframes written a second time (a back-reference each)."""
+        return len(self.frames) * REPEAT_BYTES
+
 
 def path_cost(keys: Keys) -> int:
     """Rough JSON bytes of a path's keyframes."""
@@ -73,12 +79,34 @@ def shown(motion: Motion | None, path: Keys, count: int, start: int = 0) -> np.n
         return local
     rel = local - np.asarray(motion.anchor)
     if motion.scale is not None:
-        rel = rel * (interpolate(motion.scale.frames, motion.scale.values[:, None, :], count, start) / 100.0)
+        rel = rel * (interpolate(motion.scale.frames, motion.scale.values[:, None, :], count, start, motion.scale.easing) / 100.0)
     if motion.rotation is not None:
-        angle = np.radians(interpolate(motion.rotation.frames, motion.rotation.values[:, :, None], count, start))
+        angle = np.radians(interpolate(motion.rotation.frames, motion.rotation.values[:, :, None], count, start, motion.rotation.easing))
         cos, sin = np.cos(angle[..., 0]), np.sin(angle[..., 0])
         rel = np.stack([cos * rel[..., 0] - sin * rel[..., 1], sin * rel[..., 0] + cos * rel[..., 1]], axis=-1)
-    return rel + interpolate(motion.position.frames, motion.position.values[:, None, :], count, start)
+    return rel + interpolate(motion.position.frames, motion.position.values[:, None, :], count, start, motion.position.easing)
+
+
+def follow(motion: Motion, points: np.ndarray) -> tuple[np.ndarray, float]:
+    """``points`` (frames, n, 2) mapped back through ``motion`` as a player shows it, so that
+    :func:`shown` of them through it gives them back; and the largest scale it applies (an
+    error in them is magnified by it)."""
+    count = len(points)
+    local = np.empty(points.shape)
+    stretch = 1.0
+    for c in _chunks(count):
+        start, stop = c.start, c.stop
+        rel = points[c] - interpolate(motion.position.frames, motion.position.values[:, None, :], stop, start, motion.position.easing)
+        if motion.rotation is not None:
+            angle = -np.radians(interpolate(motion.rotation.frames, motion.rotation.values[:, :, None], stop, start, motion.rotation.easing))
+            cos, sin = np.cos(angle[..., 0]), np.sin(angle[..., 0])
+            rel = np.stack([cos * rel[..., 0] - sin * rel[..., 1], sin * rel[..., 0] + cos * rel[..., 1]], axis=-1)
+        if motion.scale is not None:
+            scale = interpolate(motion.scale.frames, motion.scale.values[:, None, :], stop, start, motion.scale.easing) / 100.0
+            rel = rel / scale
+            stretch = max(stretch, float(scale.max()))
+        local[c] = rel + np.asarray(motion.anchor)
+    return local, stretch
 
 
 def _fit(kind: str, rel: np.ndarray, mean: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -157,9 +185,9 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
             each = (share * budget - rounding_error(fine)) / parts
             if each <= 0:
                 continue
-            position = _keys(centre, np.ones(2), each, fit, fine)
-            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, fit)
-            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, fit)
+            position = _keys(centre, np.ones(2), each, fit, easings, fine)
+            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, fit, easings)
+            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, fit, easings)
             motion = Motion(anchor, position, rotation, scaled, kind, share)
             if motion.cost() >= limit:
                 continue
@@ -168,7 +196,8 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
     return candidates
 
 
-def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, fit: bool, places: int | None = None) -> Keys:
+def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, fit: bool, easings: tuple[int, ...],
+          places: int | None = None) -> Keys:
     """Keyframes of a (frames, d) series whose error of one unit in column j moves a point by
     ``px_per_unit[j]`` px, within ``budget`` px, rounded to ``places`` (by default the fewest
     whose rounding takes at most ROUNDING_SHARE of the budget, which is then left to the keys)."""
@@ -178,9 +207,9 @@ def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, fit: bool,
         budget -= 0.5 * 10.0**-places * reach
     weighted = series * px_per_unit
     pseudo = weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1)
-    fitted = _series_keys(pseudo[:, None, :], budget, places + 6, fit)
+    fitted = _series_keys(pseudo[:, None, :], budget, places + 6, fit, easings)
     values = fitted.values[:, 0, : series.shape[1]] / px_per_unit
-    return Keys(fitted.frames, rounded(values, places))
+    return Keys(fitted.frames, rounded(values, places), fitted.easing)
 
 
 def _series_keys(points: np.ndarray, budget: float, places: int, fit: bool,

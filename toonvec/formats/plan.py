@@ -35,7 +35,7 @@ from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCall
 from ..errors import ExportError
 from ..geometry import rotate_points
 from .easing import ALL, LINEAR_ONLY
-from .motion import Motion, path_cost, plan_motion, shown
+from .motion import Motion, follow, path_cost, plan_motion, shown
 from .reduction import (
     CHUNK,
     Keys,
@@ -58,6 +58,8 @@ ROTATION_SHARE = 0.05
 #: frames (3 s at 30 fps), then plans only that one over the whole clip: trying every kind took
 #: 4.5 s of a 360-frame export (planning without motion: 0.16 s) and minutes at 36,000 frames.
 SAMPLE = 90
+#: Motion candidates fitted in full for a shape, of those that size smallest with plain samples.
+FINALISTS = 2
 #: Characters of text gathered before each write of a streamed export.
 WRITE_CHUNK = 1 << 20
 #: gzip's 10-byte header and 8-byte trailer around the deflate stream.
@@ -136,17 +138,20 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     sample = _first_frames(tracks, SAMPLE) if motion and tracks.frame_count > 2 * SAMPLE else None
     easings = ALL if easing else LINEAR_ONLY
     keys: list[ShapeKeys] = []
+    sampled: list[ShapeKeys] = []
     worst = 0.0
     for k, track in enumerate(tracks.shapes):
-        only = None
-        if sample is not None:  # a long clip: choose the kind of motion on its first frames
-            chosen, _ = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance,
-                                    None if angle is None else angle[:SAMPLE], True, easings)
-            if chosen.motion is None:
-                only = ("none", 0.0)
-            else:
-                only = (chosen.motion.kind, chosen.motion.share)
-        chosen, error = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings, only)
+        only, leaders = None, _leaders(keys, track) if motion else []
+        if sample is not None:  # a long clip: choose the kind of motion (or whose) on its first frames
+            chosen, _, lead = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance,
+                                          None if angle is None else angle[:SAMPLE], True, easings, None,
+                                          _leaders(sampled, track))
+            sampled.append(chosen)
+            followed = lead is not None and lead < len(keys) and keys[lead].motion is not None
+            own = chosen.motion is not None and lead is None
+            only = (chosen.motion.kind, chosen.motion.share) if own else ("none", 0.0)
+            leaders = [(lead, keys[lead])] if followed else []
+        chosen, error, _ = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings, only, leaders)
         worst = max(worst, error)
         keys.append(chosen)
     return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
@@ -154,22 +159,43 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
 
 def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, tolerance: float,
                 angle: np.ndarray | None, motion: bool, easings: tuple[int, ...],
-                only: tuple[str, float] | None = None) -> tuple[ShapeKeys, float]:
-    """One shape's keyframes: the path morphed, or (``motion``) moved by a transform where that is
-    smaller and measured within the tolerance; with the error a player shows."""
+                only: tuple[str, float] | None = None,
+                leaders: Sequence[tuple[int, ShapeKeys]] = ()) -> tuple[ShapeKeys, float, int | None]:
+    """One shape's keyframes: the path morphed, or (``motion``) moved by a transform, its own or
+    one of its ``leaders``' (earlier shapes of its part, by index), where that is smaller and
+    measured within the tolerance; with the error a player shows and the leader followed."""
     plain = _shape_keys(fit_keys(track.points, budget, places, easings), track)
     # A gradient is painted where it was drawn: a group transform would carry it along.
     painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
-    limit = path_cost(plain)
-    candidates = [] if plain.static or not motion or painted or (only is not None and only[0] == "none") else [
-        _shape_keys(k, track, m) for m, k in plan_motion(track.points, budget, places, easings, limit=limit, only=only)
-    ]
-    candidates.sort(key=lambda c: path_cost(c) + c.motion.cost())
-    for candidate in (c for c in candidates if path_cost(c) + c.motion.cost() < limit):
-        error = _error(tracks, candidate, angle)
-        if error <= tolerance:
-            return candidate, error
-    return plain, _error(tracks, plain, angle)
+    if plain.static or not motion or painted:
+        return plain, _error(tracks, plain, angle), None
+    sized = [] if only is not None and only[0] == "none" else sorted(
+        (path_cost(k) + m.cost(), m.kind, m.share)
+        for m, k in plan_motion(track.points, budget, places, easings, limit=path_cost(plain), only=only, fit=False))
+    # Every kind and share is sized with the samples' own values (quick); the FINALISTS smallest
+    # are fitted (as written) and measured, and the smallest within the tolerance wins.
+    best, best_cost, lead = plain, path_cost(plain), None
+    for _, kind, share in sized[:FINALISTS]:
+        ((m, k),) = plan_motion(track.points, budget, places, easings, only=(kind, share))
+        candidate = _shape_keys(k, track, m)
+        cost = path_cost(candidate) + m.cost()
+        if cost < best_cost and _error(tracks, candidate, angle) <= tolerance:
+            best, best_cost = candidate, cost
+    # Following a leader repeats its transform's keyframes byte for byte, which gzip stores for
+    # a few bytes: the shape pays for its residual path alone.
+    for index, leader in leaders:
+        local, stretch = follow(leader.motion, track.points)
+        candidate = _shape_keys(fit_keys(local, budget / stretch, places, easings), track, leader.motion)
+        cost = path_cost(candidate) + leader.motion.repeat_cost()
+        if cost < best_cost and _error(tracks, candidate, angle) <= tolerance:
+            best, best_cost, lead = candidate, cost, index
+    return best, _error(tracks, best, angle), lead
+
+
+def _leaders(planned: Sequence[ShapeKeys], track: ShapeTrack) -> list[tuple[int, ShapeKeys]]:
+    """The planned shapes of ``track``'s part that move by a transform of their own."""
+    return [(j, keys) for j, keys in enumerate(planned)
+            if keys.motion is not None and keys.track.shape.part == track.shape.part]
 
 
 def _shape_keys(keys: Keys, track: ShapeTrack, motion: Motion | None = None) -> ShapeKeys:

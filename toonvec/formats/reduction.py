@@ -195,7 +195,28 @@ def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int,
     if count == 1 or all(deviation(points[a : a + CHUNK] - middle) <= budget for a in range(0, count, CHUNK)):
         return Keys((0,), rounded(middle[None], places))
     frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings)
-    return Keys(frames, rounded(values, places), curves if any(curves) else ())
+    keys = Keys(frames, rounded(values, places), curves if any(curves) else ())
+    held = _held(keys, places)
+    return held if _worst(points, held) <= budget + rounding_error(places) else keys
+
+
+def _held(keys: Keys, places: int) -> Keys:
+    """``keys`` with every coordinate that moves by one rounding step or less from the keyframe
+    before it held at that keyframe's value instead: a number repeated from one keyframe to the
+    next is one gzip stores for little (2 % of obama2s's Lottie)."""
+    values = keys.values.copy()
+    step = 10.0**-places * (1 + 1e-9)
+    for k in range(1, len(values)):
+        near = np.abs(values[k] - values[k - 1]) <= step
+        values[k][near] = values[k - 1][near]
+    return Keys(keys.frames, values, keys.easing)
+
+
+def _worst(points: np.ndarray, keys: Keys) -> float:
+    """The largest distance between what a player shows of ``keys`` and ``points``, in chunks of frames."""
+    count = len(points)
+    return max(deviation(interpolate(keys.frames, keys.values, min(count, a + CHUNK), a, keys.easing) - points[a : a + CHUNK])
+               for a in range(0, count, CHUNK))
 
 
 #: How much wider than the budget frames are first chosen, then chosen again where a refit misses.
