@@ -21,6 +21,10 @@ from toonvec.tracker.reliability import well_exposed
 from toonvec.transform import track_poses
 
 MODELS = ("male", "female")
+#: The obama blink: the lids fall at 23 and have risen by 26 or 27, which a level of rounding in
+#: decoding decides (OpenCV's BGR frames give 27; the same frames two grey levels brighter, or
+#: ffmpeg's grey frames, which toonvec tracks, give 26: measured for #15).
+OBAMA_BLINKS = (((23, 26),), ((23, 27),))
 def blinks_of(track: Track):
     return detect_blinks(track.frames, well_exposed(track.frames))
 
@@ -39,14 +43,15 @@ def steady_track(tmp_path_factory) -> Track:
 @pytest.mark.parametrize("name", MODELS)
 def test_the_obama_blink_shuts_the_eyes(obama_track, name: str) -> None:
     model = load_model(name)
-    assert blinks_of(obama_track).ranges == ((23, 27),)
+    ranges = blinks_of(obama_track).ranges
+    assert ranges in OBAMA_BLINKS
     poses = list(track_poses(obama_track, model))
     shares = {k: eye_share(poses[k].pose, model) for k in range(20, 30)}
     assert sorted(shares[k] for k in range(23, 27))[:2] <= [0.35, 0.35], shares  # the deepest frames
     assert shares[25] < 0.05 and shares[21] > 0.9 and shares[29] > 0.85, shares
     # Gaze holds through the blink: the pupils do not slide towards the nose.
     for pupil in ("3.5", "3.6"):
-        xs = [poses[k].pose.points[pupil][0] for k in range(22, 28)]
+        xs = [poses[k].pose.points[pupil][0] for k in range(22, ranges[0][1] + 1)]
         assert max(xs) - min(xs) < 1e-9, (pupil, xs)
 
 
@@ -135,14 +140,16 @@ def test_smoothing_lets_the_blink_through(obama_clip, obama_track) -> None:
     open_level = blinks_of(obama_track).open_level
     raw_dip = 1 - min(eyes_ratio(raw.frames[k].points) for k in range(23, 27)) / open_level
     smoothed_dip = 1 - min(eyes_ratio(obama_track.frames[k].points) for k in range(23, 27)) / open_level
-    assert smoothed_dip >= 0.85 * raw_dip, (raw_dip, smoothed_dip)
+    # 0.84-0.96 of the raw dip as the decoder's rounding varies (the frames a level or two
+    # brighter or darker, measured for #15); filtered with the lids' position it would be far less.
+    assert smoothed_dip >= 0.8 * raw_dip, (raw_dip, smoothed_dip)
 
 
 def test_the_track_file_reports_blinks_and_dark_frames(obama_track, tmp_path) -> None:
     from toonvec.tracker import load_track, save_track
     from toonvec.tracker.trackfile import track_from_json, track_to_json
 
-    assert obama_track.blinks == ((23, 27),) and obama_track.unreliable == ((13, 21),)
+    assert obama_track.blinks in OBAMA_BLINKS and obama_track.unreliable == ((13, 21),)
     save_track(obama_track, tmp_path / "t.json")
     loaded = load_track(tmp_path / "t.json")
     assert loaded.blinks == obama_track.blinks and loaded.unreliable == obama_track.unreliable
@@ -184,5 +191,5 @@ def test_the_eyes_appearance_decides_a_shallow_dip(still, obama_track) -> None:
     assert blinks_of(_track(covered)).ranges == ((20, 23),)
     # Without the appearance (older track files) the obama blink is still found on the lids alone.
     blind = replace(obama_track, frames=tuple(replace(o, eye_contrast=0.0) for o in obama_track.frames))
-    assert blinks_of(blind).ranges == ((23, 27),)
+    assert blinks_of(blind).ranges in OBAMA_BLINKS
     assert still.eye_contrast > 0 and all(o.eye_contrast > 0 for o in obama_track.frames if o.found)

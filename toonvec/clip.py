@@ -17,6 +17,10 @@ Choices worth knowing:
   :attr:`Clip.error` and reported with :func:`warnings.warn`, never silently.
 * FFmpeg's own log lines are silenced (``OPENCV_FFMPEG_LOGLEVEL``, unless the user set it), so
   the command line can report a bad clip in one line.
+* ``open_clip(..., grey=True)`` gives grey HxW frames, for a tracker that needs no colour. A
+  video is then decoded by an ffmpeg process (:mod:`toonvec.decoder`), on another core and
+  without colour conversion; OpenCV still reads its header (size, rate, frame count), so what
+  it refuses is refused the same way. Image sequences and stills are read by OpenCV, then greyed.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ import math
 import os
 import warnings
 from collections.abc import Iterator
-from contextlib import ExitStack
+from contextlib import ExitStack, closing
 from pathlib import Path
 from types import TracebackType
 
@@ -33,6 +37,7 @@ import cv2
 import numpy as np
 
 from toonvec.contracts import ClipInfo, Frame
+from toonvec.decoder import GreyDecoder, ffmpeg_executable
 from toonvec.errors import ClipError
 from toonvec.native import (
     MAX_PIXELS,
@@ -87,6 +92,12 @@ def is_sequence_pattern(text: str) -> bool:
     return True
 
 
+def _as_grey(image: np.ndarray) -> np.ndarray:
+    """A grey HxW uint8 frame from whatever OpenCV decoded (weights as ``COLOR_BGR2GRAY``)."""
+    image = _as_bgr(image)
+    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+
+
 def _as_bgr(image: np.ndarray) -> np.ndarray:
     """Frames are always BGR uint8 with 3 channels, whatever the source stored."""
     if image.dtype != np.uint8:
@@ -110,8 +121,8 @@ class Clip:
     """
 
     def __init__(self, path: str, info: ClipInfo, *, partial: bool, capture: cv2.VideoCapture | None,
-                 first: np.ndarray, first_time: float | None, sequence: bool = False,
-                 resources: ExitStack | None = None) -> None:
+                 first: np.ndarray | None, first_time: float | None, sequence: bool = False,
+                 resources: ExitStack | None = None, grey: bool = False, decoder: GreyDecoder | None = None) -> None:
         self.path = path
         self.info = info
         self.partial = partial
@@ -123,6 +134,8 @@ class Clip:
         self._started = False
         self._sequence = sequence
         self._resources = resources  # e.g. the safe link OpenCV reads a non-UTF-8 path through
+        self._convert = _as_grey if grey else _as_bgr
+        self._decoder = decoder  # an ffmpeg process giving grey frames, in place of ``capture``
 
     def __enter__(self) -> Clip:
         return self
@@ -136,6 +149,9 @@ class Clip:
         if self._capture is not None:
             self._capture.release()
             self._capture = None
+        if self._decoder is not None:
+            self._decoder.close()
+            self._decoder = None
         if self._resources is not None:
             self._resources.close()
             self._resources = None
@@ -160,6 +176,9 @@ class Clip:
         return 0.0 if previous is None else previous + 1e-6
 
     def _frames(self) -> Iterator[Frame]:
+        if self._decoder is not None:
+            yield from self._decoded(self._decoder)
+            return
         first = self._first
         self._first = None
         if first is None:
@@ -183,12 +202,32 @@ class Clip:
                 break
             container_ms = None if self._sequence else capture.get(cv2.CAP_PROP_POS_MSEC)
             time = self._time_of(index, container_ms, time)
-            yield Frame(index, time, _as_bgr(image))
+            yield Frame(index, time, self._convert(image))
             index += 1
+        self._check_count(index)
+
+    def _decoded(self, decoder: GreyDecoder) -> Iterator[Frame]:
+        """The frames of the ffmpeg process; its failure is a break like OpenCV's."""
+        index, time = 0, None
+        for image, container_ms in decoder:
+            time = self._time_of(index, container_ms, time)
+            yield Frame(index, time, image)
+            index += 1
+        if index == 0:
+            why = f": {decoder.failure}" if decoder.failure else ""
+            raise ClipError(f"no frame could be decoded (empty, truncated or corrupt clip){why}", path=self.path,
+                            frame=0)
+        if decoder.failure is not None:
+            self._broken(index, f"decoding failed after {index} frames ({decoder.failure})")
+            return
+        self._check_count(index)
+
+    def _check_count(self, decoded: int) -> None:
+        """A clip that ends well before the frame count its container announced is broken."""
         expected = self.info.frame_count
         slack = max(_COUNT_SLACK_FRAMES, int(expected * _COUNT_SLACK_FRACTION))
-        if expected > 0 and index < expected - slack:
-            self._broken(index, f"decoding stopped after {index} of {expected} frames (truncated or corrupt clip)")
+        if expected > 0 and decoded < expected - slack:
+            self._broken(decoded, f"decoding stopped after {decoded} of {expected} frames (truncated or corrupt clip)")
 
     def _broken(self, index: int, message: str) -> None:
         """Raise for a mid-clip break, or record and warn when partial results were asked for."""
@@ -199,7 +238,7 @@ class Clip:
         warnings.warn(f"{error}; keeping the {index} frames decoded before the break", stacklevel=3)
 
 
-def _open_still(path: Path) -> Clip | None:
+def _open_still(path: Path, grey: bool) -> Clip | None:
     """A single image is a one-frame clip; None when OpenCV has no image reader for it."""
     with native_path(path) as spelled:
         if path.suffix.lower() in _ANIMATED_SUFFIXES or not cv2.haveImageReader(spelled):
@@ -219,14 +258,17 @@ def _open_still(path: Path) -> Clip | None:
     image = _as_bgr(image)
     height, width = image.shape[:2]
     info = ClipInfo(path=str(path), width=width, height=height, fps=0.0, frame_count=1)
-    return Clip(str(path), info, partial=False, capture=None, first=image, first_time=0.0)
+    return Clip(str(path), info, partial=False, capture=None, first=_as_grey(image) if grey else image,
+                first_time=0.0)
 
 
-def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float | None = None) -> Clip:
+def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float | None = None,
+              grey: bool = False) -> Clip:
     """Open a video, an image sequence pattern or a still image for streaming frames.
 
     ``fps`` sets the frame rate of an image sequence (default :data:`SEQUENCE_FPS`); it is
-    ignored for videos, whose container knows its own.
+    ignored for videos, whose container knows its own. ``grey`` gives HxW grey frames instead
+    of BGR ones (a video's from an ffmpeg process, see the module's docstring).
 
     Raises :class:`ClipError` (naming the file) for a missing path, a directory, an unreadable
     or empty file, a file that is not a video, or one whose first frame cannot be decoded.
@@ -244,10 +286,14 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         _check_path(first_path)
     else:
         _check_path(Path(text))
-        still = _open_still(Path(text))
+        still = _open_still(Path(text), grey)
         if still is not None:
             return still
     resources = ExitStack()
+    decoder = None
+    executable = ffmpeg_executable() if grey and not sequence else None
+    if executable is not None:  # started first, it decodes while OpenCV reads the header
+        decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS)))
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
         capture = cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
@@ -284,6 +330,10 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
             raise ClipError(f"the frame rate must be a positive number, not {fps}", path=text)
         rate = float(fps) if fps is not None else SEQUENCE_FPS
     info = ClipInfo(path=text, width=width, height=height, fps=rate, frame_count=count)
-    return Clip(text, info, partial=partial, capture=capture, first=image,
+    if decoder is not None:  # OpenCV said what the clip is; ffmpeg decodes it
+        capture.release()
+        return Clip(text, info, partial=partial, capture=None, first=None, first_time=None, resources=resources,
+                    grey=True, decoder=decoder)
+    return Clip(text, info, partial=partial, capture=capture, first=_as_grey(image) if grey else image,
                 first_time=None if sequence else capture.get(cv2.CAP_PROP_POS_MSEC), sequence=sequence,
-                resources=resources)
+                resources=resources, grey=grey)

@@ -60,6 +60,11 @@ class Tracker(Protocol):
     says how many such frames it may have skipped (``history``), and when it finds a face the
     caller hands it those frames, newest first, to follow the face backwards (``track_back``).
     A backend that searches every frame has ``history == 0``.
+
+    A backend that reads grey levels only may say so with a class attribute ``grey = True``
+    (optional, not part of the protocol's checked members): ``track_clip`` then hands it HxW grey
+    frames, which a video decodes to in another process, without colour conversion. Without it,
+    frames are BGR.
     """
 
     @property

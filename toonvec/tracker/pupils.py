@@ -112,9 +112,9 @@ def locate_pupil(gray: np.ndarray, eye: np.ndarray) -> tuple[Point, float]:
 
 
 def locate_pupils(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray) -> tuple[Point, Point, float]:
-    """(left pupil 3.5, right pupil 3.6, mean confidence) from a BGR frame and the eye contours.
+    """(left pupil 3.5, right pupil 3.6, mean confidence) from a BGR or grey frame and the eye contours.
 
-    Only the two small eye patches are converted to grey.
+    Only the two small eye patches of a BGR frame are converted to grey.
     """
     results = []
     height, width = image.shape[:2]
@@ -127,7 +127,8 @@ def locate_pupils(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray
             centre = eye.mean(axis=0)
             results.append(((float(centre[0]), float(centre[1])), 0.0))
             continue
-        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+        patch = image[y0:y1, x0:x1]
+        gray = patch if patch.ndim == 2 else cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY)
         (px, py), confidence = locate_pupil(gray, eye - (x0, y0))
         results.append(((px + x0, py + y0), confidence))
     (left, c_left), (right, c_right) = results

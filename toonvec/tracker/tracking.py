@@ -22,6 +22,7 @@ from collections.abc import Generator, Iterable, Mapping
 from contextlib import closing
 from dataclasses import replace
 
+import cv2
 import numpy as np
 
 from toonvec.clip import Frame, open_clip
@@ -91,8 +92,7 @@ def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray)
             l, r = int(max(0, left)), int(min(width, right + 1))
             if b <= t or r <= l:
                 return np.zeros(0)
-            patch = image[t:b, l:r]  # grey of the two small patches only, not of the whole frame
-            return patch.mean(axis=2) if patch.ndim == 3 else patch.astype(float)
+            return grey_patch(image[t:b, l:r]).astype(np.float64)  # the two small patches only
 
         strip = crop(cy - 0.22 * w, cy + 0.22 * w, x0 + 0.15 * w, x1 - 0.15 * w)
         skin = crop(cy + 0.45 * w, cy + 0.65 * w, x0, x1)
@@ -115,8 +115,15 @@ def face_exposure(image: np.ndarray, box: Box) -> float:
     if x1 <= x0 or y1 <= y0:
         return 0.0
     step = max(1, min(x1 - x0, y1 - y0) // 24)
-    patch = image[y0:y1:step, x0:x1:step]
+    patch = grey_patch(image[y0:y1:step, x0:x1:step])
     return float(np.clip(patch.mean() / 255.0, 0.0, 1.0))
+
+
+def grey_patch(patch: np.ndarray) -> np.ndarray:
+    """A patch's grey levels, the same whether the frame was decoded grey or BGR (luma weights)."""
+    if patch.ndim == 2:
+        return patch
+    return cv2.cvtColor(np.ascontiguousarray(patch), cv2.COLOR_BGR2GRAY)
 
 
 def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Frame, None, None]:
@@ -182,7 +189,9 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     check_window(start, end)
     raw: list[Observation] = []
     decoded, reached_end = 0, True
-    with open_clip(path, partial=partial) as clip, closing(_prefetched(clip)) as frames:
+    # A backend that reads grey levels only (dlib's) gets grey frames: decoded without colour.
+    grey = True if tracker is None else bool(getattr(tracker, "grey", False))
+    with open_clip(path, partial=partial, grey=grey) as clip, closing(_prefetched(clip)) as frames:
         info = clip.info
         if tracker is None:
             from toonvec.tracker.dlib import DlibTracker

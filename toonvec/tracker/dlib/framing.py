@@ -65,8 +65,8 @@ def iou(a: Box, b: Box) -> float:
 
 
 class GreyCrop:
-    """The grey full-resolution pixels around a box: converted once, used for the cut check and
-    the landmark prediction of the same frame."""
+    """The grey full-resolution pixels around a box (of a BGR or a grey frame): converted once, used
+    for the cut check and the landmark prediction of the same frame."""
 
     __slots__ = ("gray", "x0", "y0")
 
@@ -77,7 +77,8 @@ class GreyCrop:
         self.y0 = int(min(max(0, math.floor(box[1] - margin * bh)), max(height - 1, 0)))
         x1 = int(max(min(width, math.ceil(box[2] + margin * bw)), self.x0 + 1))
         y1 = int(max(min(height, math.ceil(box[3] + margin * bh)), self.y0 + 1))
-        self.gray = cv2.cvtColor(image[self.y0:y1, self.x0:x1], cv2.COLOR_BGR2GRAY)
+        patch = image[self.y0:y1, self.x0:x1]
+        self.gray = np.ascontiguousarray(patch) if patch.ndim == 2 else cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY)
 
     def thumbnail(self, box: Box) -> np.ndarray | None:
         """The box as a 16x16 patch, zero mean and unit norm; None when off the picture or flat."""

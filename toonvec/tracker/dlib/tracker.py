@@ -118,6 +118,8 @@ class DlibTracker:
     SMALL_FACE_FACTOR = 2
     #: Margin around the box (fraction of its size) of the grey crop the predictor works on.
     PREDICT_MARGIN = 0.15
+    #: HOG and the predictor see grey levels only, so ``track_clip`` decodes grey frames for it.
+    grey = True
 
     def __init__(self, *, face: int = 0, detect_width: int = 480, redetect_every: int = 15,
                  search_every: int = 5, detect_threshold: float = 0.0, model_path: str | None = None,
@@ -170,7 +172,7 @@ class DlibTracker:
     # --- the per-frame step -----------------------------------------------------------------
 
     def observe(self, image: np.ndarray) -> FaceFix | None:
-        """Landmarks of the followed face in this BGR frame, or None when there is none."""
+        """Landmarks of the followed face in this BGR or grey frame, or None when there is none."""
         self._load()
         if self._state.landmarks is not None and self._state.calibration is not None:
             fix = self._track(image)
@@ -212,7 +214,7 @@ class DlibTracker:
         of the frame's width. The finer pass costs about four times as much, so it runs
         rarely; the frames skipped meanwhile are tracked back once the face is found."""
         height, width = image.shape[:2]
-        full = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        full = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
         boxes: list[Box] = []
         scores: list[float] = []
         self._state.fruitless_searches += 1
@@ -337,7 +339,8 @@ class DlibTracker:
         # CROP_FACE_WIDTH: a small face in a large frame must stay detectable.
         face_floor = self.MIN_DETECT_FACE / max(bw, 1.0)
         scale = min(1.0, max(self.detect_width / width, face_floor), self.CROP_FACE_WIDTH / max(bw, 1.0))
-        gray = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
+        patch = image[y0:y1, x0:x1]
+        gray = np.ascontiguousarray(patch) if patch.ndim == 2 else cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY)
         if scale < 1.0:
             gray = cv2.resize(gray, (max(1, round((x1 - x0) * scale)), max(1, round((y1 - y0) * scale))),
                               interpolation=cv2.INTER_AREA)

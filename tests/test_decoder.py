@@ -1,0 +1,160 @@
+"""The ffmpeg decoder behind grey clips (#15): OpenCV's frames and times, its failures named, no child left."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from toonvec.clip import open_clip
+from toonvec.decoder import ffmpeg_executable
+from toonvec.errors import ClipError
+
+pytestmark = pytest.mark.skipif(ffmpeg_executable() is None, reason="imageio-ffmpeg's binary is not installed")
+
+
+def _alive(pid: int) -> bool:
+    """Whether a process of that id still exists (a zombie counts: it was never waited for)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def _small_clip(source: Path, path: Path, seconds: float = 1.0, *extra: str) -> Path:
+    """A 320x180 H.264 cut of ``source`` with its index first (so a truncated copy still opens)."""
+    subprocess.run([ffmpeg_executable(), "-v", "error", "-y", "-i", str(source), "-t", str(seconds), "-an",
+                    "-vf", "scale=320:180", "-c:v", "libx264", "-preset", "veryfast", "-pix_fmt", "yuv420p",
+                    "-movflags", "+faststart", *extra, str(path)], check=True)
+    return path
+
+
+def test_grey_frames_are_opencvs_frames_greyed_with_the_same_times(obama_clip: Path) -> None:
+    with open_clip(obama_clip) as colour, open_clip(obama_clip, grey=True) as grey:
+        assert grey.info == colour.info
+        pairs = list(zip(colour, grey, strict=True))
+    assert len(pairs) == 60
+    differences = []
+    for bgr, g in pairs:
+        assert (g.index, g.time) == (bgr.index, bgr.time)  # the container's times, to the bit
+        assert g.image.shape == bgr.image.shape[:2] and g.image.dtype == np.uint8
+        differences.append(g.image.astype(np.int16) - cv2.cvtColor(bgr.image, cv2.COLOR_BGR2GRAY))
+    difference = np.stack(differences)
+    assert abs(float(difference.mean())) < 0.25  # the level step keeps ffmpeg's grey on OpenCV's
+    assert float(np.abs(difference).mean()) < 1.0
+    assert np.percentile(np.abs(difference), 99) <= 4
+
+
+def test_a_variable_frame_rate_keeps_its_times(obama_clip: Path, tmp_path: Path) -> None:
+    """Frames at irregular times (every third one held twice as long) come out once each, at their times."""
+    vfr = tmp_path / "vfr.mp4"
+    subprocess.run([ffmpeg_executable(), "-v", "error", "-y", "-i", str(obama_clip), "-t", "1", "-an",
+                    "-vf", "scale=160:90,setpts='N/30/TB+floor(N/3)/30/TB'", "-fps_mode", "vfr",
+                    "-c:v", "libx264", "-preset", "veryfast", str(vfr)], check=True)
+    with open_clip(vfr) as colour, open_clip(vfr, grey=True) as grey:
+        expected = [(f.index, f.time) for f in colour]
+        got = [(f.index, f.time) for f in grey]
+    assert got == expected
+    steps = np.diff([t for _, t in got])
+    assert steps.max() > 1.5 * steps.min()  # it really is irregular
+
+
+def test_a_truncated_clip_fails_naming_the_frame(obama_clip: Path, tmp_path: Path) -> None:
+    whole = _small_clip(obama_clip, tmp_path / "whole.mp4", 2.0).read_bytes()
+    cut = tmp_path / "cut.mp4"
+    cut.write_bytes(whole[: int(len(whole) * 0.6)])
+    with open_clip(cut, grey=True) as clip, pytest.raises(ClipError) as caught:
+        for _ in clip:
+            pass
+    assert caught.value.frame is not None and 0 < caught.value.frame < clip.info.frame_count
+    assert str(cut) in str(caught.value) and f"frame {caught.value.frame}" in str(caught.value)
+
+
+def test_a_killed_decoder_is_reported_with_the_frame_and_partial_keeps_the_rest(obama_clip: Path) -> None:
+    with open_clip(obama_clip, grey=True) as clip, pytest.raises(ClipError) as caught:
+        for frame in clip:
+            if frame.index == 5:
+                os.kill(clip._decoder.pid, signal.SIGKILL)
+    assert "SIGKILL" in str(caught.value) and caught.value.frame is not None and caught.value.frame >= 6
+    with warnings.catch_warnings(record=True) as seen, open_clip(obama_clip, grey=True, partial=True) as clip:
+        warnings.simplefilter("always")
+        kept = []
+        for frame in clip:
+            kept.append(frame.index)
+            if frame.index == 5:
+                os.kill(clip._decoder.pid, signal.SIGKILL)
+    assert kept[:6] == list(range(6)) and len(kept) < 60
+    assert clip.error is not None and "SIGKILL" in str(clip.error) and any("SIGKILL" in str(w.message) for w in seen)
+
+
+def test_no_decoder_outlives_its_clip(obama_clip: Path) -> None:
+    with open_clip(obama_clip, grey=True) as clip:
+        pid = clip._decoder.pid
+        frames = iter(clip)
+        next(frames)
+        assert _alive(pid)
+    assert not _alive(pid)  # stopped part-way and waited for: no zombie either
+    with pytest.raises(RuntimeError), open_clip(obama_clip, grey=True) as clip:
+        pid = clip._decoder.pid
+        raise RuntimeError("an error while tracking")
+    assert not _alive(pid)
+
+
+def _decoders(pid: int) -> list[int]:
+    """The ffmpeg decoder processes whose parent is ``pid`` (not imageio-ffmpeg's ``-version`` check)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                command = (entry / "cmdline").read_bytes()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and b"rawvideo" in command:
+                found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the child process through /proc")
+def test_ctrl_c_mid_track_stops_the_decoder_too(obama_clip: Path, tmp_path: Path) -> None:
+    out = tmp_path / "x.track.json"
+    proc = subprocess.Popen([sys.executable, "-m", "toonvec", "track", str(obama_clip), "-o", str(out), "-q"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline, decoders = time.monotonic() + 60, []
+    while time.monotonic() < deadline and not decoders:
+        decoders = _decoders(proc.pid)
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.01)
+    assert decoders, "no decoder process was started"
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not any(_alive(pid) for pid in decoders)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_sequences_and_stills_come_grey_from_opencv(obama_clip: Path, tmp_path: Path) -> None:
+    capture = cv2.VideoCapture(str(obama_clip))
+    pictures = [capture.read()[1] for _ in range(3)]
+    capture.release()
+    for k, picture in enumerate(pictures):
+        cv2.imwrite(str(tmp_path / f"{k:03d}.png"), picture)
+    with open_clip(str(tmp_path / "%03d.png"), grey=True) as clip:
+        frames = list(clip)
+    assert [f.index for f in frames] == [0, 1, 2]
+    for frame, picture in zip(frames, pictures):
+        assert np.array_equal(frame.image, cv2.cvtColor(picture, cv2.COLOR_BGR2GRAY))
+    with open_clip(tmp_path / "001.png", grey=True) as still:
+        (only,) = list(still)
+    assert np.array_equal(only.image, cv2.cvtColor(pictures[1], cv2.COLOR_BGR2GRAY))

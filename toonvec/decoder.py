@@ -1,0 +1,164 @@
+"""Decode a video in an ffmpeg process: grey frames on a pipe, with the container's times.
+
+Why a process: the tracker needs grey levels only, and decoding in a process of its own runs on
+another core while this one loads the landmark model and tracks (decoding in a thread of this
+process would share its interpreter lock with the tracker). ffmpeg hands over the luma plane at
+full range (``-pix_fmt gray``): no colour frame is ever made, and a third of the bytes of BGR
+cross the pipe. This is imageio-ffmpeg's binary, the one ``formats/ffmpeg.py`` encodes with.
+
+Times: ffmpeg's ``showinfo`` filter reports each frame's presentation timestamp and its time base
+on stderr, in the order the frames are written. A reader thread turns those lines into
+(milliseconds, width, height) per frame, which is what OpenCV's ``CAP_PROP_POS_MSEC`` gives for
+the same frame (both subtract the start of the file). Every decoded frame is written once
+(``-fps_mode passthrough``), so a variable frame rate keeps its timing.
+
+The process runs in a session of its own, so a Ctrl-C reaches toonvec only, which stops ffmpeg
+on its way out (:meth:`GreyDecoder.close`); if toonvec dies outright, ffmpeg's next write fails
+on the closed pipe and it ends.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import signal
+import subprocess
+import threading
+from collections import deque
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+#: The pipe's buffer is raised to this (Linux allows it unprivileged), so ffmpeg writes a frame
+#: in a few large steps instead of sixteen-odd 64 KB ones.
+_PIPE_BYTES = 1 << 20
+#: Times and sizes first, then grey, one level darker: OpenCV's BGR frames, greyed, come out about
+#: a level below the luma plane (measured on obama2s, the sample clip and blink-smile: mean
+#: difference +0.98 to +1.42 levels without the step, +0.03 to +0.42 with it; mean absolute
+#: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave.
+_FILTERS = "showinfo=checksum=0,format=gray,lut=c0='max(val-1,0)'"
+_PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
+_CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
+_FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
+_SHOWINFO = re.compile(_PREFIX)
+
+
+def ffmpeg_executable() -> str | None:
+    """imageio-ffmpeg's binary, or None when it is not installed (OpenCV decodes then)."""
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return None
+
+
+class GreyDecoder:
+    """One pass of a video's frames as (grey HxW uint8 array, container time in ms or None).
+
+    After the frames run out, :attr:`failure` says why ffmpeg stopped when it did not finish
+    cleanly (its exit code or signal and its last line), else it is None. ``max_pixels`` bounds a
+    frame's size, checked before its bytes are read.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, executable: str, max_pixels: int) -> None:
+        self.path = os.fspath(path)
+        self.max_pixels = max_pixels
+        self.failure: str | None = None
+        command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
+                   "-i", "file:" + os.fspath(Path(path).absolute()), "-map", "0:v:0", "-an", "-sn", "-dn",
+                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-pix_fmt", "gray",
+                   "-f", "rawvideo", "pipe:1"]
+        self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                         stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
+        self._stopped = False
+        try:
+            import fcntl
+
+            fcntl.fcntl(self._process.stdout.fileno(), fcntl.F_SETPIPE_SZ, _PIPE_BYTES)  # type: ignore[union-attr, attr-defined]
+        except (ImportError, AttributeError, OSError):
+            pass  # another system, or a lower limit: the default buffer works, in smaller steps
+        self._frames: queue.Queue[tuple[float | None, int, int] | None] = queue.Queue()
+        self._last_lines: deque[str] = deque(maxlen=3)
+        self._reader = threading.Thread(target=self._read_log, name="toonvec-ffmpeg-log", daemon=True)
+        self._reader.start()
+
+    @property
+    def pid(self) -> int:
+        """The ffmpeg process's id."""
+        return self._process.pid
+
+    def _read_log(self) -> None:
+        """Turn ffmpeg's stderr into frame records; keep its last other lines for an error message."""
+        stream = self._process.stderr
+        assert stream is not None
+        numerator, denominator = 0, 1
+        try:
+            for line in stream:
+                frame = _FRAME.match(line)
+                if frame is not None:
+                    pts, width, height = frame.groups()
+                    ms = None if pts == b"NOPTS" or numerator == 0 else int(pts) * (numerator / denominator) * 1000
+                    self._frames.put((ms, int(width), int(height)))
+                    continue
+                config = _CONFIG.match(line)
+                if config is not None:
+                    numerator, denominator = int(config[1]), max(int(config[2]), 1)
+                elif not _SHOWINFO.match(line) and line.strip():
+                    self._last_lines.append(line.decode("utf-8", "replace").strip()[:300])
+        except (OSError, ValueError):
+            pass  # the pipe was closed under us: close() is ending the run
+        finally:
+            self._frames.put(None)
+
+    def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
+        stream = self._process.stdout
+        assert stream is not None
+        while True:
+            record = self._frames.get()
+            if record is None:
+                break
+            ms, width, height = record
+            if width * height > self.max_pixels:
+                self.failure = f"a frame of {width}x{height} is over {self.max_pixels // 1_000_000} megapixels"
+                return
+            image = np.empty((height, width), np.uint8)
+            view, got = memoryview(image).cast("B"), 0
+            while got < image.nbytes:
+                count = stream.readinto(view[got:])
+                if not count:
+                    break
+                got += count
+            if got < image.nbytes:
+                break  # ffmpeg stopped mid-frame: its exit says why
+            yield image, ms
+        self._finish()
+
+    def _finish(self) -> None:
+        """Wait for ffmpeg's exit and record why it failed, if it did."""
+        code = self._process.wait()
+        self._reader.join()
+        if code == 0 or self._stopped or self.failure is not None:
+            return
+        if code < 0:
+            try:
+                how = f"stopped by {signal.Signals(-code).name}"
+            except ValueError:
+                how = f"stopped by signal {-code}"
+        else:
+            how = f"exit code {code}"
+        said = f": {self._last_lines[-1]}" if self._last_lines else ""
+        self.failure = f"the ffmpeg decoder failed ({how}){said}"
+
+    def close(self) -> None:
+        """Stop ffmpeg if it still runs and release its pipes; safe to call twice."""
+        if self._process.poll() is None:
+            self._stopped = True
+            self._process.kill()
+        self._process.wait()
+        self._reader.join()  # ffmpeg's end closed its stderr: the reader is done
+        for stream in (self._process.stdout, self._process.stderr):
+            if stream is not None:
+                stream.close()
