@@ -71,9 +71,12 @@ def corner_cut(points: Sequence[Point], passes: int, *, closed: bool = False) ->
 
 
 def cubic_point(seg: Segment, t: np.ndarray | float) -> np.ndarray:
-    """Points on a cubic Bezier at parameter(s) t."""
+    """Points on a cubic Bezier at parameter(s) t; given many segments (each of ``seg``'s four points
+    an (S, 2) array), the points of each: (S, len(t), 2)."""
     t = np.asarray(t, dtype=float)[..., None]
     p0, c1, c2, p1 = (np.asarray(v, dtype=float) for v in seg)
+    if p0.ndim > 1:
+        p0, c1, c2, p1 = (v[:, None, :] for v in (p0, c1, c2, p1))
     u = 1.0 - t
     return u**3 * p0 + 3 * u * u * t * c1 + 3 * u * t * t * c2 + t**3 * p1
 

@@ -136,8 +136,8 @@ class LidBounds:
 
     @staticmethod
     def _sampled(arc: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
-        segs = through_bezier(arc)
-        pts = np.vstack([np.asarray(arc[0])[None]] + [flatten_cubic(s, LID_SAMPLES) for s in segs])
+        segs = np.asarray(through_bezier(arc))  # (segment, p0/c1/c2/p1, xy): every segment sampled at once
+        pts = np.vstack([segs[0, 0][None], flatten_cubic(tuple(segs.transpose(1, 0, 2)), LID_SAMPLES).reshape(-1, 2)])
         order = np.argsort(pts[:, 0], kind="stable")
         return pts[order, 0], pts[order, 1]
 

@@ -51,8 +51,11 @@ class RecordingPen:
         self._ops.append(PathOp(Op.LINE_TO, (self._pt(p),)))
 
     def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
-        pt = self._pt
-        self._ops.append(PathOp(Op.CURVE_TO, (pt(c1), pt(c2), pt(p))))
+        a, b, c, d, e, f = self._m  # _pt written out: the drawer's busiest call
+        (x1, y1), (x2, y2), (x, y) = c1, c2, p
+        self._ops.append(PathOp(Op.CURVE_TO, ((float(a * x1 + c * y1 + e), float(b * x1 + d * y1 + f)),
+                                              (float(a * x2 + c * y2 + e), float(b * x2 + d * y2 + f)),
+                                              (float(a * x + c * y + e), float(b * x + d * y + f)))))
 
     def close_path(self) -> None:
         self._ops.append(PathOp(Op.CLOSE_PATH))

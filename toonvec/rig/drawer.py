@@ -204,9 +204,10 @@ class RigArtwork:
     @staticmethod
     def _recording(s: RiggedShape, pts: np.ndarray) -> Recording:
         out, k = [], 0
+        flat = pts.tolist()  # Python floats at once, not a conversion per coordinate
         for op in s.ops:
             n = op.arity
-            out.append(PathOp(op, tuple((float(x), float(y)) for x, y in pts[k : k + n])))
+            out.append(PathOp(op, tuple(map(tuple, flat[k : k + n]))))
             k += n
         return tuple(out)
 
@@ -269,13 +270,17 @@ def _inside(pts: np.ndarray, whites: Sequence[Recording]) -> np.ndarray:
     lo, hi = edge[:, 0].min(), edge[:, 0].max()
     out = pts.copy()
     out[:, 0] = np.clip(out[:, 0], lo, hi)
-    for i, (x, y) in enumerate(out):
-        ys = []
-        for poly in polys:
-            a, b = poly, np.roll(poly, -1, axis=0)
-            hit = ((a[:, 0] - x) * (b[:, 0] - x) <= 0) & (a[:, 0] != b[:, 0])
-            t = (x - a[hit, 0]) / (b[hit, 0] - a[hit, 0])
-            ys.extend(a[hit, 1] + t * (b[hit, 1] - a[hit, 1]))
-        if ys:
-            out[i, 1] = min(max(y, min(ys)), max(ys))
+    # Every point against every edge at once: where the vertical line through the point crosses
+    # the edge, the white's y there; the point's y is held between the lowest and highest of them.
+    x = out[:, 0, None]
+    top, bottom = np.full(len(out), np.inf), np.full(len(out), -np.inf)
+    for a in polys:
+        b = np.roll(a, -1, axis=0)
+        hit = ((a[:, 0] - x) * (b[:, 0] - x) <= 0) & (a[:, 0] != b[:, 0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ys = a[:, 1] + (x - a[:, 0]) / (b[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+        top = np.minimum(top, np.where(hit, ys, np.inf).min(axis=1))
+        bottom = np.maximum(bottom, np.where(hit, ys, -np.inf).max(axis=1))
+    crossed = top <= bottom
+    out[crossed, 1] = np.minimum(np.maximum(out[crossed, 1], top[crossed]), bottom[crossed])
     return out
