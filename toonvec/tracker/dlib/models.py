@@ -27,7 +27,9 @@ def load_models(model_path: str | None = None) -> DlibModels:
     """Load the detector and the predictor (``face_recognition_models``' file unless ``model_path``)."""
     try:
         import dlib
-    except ImportError:
+    except ImportError as exc:
+        if isinstance(exc.__cause__, KeyboardInterrupt):  # a Ctrl-C during dlib's own initialisation
+            raise KeyboardInterrupt from None
         raise ToonvecError("tracking a clip needs dlib, which is not installed here "
                            "(pip install dlib-bin); a track file exports without it") from None
     path = model_path if model_path is not None else predictor_location()
