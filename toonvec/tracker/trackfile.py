@@ -22,6 +22,7 @@ import json
 import math
 import os
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import jsonschema
@@ -86,16 +87,27 @@ def save_track(track: Track, path: str | os.PathLike[str]) -> None:
     minute for 36,000); the reader still checks every frame of what it is given, and
     ``json.dumps`` below refuses a NaN or infinity anywhere.
     """
-    document = track_to_json(track)
-    kinds = {frame["found"]: frame for frame in reversed(document["frames"])}
-    sample = {**document, "frames": [kinds[found] for found in (True, False) if found in kinds]}
+    document = track_to_json(replace(track, frames=()))  # the frames are written one by one
+    kinds = {obs.found: obs for obs in reversed(track.frames)}
+    sample = {**document, "frames": [_frame_to_json(kinds[found]) for found in (True, False) if found in kinds]}
     validate(sample, SCHEMA, source=os.fspath(path), error=TrackError)
+    text = _dumps(document, path)
+    if not text.endswith('"frames":[]}'):
+        raise AssertionError("the frames must come last in a track document")
+    # The text json.dumps(document) would give, made a frame at a time: never the whole
+    # document as Python objects (15 KB a frame) nor as one string.
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8") as handle:
+        handle.write(text[:-2])
+        for k, obs in enumerate(track.frames):
+            handle.write(("," if k else "") + _dumps(_frame_to_json(obs), path))
+        handle.write("]}\n")
+
+
+def _dumps(value: Any, path: str | os.PathLike[str]) -> str:
     try:
-        text = json.dumps(document, allow_nan=False, separators=(",", ":"))
+        return json.dumps(value, allow_nan=False, separators=(",", ":"))
     except ValueError as exc:  # a NaN or infinity slipped into the track
         raise TrackError(f"cannot be written: {exc}", path=path) from None
-    with atomic_path(path) as tmp:
-        tmp.write_text(text + "\n", encoding="utf-8")
 
 
 #: Where each named point sits in a frame's packed points (one mapping shared by every frame).
