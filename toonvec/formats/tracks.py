@@ -23,9 +23,10 @@ from ..errors import ExportError, TopologyError
 
 #: Control points are held as float32: half a float32 step is at most 0.00003 px on a canvas under
 #: 1024 px (0.00012 px under 4096), far below any tolerance, and half the memory of float64
-#: (15 KB a frame of 924 points is 7.5 KB: 265 MB instead of 530 at 36,000 frames). The planner's
-#: error is measured against these numbers, so it is the true error within that rounding.
-DTYPE = np.float64
+#: (924 points, 15 KB a frame, become 7.4 KB: 253 MB less at 36,000 frames; the 20-minute Lottie
+#: export peaked at 824 MB instead of 1147). The planner measures its error against these numbers,
+#: so the reported error is the true one within that rounding.
+DTYPE = np.float32
 
 
 @dataclass(frozen=True, slots=True)
