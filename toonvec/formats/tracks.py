@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -176,7 +177,7 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
     first frame's.
     """
     reference: Drawing | None = None
-    signature: list[tuple[str, str, tuple[Op, ...]]] = []
+    signature: tuple[list[tuple[str, str, int]], list[Op]] = ([], [])
     layouts: list[tuple[ContourLayout, ...]] = []
     gather, bounds, series = np.zeros(0, dtype=np.intp), [], []
     count = animation.frame_count
@@ -204,7 +205,8 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
                 f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
                 frame=index,
             )
-        flat = np.array([p for shape in drawing.shapes for op in shape.path for p in op.points], dtype=float).reshape(-1, 2)
+        ops = [op.points for shape in drawing.shapes for op in shape.path]
+        flat = np.fromiter(chain.from_iterable(chain.from_iterable(ops)), dtype=float).reshape(-1, 2)
         points = flat[gather]
         for k, (a, b) in enumerate(zip([0, *bounds], bounds)):
             series[k][index] = points[a:b]
@@ -254,9 +256,10 @@ def gather_index(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.nd
     return layout, positions[:, 0].astype(np.intp)
 
 
-def _signature(drawing: Drawing) -> list[tuple[str, str, tuple[Op, ...]]]:
-    """What :func:`check_topology` compares, made cheaply (it explains a difference when there is one)."""
-    return [(s.part, s.name, tuple(op.op for op in s.path)) for s in drawing.shapes]
+def _signature(drawing: Drawing) -> tuple[list[tuple[str, str, int]], list[Op]]:
+    """What :func:`check_topology` compares, made cheaply (it explains a difference when there is one):
+    each shape's part, name and operation count, and all the operations in order."""
+    return [(s.part, s.name, len(s.path)) for s in drawing.shapes], [op.op for s in drawing.shapes for op in s.path]
 
 
 def _check_style(reference: Drawing, drawing: Drawing, index: int) -> None:
