@@ -120,9 +120,13 @@ def animation_from_track(
 
     def frames() -> Iterator[Drawing]:
         # The drawer's operations depend on the model alone; the exporters that morph
-        # (keyframes, resampling) check every frame against the first themselves.
-        for k, i in enumerate(shown):
-            yield first if k == 0 else draw_face(model, poses.pose(i), size=size)
+        # (keyframes, resampling) check every frame against the first themselves. A frame
+        # showing the same pose as the one before (a higher output rate) is the same drawing.
+        drawing, last = first, shown[0]
+        for i in shown:
+            if i != last:
+                drawing, last = draw_face(model, poses.pose(i), size=size), i
+            yield drawing
 
     def source_frames() -> Iterator[np.ndarray]:
         return _source_frames(track, timeline)
