@@ -15,8 +15,9 @@ which exports without video and without dlib. Every format exports it in its own
 (the TGS its first 3 s, a sticker's limit; the raster formats, PNG frames and the MP4
 preview, a ``--raster-minutes`` long one, as drawing 36,000 frames at 8x takes half an hour),
 and the process's peak resident memory is reported (``ru_maxrss`` from ``wait4``; the track
-files are made by a process of their own, since a child inherits its parent's high-water mark). Target:
-under 1 GB at 36,000 frames for every format.
+files are made by a process of their own, since a child inherits its parent's high-water mark), with
+that of a process that only reads the track file, the floor under every format. Target: under 1 GB
+at 36,000 frames for every format (the pages too: the SVG page and the Lottie page, without sound).
 """
 
 from __future__ import annotations
@@ -46,8 +47,15 @@ while True:
 print(frames)
 """
 #: Formats of the memory run, and the file name each is written to.
-KEYFRAMED = {"lottie": "long.json", "svg": "long.svg", "svg-frames": "long-svg", "tgs": "long.tgs"}
+KEYFRAMED = {"lottie": "long.json", "svg": "long.svg", "svg-frames": "long-svg", "tgs": "long.tgs",
+             "html": "long.html", "lottie-html": "long-lottie.html"}
 RASTER = {"png-frames": "long-png", "mp4": "long.mp4"}
+#: Options a format needs in the memory run: the TGS its first 3 s (the last frame included),
+#: the Lottie page a player's URL (never fetched), the pages no sound (the clip is not needed).
+EXTRA = {"tgs": ["--end", "2.95"], "lottie-html": ["--player-url", "lottie.min.js", "--no-audio"],
+         "html": ["--no-audio"]}
+#: A process that only reads the track file: the floor every format's peak stands on.
+READ_ONLY = "import sys; from toonvec.tracker import load_track; load_track(sys.argv[1])"
 
 
 def run(command: list[str]) -> tuple[float, int]:
@@ -129,17 +137,22 @@ def make_track(path: str, minutes: float) -> int:
 def memory(folder: Path, minutes: float, raster_minutes: float, formats: list[str]) -> None:
     keyframed, count = long_track(folder, minutes, "long.track.json")
     raster, raster_count = long_track(folder, raster_minutes, "raster.track.json")
-    print(f"\n## Peak memory: obama2s's track forward and back, exported from a track file (no video, no dlib)")
-    print("| format | frames | wall s | peak MB | KB per frame |")
-    print("|---|---|---|---|---|")
+    print(f"\n## Peak memory: obama2s's track forward and back, exported from a track file (no video, no dlib); "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print("| process | frames | wall s | peak MB | KB per frame | under 1 GB |")
+    print("|---|---|---|---|---|---|")
+    seconds, peak_kb = run([sys.executable, "-c", READ_ONLY, str(keyframed)])
+    print(f"| reading the track file only | {count} | {seconds:.1f} | {peak_kb / 1024:.0f} | {peak_kb / count:.1f} | - |")
     for fmt, name in {**KEYFRAMED, **RASTER}.items():
         if fmt not in formats:
             continue
         source, frames = (raster, raster_count) if fmt in RASTER else (keyframed, count)
-        window = ["--end", "2.95"] if fmt == "tgs" else []  # 3 s of frames, the last one included
         shown = round(2.95 * 29.97) + 1 if fmt == "tgs" else frames
-        seconds, peak_kb = run(toonvec("export", str(source), "--format", fmt, "-o", str(folder / name), *window))
-        print(f"| {fmt} | {shown} | {seconds:.1f} | {peak_kb / 1024:.0f} | {peak_kb / shown:.1f} |")
+        command = toonvec("export", str(source), "--format", fmt, "-o", str(folder / name), *EXTRA.get(fmt, []))
+        seconds, peak_kb = run(command)
+        verdict = "yes" if peak_kb < 1024 * 1024 else "NO"
+        print(f"| {fmt} | {shown} | {seconds:.1f} | {peak_kb / 1024:.0f} | {peak_kb / shown:.1f} | {verdict} |",
+              flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
