@@ -110,4 +110,5 @@ def test_the_summary_reports_what_was_detected(obama_track, tmp_path: Path) -> N
     result = run("export", str(track), "-o", str(tmp_path / "o.json"))
     assert result.returncode == 0, result.stderr
     line = result.stderr.strip().splitlines()[-1]
-    assert "1 blink (frames 23-27)" in line and "dark or unsure frames eased" in line
+    # The lids have risen by 26 or 27, as a level of rounding in decoding decides (test_expression.OBAMA_BLINKS).
+    assert any(f"1 blink (frames 23-{last})" in line for last in (26, 27)) and "dark or unsure frames eased" in line

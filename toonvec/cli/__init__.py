@@ -53,7 +53,9 @@ def flag(option: str) -> str:
     return "--" + option.replace("_", "-")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; with ``command``, only that subcommand's arguments are built (the
+    others are listed): export's format list imports every format, which ``track`` never needs."""
     from .draw import add_draw_arguments, run_draw, run_models
     from .export import add_export_arguments, run_export
     from .model import add_model_arguments, run_model
@@ -92,11 +94,16 @@ def build_parser() -> argparse.ArgumentParser:
          add_model_arguments, run_model),
     )
     for name, summary, description, add_arguments, run in table:
-        command = commands.add_parser(name, help=summary, description=description, parents=[common])
-        if add_arguments is not None:
-            add_arguments(command)
-        command.set_defaults(run=run)
+        sub = commands.add_parser(name, help=summary, description=description, parents=[common])
+        if add_arguments is not None and command in (None, name):
+            add_arguments(sub)
+        sub.set_defaults(run=run)
     return parser
+
+
+def _command_in(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` runs: its first word that is no option (None if there is none)."""
+    return next((word for word in argv if not word.startswith("-")), None)
 
 
 def printable(text: str) -> str:
@@ -183,7 +190,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     verbose = "-v" in argv or "--verbose" in argv
     with _Signals() as signals:
         try:
-            args = build_parser().parse_args(argv)
+            args = build_parser(_command_in(argv)).parse_args(argv)
             if not getattr(args, "run", None):
                 build_parser().print_help(sys.stderr)
                 return UsageError.exit_code
