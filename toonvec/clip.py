@@ -293,7 +293,10 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
     decoder = None
     executable = ffmpeg_executable() if grey and not sequence else None
     if executable is not None:  # started first, it decodes while OpenCV reads the header
-        decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS)))
+        try:
+            decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS)))
+        except OSError:
+            decoder = None  # the binary cannot be run here: OpenCV decodes, and the frames are greyed
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
         capture = cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
@@ -304,16 +307,20 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         capture.release()
         resources.close()
         raise ClipError("is not a video or image OpenCV can read (unknown format, or truncated/corrupt)", path=text)
-    try:
-        ok, image = capture.read()
-    except cv2.error:
-        ok, image = False, None
-    if not ok or image is None:
-        capture.release()
-        resources.close()
-        raise ClipError("no frame could be decoded (empty, truncated or corrupt clip)", path=text, frame=0)
-    image = _as_bgr(image)
-    height, width = image.shape[:2]
+    image = None
+    if decoder is not None:  # the header suffices: ffmpeg decodes every frame (and bounds each one's size)
+        width, height = (max(int(capture.get(p)), 0) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
+    else:
+        try:
+            ok, image = capture.read()
+        except cv2.error:
+            ok, image = False, None
+        if not ok or image is None:
+            capture.release()
+            resources.close()
+            raise ClipError("no frame could be decoded (empty, truncated or corrupt clip)", path=text, frame=0)
+        image = _as_bgr(image)
+        height, width = image.shape[:2]
     if width * height > MAX_PIXELS:
         capture.release()
         resources.close()
