@@ -29,16 +29,20 @@ from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 #: The pipe's buffer is raised to this (Linux allows it unprivileged), so ffmpeg writes a frame
 #: in a few large steps instead of sixteen-odd 64 KB ones.
 _PIPE_BYTES = 1 << 20
-#: Times and sizes first, then grey, one level darker: OpenCV's BGR frames, greyed, come out about
-#: a level below the luma plane (measured on obama2s, the sample clip and blink-smile: mean
-#: difference +0.98 to +1.42 levels without the step, +0.03 to +0.42 with it; mean absolute
-#: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave.
-_FILTERS = "showinfo=checksum=0,format=gray,lut=c0='max(val-1,0)'"
+#: Times and sizes first, then grey.
+_FILTERS = "showinfo=checksum=0,format=gray"
+#: ffmpeg's grey is stepped down this many levels as it is read: OpenCV's BGR frames, greyed, come
+#: out about a level below the luma plane (measured on obama2s, the sample clip and blink-smile:
+#: mean difference +0.98 to +1.42 levels without the step, +0.03 to +0.42 with it; mean absolute
+#: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave. Done here (0.2 ms
+#: a 1080p frame) rather than by ffmpeg's lut filter, which costs five times as much.
+_STEP = 1
 _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
@@ -55,6 +59,16 @@ def ffmpeg_executable() -> str | None:
         return None
 
 
+def _threads() -> int:
+    """Decoding threads: the cores the tracker, busy beside it, leaves (one on two cores: a second
+    thread there only adds the cost of sharing frames between threads)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    return max(1, cores - 1)
+
+
 class GreyDecoder:
     """One pass of a video's frames as (grey HxW uint8 array, container time in ms or None).
 
@@ -68,7 +82,8 @@ class GreyDecoder:
         self.max_pixels = max_pixels
         self.failure: str | None = None
         command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
-                   "-i", "file:" + os.fspath(Path(path).absolute()), "-map", "0:v:0", "-an", "-sn", "-dn",
+                   "-threads", str(_threads()), "-i", "file:" + os.fspath(Path(path).absolute()),
+                   "-map", "0:v:0", "-an", "-sn", "-dn",
                    "-fps_mode", "passthrough", "-vf", _FILTERS, "-pix_fmt", "gray",
                    "-f", "rawvideo", "pipe:1"]
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
@@ -133,6 +148,7 @@ class GreyDecoder:
                 got += count
             if got < image.nbytes:
                 break  # ffmpeg stopped mid-frame: its exit says why
+            cv2.subtract(image, _STEP, dst=image)  # saturating: 0 stays 0
             yield image, ms
         self._finish()
 
