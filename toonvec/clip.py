@@ -290,13 +290,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         if still is not None:
             return still
     resources = ExitStack()
-    decoder = None
     executable = ffmpeg_executable() if grey and not sequence else None
-    if executable is not None:  # started first, it decodes while OpenCV reads the header
-        try:
-            decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS)))
-        except OSError:
-            decoder = None  # the binary cannot be run here: OpenCV decodes, and the frames are greyed
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
         capture = cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
@@ -308,7 +302,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         resources.close()
         raise ClipError("is not a video or image OpenCV can read (unknown format, or truncated/corrupt)", path=text)
     image = None
-    if decoder is not None:  # the header suffices: ffmpeg decodes every frame (and bounds each one's size)
+    if executable is not None:  # the header suffices: ffmpeg decodes every frame (and bounds each one's size)
         width, height = (max(int(capture.get(p)), 0) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
     else:
         try:
@@ -337,8 +331,14 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
             raise ClipError(f"the frame rate must be a positive number, not {fps}", path=text)
         rate = float(fps) if fps is not None else SEQUENCE_FPS
     info = ClipInfo(path=text, width=width, height=height, fps=rate, frame_count=count)
-    if decoder is not None:  # OpenCV said what the clip is; ffmpeg decodes it
+    if executable is not None:  # OpenCV said what the clip is; ffmpeg decodes it
         capture.release()
+        try:
+            decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS,
+                                                                  frame_bytes=width * height)))
+        except OSError as exc:
+            resources.close()
+            raise ClipError(f"the ffmpeg decoder cannot be run ({exc.strerror or exc})", path=text) from None
         return Clip(text, info, partial=partial, capture=None, first=None, first_time=None, resources=resources,
                     grey=True, decoder=decoder)
     return Clip(text, info, partial=partial, capture=capture, first=_as_grey(image) if grey else image,

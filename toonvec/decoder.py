@@ -6,6 +6,9 @@ process would share its interpreter lock with the tracker). ffmpeg hands over th
 full range (``-pix_fmt gray``): no colour frame is ever made, and a third of the bytes of BGR
 cross the pipe. This is imageio-ffmpeg's binary, the one ``formats/ffmpeg.py`` encodes with.
 
+ffmpeg decodes ahead of its reader into a queue of its own (the ``fifo`` muxer), so the frames of
+the second or so that toonvec spends loading the landmark model are ready when tracking starts.
+
 Times: ffmpeg's ``showinfo`` filter reports each frame's presentation timestamp and its time base
 on stderr, in the order the frames are written. A reader thread turns those lines into
 (milliseconds, width, height) per frame, which is what OpenCV's ``CAP_PROP_POS_MSEC`` gives for
@@ -43,6 +46,11 @@ _FILTERS = "showinfo=checksum=0,format=gray"
 #: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave. Done here (0.2 ms
 #: a 1080p frame) rather than by ffmpeg's lut filter, which costs five times as much.
 _STEP = 1
+#: How far ffmpeg decodes ahead of the reader: its fifo muxer holds up to this many frames (within
+#: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.7 s, when
+#: nothing of toonvec reads the pipe); 64 frames of 1080p is 128 MB.
+_AHEAD_FRAMES = (4, 64)
+_AHEAD_BYTES = 128 << 20
 _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
@@ -77,15 +85,17 @@ class GreyDecoder:
     frame's size, checked before its bytes are read.
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, executable: str, max_pixels: int) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, executable: str, max_pixels: int,
+                 frame_bytes: int = 0) -> None:
         self.path = os.fspath(path)
         self.max_pixels = max_pixels
         self.failure: str | None = None
+        ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_bytes, 1)))
         command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
                    "-threads", str(_threads()), "-i", "file:" + os.fspath(Path(path).absolute()),
                    "-map", "0:v:0", "-an", "-sn", "-dn",
-                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-pix_fmt", "gray",
-                   "-f", "rawvideo", "pipe:1"]
+                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "gray",
+                   "-f", "fifo", "-fifo_format", "rawvideo", "-queue_size", str(ahead), "pipe:1"]
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
         self._stopped = False
