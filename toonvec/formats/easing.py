@@ -6,9 +6,10 @@ A player moves a property from one keyframe's value to the next along ``v(τ) = 
 of the span's first keyframe), SMIL's ``keySplines``. A mouth that opens fast and settles, or a
 lid that drops and stops, is one eased span where a straight one needs several keyframes.
 
-Only a fixed set is tried (linear first, then CSS's ``ease-in-out``, ``ease-in`` and
-``ease-out``): fitting free control points per span would cost four numbers a keyframe, where a
-curve repeated from a small set costs gzip almost nothing.
+Only a fixed set is tried: linear first, then CSS's ``ease-in`` and ``ease-out`` and a
+stronger pair of each (measured on obama2s and the sample clip, this set kept 2 % fewer bytes
+than CSS's four, ``ease-in-out`` included): fitting free control points per span would cost
+four numbers a keyframe, where a curve repeated from a small set costs gzip almost nothing.
 """
 
 from __future__ import annotations
@@ -21,9 +22,10 @@ import numpy as np
 #: (x1, y1, x2, y2) of each timing curve; index 0, linear, is the default of every span.
 EASINGS: tuple[tuple[float, float, float, float], ...] = (
     (0.0, 0.0, 1.0, 1.0),
-    (0.42, 0.0, 0.58, 1.0),
     (0.42, 0.0, 1.0, 1.0),
     (0.0, 0.0, 0.58, 1.0),
+    (0.7, 0.0, 1.0, 1.0),
+    (0.0, 0.0, 0.3, 1.0),
 )
 LINEAR = 0
 #: Every curve, and linear alone.
@@ -53,18 +55,29 @@ def _bezier(u: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
 
 
 @cache
-def span_progress(curve: int, length: int) -> np.ndarray:
-    """``e`` at frames 0..length of a span ``length`` frames long (a pure function's memo: the
-    reduction checks the same few spans thousands of times)."""
-    values = progress(curve, np.arange(length + 1) / length)
+def span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
+    """``e`` at frames 0..length of a span ``length`` frames long, for one curve, or a row per
+    curve of a tuple (a pure function's memo: the reduction checks the same few spans thousands
+    of times)."""
+    if isinstance(curves, tuple):
+        values = np.stack([span_progress(c, length) for c in curves])
+    else:
+        values = progress(curves, np.arange(length + 1) / length)
     values.setflags(write=False)
     return values
 
 
 def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """``e`` at frames ``f``, each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``)."""
+    """``e`` at frames ``f`` (ascending), each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``)."""
     keys = np.asarray(frames)
     tau = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)
     if not easing or not any(easing):
         return tau
-    return progress(np.asarray(easing)[j], tau)
+    out = tau.copy()
+    for span in np.unique(j):
+        curve = easing[span]
+        if curve != LINEAR:
+            inside = slice(*np.searchsorted(j, [span, span + 1]))
+            table = span_progress(curve, int(keys[span + 1] - keys[span]))
+            out[inside] = table[np.clip(f[inside] - keys[span], 0, len(table) - 1)]
+    return out

@@ -13,8 +13,6 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..contracts import Animation, ExportReport, Gradient, ProgressCallback
 from .lottie_objects import (
     COLOUR_PLACES,

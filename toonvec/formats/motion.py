@@ -19,15 +19,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from .easing import LINEAR_ONLY
-from .reduction import CHUNK, MAX_PLACES, Keys, fit_keys, interpolate, reduce_keyframes, rounded, rounding_error
+from .reduction import (
+    CHUNK,
+    MAX_PLACES,
+    Keys,
+    fit_keys,
+    hold_repeats,
+    interpolate,
+    reduce_keyframes,
+    rounded,
+    rounding_error,
+    span_errors,
+    worst_error,
+)
 
 #: Share of a rotation's or a scale's budget its rounding may take: its decimal places are the
 #: fewest that keep within it (a brow's angle needs two, a pupil's scale one).
-ROUNDING_SHARE = 0.8
+ROUNDING_SHARE = 0.3
 #: The kinds of motion tried: translation; with rotation and uniform scale; with a scale per axis.
 KINDS = ("translate", "similarity", "stretch")
 #: Shares of a shape's budget given to the transform (the residual path gets the rest).
-SHARES = (0.1, 0.3, 0.5, 0.8)
+SHARES = (0.1, 0.2, 0.3, 0.5, 0.8)
 #: The scale a transform may take, per axis: a shape squashed flatter (a shut lid) keeps the
 #: smallest and the residual path does the rest, so the residual is never blown up.
 MIN_SCALE, MAX_SCALE = 0.2, 5.0
@@ -181,13 +193,17 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
             continue
         parts = 1 + (angle is not None) + (scale is not None)
         stretch = 1.0 if scale is None else float(scale.max())
+        # Each property's series is the same at every share (only its budget changes).
+        moves = _Series.of(centre, np.ones(2), easings)
+        turns = None if angle is None else _Series.of(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, easings)
+        grows = None if scale is None else _Series.of(100.0 * scale, radius / 100.0, easings)
         for share in SHARES if only is None else (only[1],):
             each = (share * budget - rounding_error(fine)) / parts
             if each <= 0:
                 continue
-            position = _keys(centre, np.ones(2), each, fit, easings, fine)
-            rotation = None if angle is None else _keys(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, each, fit, easings)
-            scaled = None if scale is None else _keys(100.0 * scale, radius / 100.0, each, fit, easings)
+            position = _keys(moves, each, fit, easings, fine)
+            rotation = None if turns is None else _keys(turns, each, fit, easings)
+            scaled = None if grows is None else _keys(grows, each, fit, easings)
             motion = Motion(anchor, position, rotation, scaled, kind, share)
             if motion.cost() >= limit:
                 continue
@@ -196,26 +212,46 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
     return candidates
 
 
-def _keys(series: np.ndarray, px_per_unit: np.ndarray, budget: float, fit: bool, easings: tuple[int, ...],
-          places: int | None = None) -> Keys:
-    """Keyframes of a (frames, d) series whose error of one unit in column j moves a point by
-    ``px_per_unit[j]`` px, within ``budget`` px, rounded to ``places`` (by default the fewest
-    whose rounding takes at most ROUNDING_SHARE of the budget, which is then left to the keys)."""
+@dataclass(frozen=True, slots=True)
+class _Series:
+    """A transform property per frame (frames, d), how many px one unit moves a point per column,
+    the values so weighted as (frames, 1, 2) points, and their short spans' errors."""
+
+    values: np.ndarray
+    px_per_unit: np.ndarray
+    pseudo: np.ndarray
+    errors: np.ndarray | None
+
+    @staticmethod
+    def of(values: np.ndarray, px_per_unit: np.ndarray, easings: tuple[int, ...]) -> _Series:
+        weighted = values * px_per_unit
+        pseudo = (weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1))[:, None, :]
+        return _Series(values, px_per_unit, pseudo, span_errors(pseudo, easings))
+
+
+def _keys(series: _Series, budget: float, fit: bool, easings: tuple[int, ...], places: int | None = None) -> Keys:
+    """Keyframes of a transform property within ``budget`` px, rounded to ``places`` (by default
+    the fewest whose rounding takes at most ROUNDING_SHARE of the budget, which is then left to
+    the keys)."""
+    reach = float(np.sqrt((np.asarray(series.px_per_unit, dtype=float) ** 2).sum()))
     if places is None:
-        reach = float(np.sqrt((np.asarray(px_per_unit, dtype=float) ** 2).sum()))
         places = next((p for p in range(MAX_PLACES + 2) if 0.5 * 10.0**-p * reach <= ROUNDING_SHARE * budget), MAX_PLACES + 1)
         budget -= 0.5 * 10.0**-places * reach
-    weighted = series * px_per_unit
-    pseudo = weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1)
-    fitted = _series_keys(pseudo[:, None, :], budget, places + 6, fit, easings)
-    values = fitted.values[:, 0, : series.shape[1]] / px_per_unit
-    return Keys(fitted.frames, rounded(values, places), fitted.easing)
+    fitted = _series_keys(series.pseudo, budget, places + 6, fit, easings, series.errors)
+    width = series.values.shape[1]
+    keys = Keys(fitted.frames, rounded(fitted.values[:, 0, :width] / series.px_per_unit, places), fitted.easing)
+    # Repeated numbers where that stays within the budget and the rounding (as fit_keys does).
+    held = hold_repeats(keys, places)
+    shown = held.values * series.px_per_unit
+    shown = shown if width == 2 else np.concatenate([shown, np.zeros_like(shown)], axis=1)
+    within = worst_error(series.pseudo, Keys(held.frames, shown[:, None, :], held.easing))
+    return held if within <= budget + 0.5 * 10.0**-places * reach else keys
 
 
 def _series_keys(points: np.ndarray, budget: float, places: int, fit: bool,
-                 easings: tuple[int, ...] = LINEAR_ONLY) -> Keys:
+                 easings: tuple[int, ...] = LINEAR_ONLY, errors: np.ndarray | None = None) -> Keys:
     """Keyframes within ``budget``: fitted values, or (``fit`` off) the samples' own."""
     if fit:
-        return fit_keys(points, budget, places, easings)
-    frames, curves = reduce_keyframes(points, budget, easings)
+        return fit_keys(points, budget, places, easings, errors)
+    frames, curves = reduce_keyframes(points, budget, easings, errors)
     return Keys(frames, rounded(points[list(frames)], places), curves if any(curves) else ())

@@ -164,16 +164,24 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
     """One shape's keyframes: the path morphed, or (``motion``) moved by a transform, its own or
     one of its ``leaders``' (earlier shapes of its part, by index), where that is smaller and
     measured within the tolerance; with the error a player shows and the leader followed."""
-    plain = _shape_keys(fit_keys(track.points, budget, places, easings), track)
     # A gradient is painted where it was drawn: a group transform would carry it along.
     painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
+    if only is not None and only[0] != "none" and not painted:
+        # A long clip's kind of motion is chosen already (on its first frames): the path morphed is
+        # only the fallback, should that motion miss the tolerance over the whole clip.
+        ((m, k),) = plan_motion(track.points, budget, places, easings, only=only)
+        chosen = _shape_keys(k, track, m)
+        error = _error(tracks, chosen, angle)
+        if error <= tolerance:
+            return chosen, error, None
+    plain = _shape_keys(fit_keys(track.points, budget, places, easings), track)
     if plain.static or not motion or painted:
         return plain, _error(tracks, plain, angle), None
     sized = [] if only is not None and only[0] == "none" else sorted(
         (path_cost(k) + m.cost(), m.kind, m.share)
         for m, k in plan_motion(track.points, budget, places, easings, limit=path_cost(plain), only=only, fit=False))
     # Every kind and share is sized with the samples' own values (quick); the FINALISTS smallest
-    # are fitted (as written) and measured, and the smallest within the tolerance wins.
+    # are fitted as written and measured, and the smallest within the tolerance wins.
     best, best_cost, lead = plain, path_cost(plain), None
     for _, kind, share in sized[:FINALISTS]:
         ((m, k),) = plan_motion(track.points, budget, places, easings, only=(kind, share))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .easing import LINEAR, LINEAR_ONLY, frame_progress, span_progress
+from .easing import LINEAR_ONLY, frame_progress, span_progress
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
@@ -62,7 +62,8 @@ def places_for(tolerance: float) -> int:
     return MAX_PLACES
 
 
-def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...] = LINEAR_ONLY) -> tuple[tuple[int, ...], tuple[int, ...]]:
+def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...] = LINEAR_ONLY,
+                     errors: np.ndarray | None = None) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """Frames to keep, and each span's easing, so that a player stays within ``budget`` of ``points``.
 
     ``points`` is (frames, n, 2). One keyframe (frame 0) when every frame is
@@ -71,49 +72,73 @@ def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...]
     far as it will go (galloping, then bisecting), with the first of ``easings``
     (indices into :data:`.easing.EASINGS`, linear first) that fits. Every
     accepted span is checked on every frame inside it, so the bound holds even
-    where the search misses a longer span.
+    where the search misses a longer span. ``errors`` are the series'
+    :func:`span_errors`, when already known (a series reduced at several budgets).
     """
     count = len(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
         return (0,), ()
-    return _greedy(points, budget, easings)
+    return _greedy(points, budget, easings, errors)
 
 
-def _greedy(points: np.ndarray, budget: float, easings: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...]]:
+def span_errors(points: np.ndarray, easings: tuple[int, ...]) -> np.ndarray | None:
+    """For a series of at most SMALL_SERIES points (a position, an angle) over more than
+    4 WINDOW frames: the squared worst error of the span from every frame ``a`` to ``a + k``
+    along each of ``easings`` (frames, WINDOW + 1, easings), infinite past the end; else None.
+    A few dozen array operations, after which each reduction of the series (at any budget)
+    takes the longest span that fits with no search."""
+    count = len(points)
+    if points.shape[1] > SMALL_SERIES or count <= 4 * WINDOW:
+        return None
+    errors = np.full((count, WINDOW + 1, len(easings)), np.inf)
+    errors[: count - 1, 1] = 0.0
+    for k in range(2, WINDOW + 1):
+        n = count - k
+        inner = np.arange(1, k)
+        t = span_progress(easings, k).reshape(len(easings), -1)[:, inner][:, :, None, None, None]
+        for lo in range(0, n, CHUNK):
+            hi = min(n, lo + CHUNK)
+            d = points[None, None, lo:hi] + t * (points[None, None, lo + k : hi + k] - points[None, None, lo:hi])
+            d -= points[inner[:, None] + np.arange(lo, hi)][None]
+            errors[lo:hi, k] = (d * d).sum(axis=-1).max(axis=(1, 3)).T  # (start, curve)
+    return errors
+
+
+def _greedy(points: np.ndarray, budget: float, easings: tuple[int, ...],
+            errors: np.ndarray | None = None) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """:func:`reduce_keyframes` without its static case: the first and last frames are always kept."""
     count = len(points)
-    # A series of one or two points (a position, an angle) is cheap to check for every start and
-    # every short span at once; then each step takes the longest span that fits, with no search.
-    small = points.shape[1] <= SMALL_SERIES and count > 4 * WINDOW and easings == LINEAR_ONLY
-    near = _window_fits(points, budget) if small else None
+    if errors is None:
+        errors = span_errors(points, easings)
+    near = None if errors is None else _window_fits(errors[:count], budget, easings)
     kept = [0]
     curves: list[int] = []
     a = 0
     while a < count - 1:
         if near is not None:
-            row = near[a]
-            good = a + max(k for k in range(1, len(row)) if row[k])
-            if good < min(count - 1, a + len(row) - 1):
+            row = near[a][: count - a]  # spans ending inside this series
+            good = a + max(k for k in range(1, len(row)) if row[k] >= 0)
+            if good < min(count - 1, a + WINDOW):
                 kept.append(good)
-                curves.append(LINEAR)
+                curves.append(row[good - a])
                 a = good
                 continue
+            curve = row[good - a]
         else:
-            good = a + 1
-        good, curve = _push(points, a, good, budget, easings)
+            good, curve = a + 1, easings[0]
+        good, curve = _push(points, a, good, curve, budget, easings)
         kept.append(good)
         curves.append(curve)
         a = good
     return tuple(kept), tuple(curves)
 
 
-def _push(points: np.ndarray, a: int, good: int, budget: float, easings: tuple[int, ...]) -> tuple[int, int]:
-    """The span from ``a`` pushed past ``good`` (which fits linearly) as far as it goes, galloping
-    then bisecting; with the easing it fits with."""
+def _push(points: np.ndarray, a: int, good: int, curve: int, budget: float, easings: tuple[int, ...]) -> tuple[int, int]:
+    """The span from ``a`` pushed past ``good`` (which fits along ``curve``) as far as it goes,
+    galloping then bisecting; with the easing it fits along."""
     count = len(points)
     step = max(1, (good - a) // 2)
     bad = None
-    curve = LINEAR
     while good < count - 1:
         b = min(a + 2 * step, count - 1)
         if b <= good:
@@ -137,37 +162,32 @@ def _push(points: np.ndarray, a: int, good: int, budget: float, easings: tuple[i
     return good, curve
 
 
-def _window_fits(points: np.ndarray, budget: float) -> list[list[bool]]:
-    """``fits[a][k]``: linear interpolation from frame ``a`` to ``a + k`` stays within ``budget``
-    (k = 1..WINDOW, frames past the end never fit); a few dozen array operations in all."""
-    count = len(points)
-    window = min(WINDOW, count - 1)
-    fits = np.zeros((count, window + 1), dtype=bool)
-    fits[: count - 1, 1] = True
-    limit = budget * budget
-    for k in range(2, window + 1):
-        n = count - k
-        inner = np.arange(1, k)
-        t = (inner / k)[:, None, None, None]
-        d = points[None, :n] + t * (points[None, k : k + n] - points[None, :n]) - points[inner[:, None] + np.arange(n)]
-        fits[:n, k] = (d * d).sum(axis=-1).max(axis=(0, 2)) <= limit
-    return fits.tolist()
+def _window_fits(errors: np.ndarray, budget: float, easings: tuple[int, ...]) -> list[list[int]]:
+    """``fits[a][k]``: the first of ``easings`` along which the span from frame ``a`` to ``a + k``
+    stays within ``budget`` (from :func:`span_errors`), or -1."""
+    ok = errors <= budget * budget
+    return np.where(ok.any(axis=-1), np.asarray(easings)[np.argmax(ok, axis=-1)], -1).tolist()
 
 
 def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple[int, ...]) -> int | None:
-    """The first of ``easings`` along which the span from ``a`` to ``b`` stays within ``budget``, or None."""
+    """The first of ``easings`` along which the span from ``a`` to ``b`` stays within ``budget``, or None.
+    The first curve is tried alone (most spans that fit, fit linearly), the rest together."""
     if b - a < 2:
         return easings[0]
     start, step = points[a], points[b] - points[a]
     limit = budget * budget
-    for curve in easings:
-        timing = span_progress(curve, b - a)[:, None, None]
-        for lo, hi in _pieces(a + 1, b):
-            d = start + timing[lo - a : hi - a] * step - points[lo:hi]
-            if float((d * d).sum(axis=-1).max()) > limit:
+    for group in (easings[:1], easings[1:]):
+        if not group:
+            continue
+        fits = np.ones(len(group), dtype=bool)
+        table = span_progress(group if len(group) > 1 else group[0], b - a).reshape(len(group), -1)
+        for lo, hi in _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),):
+            d = start + table[:, lo - a : hi - a, None, None] * step - points[lo:hi]
+            fits &= np.einsum("cfpk,cfpk->cfp", d, d).max(axis=(1, 2)) <= limit
+            if not fits.any():
                 break
-        else:
-            return curve
+        if fits.any():
+            return group[int(np.argmax(fits))]
     return None
 
 
@@ -176,7 +196,8 @@ def _pieces(lo: int, hi: int) -> list[tuple[int, int]]:
     return [(x, min(hi, x + CHUNK)) for x in range(lo, hi, CHUNK)]
 
 
-def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY) -> Keys:
+def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY,
+             errors: np.ndarray | None = None) -> Keys:
     """Keyframes for a player that stay within ``budget`` of ``points`` (frames, n, 2), their
     values rounded to ``places`` (the caller leaves room for the rounding), each span eased by
     one of ``easings``.
@@ -194,13 +215,15 @@ def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int,
     middle = (_range_min(points) + _range_max(points)) / 2.0
     if count == 1 or all(deviation(points[a : a + CHUNK] - middle) <= budget for a in range(0, count, CHUNK)):
         return Keys((0,), rounded(middle[None], places))
-    frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings)
+    if errors is None:
+        errors = span_errors(points, easings)
+    frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings, errors)
     keys = Keys(frames, rounded(values, places), curves if any(curves) else ())
-    held = _held(keys, places)
-    return held if _worst(points, held) <= budget + rounding_error(places) else keys
+    held = hold_repeats(keys, places)
+    return held if worst_error(points, held) <= budget + rounding_error(places) else keys
 
 
-def _held(keys: Keys, places: int) -> Keys:
+def hold_repeats(keys: Keys, places: int) -> Keys:
     """``keys`` with every coordinate that moves by one rounding step or less from the keyframe
     before it held at that keyframe's value instead: a number repeated from one keyframe to the
     next is one gzip stores for little (2 % of obama2s's Lottie)."""
@@ -212,7 +235,7 @@ def _held(keys: Keys, places: int) -> Keys:
     return Keys(keys.frames, values, keys.easing)
 
 
-def _worst(points: np.ndarray, keys: Keys) -> float:
+def worst_error(points: np.ndarray, keys: Keys) -> float:
     """The largest distance between what a player shows of ``keys`` and ``points``, in chunks of frames."""
     count = len(points)
     return max(deviation(interpolate(keys.frames, keys.values, min(count, a + CHUNK), a, keys.easing) - points[a : a + CHUNK])
@@ -224,9 +247,10 @@ WIDENINGS = (1.4, 1.15, 1.0)
 
 
 def _fitted(points: np.ndarray, first: int, last: int, budget: float, widenings: tuple[float, ...],
-            easings: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...], np.ndarray]:
+            easings: tuple[int, ...], errors: np.ndarray | None) -> tuple[tuple[int, ...], tuple[int, ...], np.ndarray]:
     """Keyframes from ``first`` to ``last`` (both kept with their samples' values): frames, easings, values."""
-    frames, curves = _greedy(points[first : last + 1], budget * widenings[0], easings)
+    span = None if errors is None else errors[first : last + 1]
+    frames, curves = _greedy(points[first : last + 1], budget * widenings[0], easings, span)
     frames = tuple(first + f for f in frames)
     out_frames, out_curves, out_values = [first], [], [points[first]]
     for w0 in range(0, len(frames) - 1, REFIT_WINDOW):
@@ -234,7 +258,7 @@ def _fitted(points: np.ndarray, first: int, last: int, budget: float, widenings:
         keys, spans = frames[w0 : w1 + 1], curves[w0:w1]
         values = _refit(points, keys, spans, budget)
         if values is None and len(widenings) > 1:
-            keys, spans, values = _fitted(points, keys[0], keys[-1], budget, widenings[1:], easings)
+            keys, spans, values = _fitted(points, keys[0], keys[-1], budget, widenings[1:], easings, errors)
         elif values is None:
             values = points[list(keys)]
         out_frames.extend(keys[1:])
