@@ -272,7 +272,8 @@ class DlibTracker:
         box = self._state.calibration.box_for(self._state.landmarks)
         crop = GreyCrop(image, box, self.PREDICT_MARGIN)
         self._state.since_detect += 1
-        cut = self._patch_changed(crop, box)
+        thumb = crop.thumbnail(box)  # this frame's face patch: compared with the last, then kept
+        cut = self._patch_changed(thumb)
         # Right after acquiring a face, confirm it sooner (after 1, 2, 4 ... frames): the
         # first detection is often on a poor frame (a fade-in, motion blur).
         due = min(self.redetect_every, 1 << min(max(self._state.run_detections - 1, 0), 16))
@@ -291,7 +292,7 @@ class DlibTracker:
                 landmarks = self._predict(crop, box)
                 weight = max(1.0 / (self._state.run_detections + 1), self.CALIBRATION_MEMORY)
                 self._state.calibration = self._state.calibration.blend(Calibration.measure(detected_box, landmarks), weight)
-                return self._accept(crop, box, landmarks, score, detected=True)
+                return self._accept(crop, box, landmarks, score, detected=True, thumb=thumb)
         landmarks = self._predict(crop, box)
         previous = self._state.landmarks
         unit = max(inter_ocular(previous), 1.0)
@@ -304,10 +305,11 @@ class DlibTracker:
             landmarks = self._predict(crop, box)
             self._state.calibration = Calibration.measure(box, landmarks)
             return self._accept(crop, box, landmarks, score, detected=True)
-        return self._accept(crop, box, landmarks, None, detected=False)
+        return self._accept(crop, box, landmarks, None, detected=False, thumb=thumb)
 
     def _accept(self, crop: GreyCrop, box: Box, landmarks: np.ndarray, score: float | None,
-                *, detected: bool) -> FaceFix:
+                *, detected: bool, thumb: np.ndarray | None = None) -> FaceFix:
+        """Take the landmarks as this frame's; ``thumb`` is the box's patch if already made."""
         if detected:
             self._state.since_detect = 0
             self._state.misses = 0
@@ -316,7 +318,7 @@ class DlibTracker:
             self._state.confidence = _score_to_confidence(score)
         self._state.landmarks = landmarks
         self._state.last_box = box
-        self._state.thumb = crop.thumbnail(box)
+        self._state.thumb = crop.thumbnail(box) if thumb is None else thumb
         return fix_from_landmarks(landmarks, box, self._state.confidence, detected=detected)
 
     # --- helpers ------------------------------------------------------------------------------
@@ -379,9 +381,8 @@ class DlibTracker:
         total += (x0, y0)
         return total
 
-    def _patch_changed(self, crop: GreyCrop, box: Box) -> bool:
-        """Whether the face's patch stopped looking like last frame's (a cut, or the face left)."""
+    def _patch_changed(self, now: np.ndarray | None) -> bool:
+        """Whether the face's patch (``now``) stopped looking like last frame's (a cut, or the face left)."""
         if self._state.thumb is None:
             return False
-        now = crop.thumbnail(box)
         return now is None or float(now @ self._state.thumb) < self.CUT_CORRELATION
