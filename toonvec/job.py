@@ -23,7 +23,6 @@ from .atomic import check_output_path, is_toonvec_folder, sequence_files
 from .clip import is_sequence_pattern, open_clip
 from .contracts import ClipInfo, Track
 from .errors import ClipError, OptionError, TrackError, UsageError
-from .formats.plan import MIN_TOLERANCE
 from .formats.registry import Exporter, exporters, find_exporter
 from .model import FaceModel, builtin_names, load_model
 from .model.loader import builtin_path
@@ -133,6 +132,8 @@ def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: 
     _number("face", face, "a face number, 0 or more", 0, 1000, integer=True)
     _number("neutral_frame", neutral_frame, "a frame number, 0 or more", 0, 2**40, integer=True)
     tolerance = options.get("tolerance")
+    from .formats.plan import MIN_TOLERANCE  # here: the planner's imports are no part of `toonvec track`
+
     if tolerance is not None and not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
                                       and MIN_TOLERANCE <= tolerance <= MAX_TOLERANCE):
         raise OptionError("tolerance", f"from {MIN_TOLERANCE:g} to {MAX_TOLERANCE:g} pixels", tolerance)
