@@ -30,6 +30,8 @@ def parse_json(text: str | bytes, *, source: str, error: type[ToonvecError],
     """Parse JSON text, raising ``error`` (naming ``source``) for anything malformed;
     ``object_hook`` (as for :func:`json.loads`) may replace each object as it is parsed."""
     try:
+        if isinstance(text, bytes):  # decoded as json.loads does, so the bytes can go before parsing
+            text = text.decode(json.detect_encoding(text), "surrogatepass")
         return json.loads(text, parse_constant=_refuse_constant, object_hook=object_hook)
     except RecursionError:
         raise error("nested too deeply to be a valid file", path=source) from None

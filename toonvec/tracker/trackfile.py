@@ -179,9 +179,8 @@ def load_track(path: str | os.PathLike[str]) -> Track:
         # invalid frame, stays as it is and the document's check below names it.
         return _observation(item) if "found" in item and frame(item) else item
 
-    data = read_bounded(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file")
-    document = parse_json(data, source=source, error=TrackError, object_hook=read_frame)
-    del data
+    document = parse_json(read_bounded(source, max_bytes=MAX_TRACK_BYTES, error=TrackError, what="track file"),
+                          source=source, error=TrackError, object_hook=read_frame)
     items = document.get("frames") if isinstance(document, dict) else None
     if not isinstance(items, list):
         _validate(document, source)  # refuses it, naming what is wrong
