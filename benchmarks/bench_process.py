@@ -97,20 +97,35 @@ def speed(folder: Path, repeat: int) -> None:
         "toonvec export of the track file": toonvec("export", str(track), "-o", str(folder / "from-track.json")),
     }
     run(commands["decode only (OpenCV)"])  # warm the file cache
-    best: dict[str, float] = {}
+    load_before = os.getloadavg()[0]
+    best: dict[str, tuple[float, float]] = {}
     for _ in range(repeat):
         for name, command in commands.items():
-            best[name] = min(best.get(name, float("inf")), run(command)[0])
+            timed = wall_and_cpu(command)
+            best[name] = min(best.get(name, (float("inf"), 0.0)), timed)
     import cv2
 
     frames = int(cv2.VideoCapture(str(clip)).get(cv2.CAP_PROP_FRAME_COUNT))
     print(f"\n## Speed: {clip.name}, 1920x1080, {frames} frames; best of {repeat} whole processes "
-          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
-    print("| process | wall s | frames/s | x decode only |")
-    print("|---|---|---|---|")
-    base = best["decode only (OpenCV)"]
-    for name, seconds in best.items():
-        print(f"| {name} | {seconds:.2f} | {frames / seconds:.0f} | {seconds / base:.2f} |")
+          f"(load average {load_before:.1f} before, {os.getloadavg()[0]:.1f} after, on {os.cpu_count()} cores)")
+    print("| process | wall s | frames/s | x decode only | CPU s (with its children) |")
+    print("|---|---|---|---|---|")
+    base = best["decode only (OpenCV)"][0]
+    for name, (seconds, cpu) in best.items():
+        print(f"| {name} | {seconds:.2f} | {frames / seconds:.0f} | {seconds / base:.2f} | {cpu:.2f} |")
+
+
+def wall_and_cpu(command: list[str]) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of the process and the children it waited for: toonvec's ffmpeg
+    decoder, OpenCV's decoding threads) of one process; raises if it fails."""
+    started = time.perf_counter()
+    process = subprocess.Popen(command, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(process.pid, 0)
+    elapsed = time.perf_counter() - started
+    error = process.stderr.read().decode(errors="replace") if process.stderr else ""
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"{' '.join(command)} failed: {error.strip()}")
+    return elapsed, usage.ru_utime + usage.ru_stime
 
 
 def long_track(folder: Path, minutes: float, name: str) -> tuple[Path, int]:
