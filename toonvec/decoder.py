@@ -144,6 +144,8 @@ class GreyDecoder:
         while True:
             record = self._frames.get()
             if record is None:
+                if stream.read(1):  # frames its log never announced: an ffmpeg whose log reads otherwise
+                    self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
                 break
             ms, width, height = record
             if width * height > self.max_pixels:
