@@ -6,10 +6,10 @@ default) gives a named fix (points, eye contours, rigid points, head angles) or 
 :mod:`~toonvec.tracker.smoothing` filters points and angles within each run of consecutive
 face frames. Frames without a face stay marked missing; nothing is interpolated across them.
 
-Decoding runs in a helper thread a few frames ahead of tracking: OpenCV's decoder and dlib's
-detector both release the GIL, so on two cores tracking costs little more wall time than
-decoding alone. At most ``_PREFETCH`` decoded frames wait in the queue: enough to keep the
-decoder busy through a slow frame (a face search takes about two frames' decoding time).
+A backend that reads grey levels only (``grey = True``, as dlib's does) is given grey frames:
+a video is then decoded by an ffmpeg process on the other core, which decodes ahead while the
+model loads (:mod:`toonvec.decoder`). A helper thread reads the frames a few ahead of tracking
+(the pipe's reads release the interpreter lock); at most ``_PREFETCH`` wait in its queue.
 """
 
 from __future__ import annotations
