@@ -158,3 +158,36 @@ def test_sequences_and_stills_come_grey_from_opencv(obama_clip: Path, tmp_path: 
     with open_clip(tmp_path / "001.png", grey=True) as still:
         (only,) = list(still)
     assert np.array_equal(only.image, cv2.cvtColor(pictures[1], cv2.COLOR_BGR2GRAY))
+
+
+class _Recorder:
+    """A backend that finds no face and notes the frames it was shown."""
+
+    history = 0
+
+    def __init__(self, grey: bool | None) -> None:
+        if grey is not None:
+            self.grey = grey
+        self.shapes: list[tuple[int, ...]] = []
+
+    def observe(self, image: np.ndarray):
+        self.shapes.append(image.shape)
+        return None
+
+    def track_back(self, images):
+        return []
+
+    def reset(self) -> None:
+        self.shapes.clear()
+
+
+@pytest.mark.parametrize(("grey", "ndim"), [(None, 3), (False, 3), (True, 2)])
+def test_a_backend_gets_grey_frames_only_when_it_says_so(obama_clip: Path, grey, ndim: int) -> None:
+    from toonvec.errors import NoFaceError
+    from toonvec.tracker import track_clip
+
+    backend = _Recorder(grey)
+    with pytest.raises(NoFaceError):
+        track_clip(obama_clip, tracker=backend, end=0.5)
+    assert backend.shapes and {len(shape) for shape in backend.shapes} == {ndim}
+    assert backend.shapes[0][:2] == (1080, 1920)
