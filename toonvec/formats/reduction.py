@@ -179,14 +179,15 @@ def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple
     for group in (easings[:1], easings[1:]):
         if not group:
             continue
-        fits = np.ones(len(group), dtype=bool)
         table = span_progress(group if len(group) > 1 else group[0], b - a).reshape(len(group), -1)
+        fits = None
         for lo, hi in _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),):
             d = start + table[:, lo - a : hi - a, None, None] * step - points[lo:hi]
-            fits &= np.einsum("cfpk,cfpk->cfp", d, d).max(axis=(1, 2)) <= limit
+            ok = np.einsum("cfpk,cfpk->cfp", d, d).reshape(len(group), -1).max(axis=1) <= limit
+            fits = ok if fits is None else fits & ok
             if not fits.any():
                 break
-        if fits.any():
+        else:
             return group[int(np.argmax(fits))]
     return None
 
