@@ -22,6 +22,7 @@ on the closed pipe and it ends.
 
 from __future__ import annotations
 
+import io
 import os
 import queue
 import re
@@ -117,8 +118,10 @@ class GreyDecoder:
 
     def _read_log(self) -> None:
         """Turn ffmpeg's stderr into frame records; keep its last other lines for an error message."""
-        stream = self._process.stderr
-        assert stream is not None
+        assert self._process.stderr is not None
+        # Buffered: the pipe itself is unbuffered (for the frames' reads), and line by line it
+        # would be read a byte per system call.
+        stream = io.open(self._process.stderr.fileno(), "rb", closefd=False)
         numerator, denominator = 0, 1
         try:
             for line in stream:
