@@ -36,10 +36,12 @@ class RecordingPen:
 
     def __init__(self, transform: Affine | None = None) -> None:
         self._ops: list[PathOp] = []
-        t = transform or Affine()
-        self._m = (t.a, t.b, t.c, t.d, t.e, t.f)
+        self._m = None if transform is None else (transform.a, transform.b, transform.c, transform.d,
+                                                  transform.e, transform.f)
 
     def _pt(self, p: Point) -> Point:
+        if self._m is None:  # points kept as given (a -0.0 or an inf too), as floats
+            return (float(p[0]), float(p[1]))
         a, b, c, d, e, f = self._m
         x, y = p
         return (float(a * x + c * y + e), float(b * x + d * y + f))
@@ -51,6 +53,9 @@ class RecordingPen:
         self._ops.append(PathOp(Op.LINE_TO, (self._pt(p),)))
 
     def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
+        if self._m is None:
+            self._ops.append(PathOp(Op.CURVE_TO, (self._pt(c1), self._pt(c2), self._pt(p))))
+            return
         a, b, c, d, e, f = self._m  # _pt written out: the drawer's busiest call
         (x1, y1), (x2, y2), (x, y) = c1, c2, p
         self._ops.append(PathOp(Op.CURVE_TO, ((float(a * x1 + c * y1 + e), float(b * x1 + d * y1 + f)),
