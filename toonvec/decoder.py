@@ -48,10 +48,11 @@ _FILTERS = "showinfo=checksum=0,format=gray"
 #: a 1080p frame) rather than by ffmpeg's lut filter, which costs five times as much.
 _STEP = 1
 #: How far ffmpeg decodes ahead of the reader: its fifo muxer holds up to this many frames (within
-#: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.7 s, when
-#: nothing of toonvec reads the pipe); 64 frames of 1080p is 128 MB.
-_AHEAD_FRAMES = (4, 64)
-_AHEAD_BYTES = 128 << 20
+#: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.65 s, when
+#: nothing of toonvec reads the pipe, in which ffmpeg decodes about 130 frames of 1080p on one
+#: core): 128 frames of 1080p is 256 MB, held only until the tracker catches up.
+_AHEAD_FRAMES = (4, 128)
+_AHEAD_BYTES = 256 << 20
 _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
