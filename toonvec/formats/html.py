@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import html
 import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
@@ -27,10 +28,13 @@ from ..errors import ExportError
 from .audio import EXTENSION, MIME, sound_of, write_sound
 from .lottie import lottie_bytes
 from .plan import KeyframeOptions, KeyframePlan, export_plan
-from .svg_anim import animated_svg
+from .svg import XML_DECLARATION
+from .svg_anim import animated_svg_text
 
 #: The id of the page's audio element and of the element that holds the drawing.
 AUDIO_ID, PLAYER_ID = "toonvec-audio", "toonvec-player"
+#: Where the SVG goes in the page's text (a control character no page text holds).
+_INSIDE = "\x00svg\x00"
 
 #: Keeps the drawing on the sound's time. ``player`` (show, play, pause) is defined before it.
 _FOLLOW = """
@@ -108,8 +112,8 @@ def _sound_source(animation: Animation, options: PageOptions, path: Path) -> str
     return f"data:{MIME};base64,{base64.b64encode(data).decode('ascii')}"
 
 
-def _page(title: str, width: int, inside: str, after: str, script: str, src: str | None) -> bytes:
-    """The page: the player element holding ``inside``, then ``after``, the audio element and the script."""
+def _page(title: str, width: int, inside: str, after: str, script: str, src: str | None) -> str:
+    """The page's text: the player element holding ``inside``, then ``after``, the audio element and the script."""
     audio = "" if src is None else (f'<audio id="{AUDIO_ID}" controls preload="auto" '
                                     f'src="{html.escape(src, quote=True)}"></audio>\n')
     code = "" if not script else f"<script>\n(() => {{{script}}})();\n</script>\n"
@@ -120,7 +124,7 @@ def _page(title: str, width: int, inside: str, after: str, script: str, src: str
             f"#{PLAYER_ID} svg{{display:block;width:100%;height:auto}} audio{{display:block;width:{width}px;"
             "max-width:100%}</style>\n</head>\n<body>\n"
             f"<div id=\"{PLAYER_ID}\">{inside}</div>\n{after}{audio}{code}</body>\n</html>\n")
-    return text.encode("utf-8", "surrogateescape")
+    return text
 
 
 def _constants(animation: Animation, *, silent: bool) -> str:
@@ -128,13 +132,15 @@ def _constants(animation: Animation, *, silent: bool) -> str:
     return f"\nconst FPS = {animation.fps!r}, LAST = {last!r}, SILENT = {'true' if silent else 'false'};"
 
 
-def svg_page(plan: KeyframePlan, animation: Animation, src: str | None) -> bytes:
-    """The page with the animated SVG inline and, when ``src`` is given, the sound beside it in sync."""
-    svg = animated_svg(plan)
-    if svg.startswith(b"<?xml"):
-        svg = svg.split(b"?>", 1)[1].lstrip()
+def svg_page(plan: KeyframePlan, animation: Animation, src: str | None) -> Iterator[str]:
+    """The page with the animated SVG inline and, when ``src`` is given, the sound beside it in sync;
+    in pieces, the SVG's as it is made (a long clip's page is never held whole: 1.1 GB at 36,000 frames)."""
     script = "" if src is None else _constants(animation, silent=False) + _SVG_PLAYER + _FOLLOW
-    return _page(f"toonvec: {animation.title}", animation.width, svg.decode("utf-8"), "", script, src)
+    head, _, tail = _page(f"toonvec: {animation.title}", animation.width, _INSIDE, "", script, src).partition(_INSIDE)
+    svg = animated_svg_text(plan)
+    yield head + next(svg).removeprefix(XML_DECLARATION)
+    yield from svg
+    yield tail
 
 
 def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, player_url: str) -> bytes:
@@ -144,7 +150,8 @@ def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, playe
     after = (f'<script id="toonvec-lottie" type="application/json">{document}</script>\n'
              f'<script src="{html.escape(player_url, quote=True)}"></script>\n')
     script = _constants(animation, silent=src is None) + _LOTTIE_PLAYER + ("" if src is None else _FOLLOW)
-    return _page(f"toonvec: {animation.title}", animation.width, "", after, script, src)
+    page = _page(f"toonvec: {animation.title}", animation.width, "", after, script, src)
+    return page.encode("utf-8", "surrogateescape")
 
 
 def export_html(animation: Animation, path: str | Path, options: PageOptions = PageOptions(),
