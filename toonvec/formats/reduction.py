@@ -171,25 +171,41 @@ def _window_fits(errors: np.ndarray, budget: float, easings: tuple[int, ...]) ->
 
 def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple[int, ...]) -> int | None:
     """The first of ``easings`` along which the span from ``a`` to ``b`` stays within ``budget``, or None.
-    The first curve is tried alone (most spans that fit, fit linearly), the rest together."""
+
+    The first curve (linear) is tried alone, as most spans that fit, fit linearly; the rest
+    together, unless a point already lies farther than the budget from the line its two keys
+    draw it along, which no timing can mend."""
     if b - a < 2:
         return easings[0]
     start, step = points[a], points[b] - points[a]
     limit = budget * budget
-    for group in (easings[:1], easings[1:]):
-        if not group:
-            continue
-        table = span_progress(group if len(group) > 1 else group[0], b - a).reshape(len(group), -1)
-        fits = None
-        for lo, hi in _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),):
-            d = start + table[:, lo - a : hi - a, None, None] * step - points[lo:hi]
-            ok = np.einsum("cfpk,cfpk->cfp", d, d).reshape(len(group), -1).max(axis=1) <= limit
-            fits = ok if fits is None else fits & ok
-            if not fits.any():
-                break
-        else:
-            return group[int(np.argmax(fits))]
-    return None
+    pieces = _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),)
+    line = span_progress(easings[0], b - a)
+    along = (step * step).sum(axis=-1)
+    off = 0.0
+    for lo, hi in pieces:
+        d = start + line[lo - a : hi - a, None, None] * step - points[lo:hi]
+        if float(np.einsum("fpk,fpk->fp", d, d).max()) > limit:
+            break
+    else:
+        return easings[0]
+    if len(easings) == 1:
+        return None
+    for lo, hi in pieces:
+        d = points[lo:hi] - start
+        cross = d[..., 0] * step[:, 1] - d[..., 1] * step[:, 0]
+        off = max(off, float((cross * cross / np.maximum(along, 1e-18)).max()))
+    if off > limit:
+        return None
+    group = easings[1:]
+    table = span_progress(group if len(group) > 1 else group[0], b - a).reshape(len(group), -1)
+    fits = np.ones(len(group), dtype=bool)
+    for lo, hi in pieces:
+        d = start + table[:, lo - a : hi - a, None, None] * step - points[lo:hi]
+        fits &= np.einsum("cfpk,cfpk->cfp", d, d).reshape(len(group), -1).max(axis=1) <= limit
+        if not fits.any():
+            return None
+    return group[int(np.argmax(fits))]
 
 
 def _pieces(lo: int, hi: int) -> list[tuple[int, int]]:
@@ -285,34 +301,42 @@ REFIT_PASSES = 5
 def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], budget: float) -> np.ndarray | None:
     """Values at ``keys`` (the first and last keep their samples', so windows are independent)
     fitted to every frame between by reweighted least squares along the spans' ``curves``;
-    None if the worst error left is over ``budget``."""
-    span = points[keys[0] : keys[-1] + 1]
-    values = points[list(keys)].copy()
-    basis = _basis(keys, curves)
-    if len(keys) > 2:
-        flat = span.reshape(len(span), -1)
-        ends = basis[:, [0, -1]] @ values[[0, -1]].reshape(2, -1)
-        inner = basis[:, 1:-1]
+    None if the worst error left is over ``budget``.
+
+    Each frame depends on the two keys around it only, so the normal equations are
+    tridiagonal and every sum runs over the frames once (``reduceat`` per span)."""
+    first, count = keys[0], len(keys)
+    span = points[first : keys[-1] + 1]
+    flat = span.reshape(len(span), -1).astype(float)
+    values = flat[np.asarray(keys) - first].copy()
+    f = np.arange(first, keys[-1] + 1)
+    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, count - 2)
+    t = frame_progress(keys, curves, f, j)
+    starts = np.asarray(keys[:-1]) - first  # each span's first frame (the last frame closes the last span)
+    if count > 2:
         weight = np.ones(len(span))
         for _ in range(REFIT_PASSES):
-            weighted = inner * weight[:, None]
-            solved = np.linalg.solve(weighted.T @ inner + 1e-9 * np.eye(inner.shape[1]), weighted.T @ (flat - ends))
-            values[1:-1] = solved.reshape(len(keys) - 2, *points.shape[1:])
-            error = np.sqrt(((basis @ values.reshape(len(keys), -1) - flat).reshape(span.shape) ** 2).sum(axis=-1)).max(axis=-1)
+            lo, hi = (1.0 - t) * weight, t * weight
+            diag = np.bincount(j, lo * (1.0 - t), count) + np.bincount(j + 1, hi * t, count)
+            off = np.bincount(j, lo * t, count - 1)  # between key s and key s + 1
+            rhs = np.zeros_like(values)
+            rhs[:-1] += np.add.reduceat(lo[:, None] * flat, starts)
+            rhs[1:] += np.add.reduceat(hi[:, None] * flat, starts)
+            rhs[1] -= off[0] * values[0]
+            rhs[-2] -= off[-1] * values[-1]
+            inner = count - 2
+            normal = np.diag(diag[1:-1] + 1e-9) + np.diag(off[1:-1], 1) + np.diag(off[1:-1], -1) if inner > 1 else diag[1:-1, None] + 1e-9
+            values[1:-1] = np.linalg.solve(normal, rhs[1:-1])
+            error = _frame_errors(values, j, t, flat)
             weight = weight * (error / max(float(error.max()), 1e-12)) + 1e-3
-    drawn = (basis @ values.reshape(len(keys), -1)).reshape(span.shape)
-    return values if deviation(drawn - span) <= budget else None
+    error = _frame_errors(values, j, t, flat)
+    return values.reshape(count, *points.shape[1:]) if float(error.max()) <= budget else None
 
 
-def _basis(keys: tuple[int, ...], curves: tuple[int, ...]) -> np.ndarray:
-    """(frames, keys): the weight of each keyframe's value at each frame from the first key to the last."""
-    f = np.arange(keys[0], keys[-1] + 1)
-    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
-    t = frame_progress(keys, curves, f, j)
-    basis = np.zeros((len(f), len(keys)))
-    basis[np.arange(len(f)), j] = 1.0 - t
-    basis[np.arange(len(f)), j + 1] += t
-    return basis
+def _frame_errors(values: np.ndarray, j: np.ndarray, t: np.ndarray, flat: np.ndarray) -> np.ndarray:
+    """Per frame, the worst point's distance between the spans drawn from ``values`` and ``flat``."""
+    drawn = values[j] * (1.0 - t)[:, None] + values[j + 1] * t[:, None] - flat
+    return np.sqrt((drawn.reshape(len(flat), -1, 2) ** 2).sum(axis=-1)).max(axis=-1)
 
 
 def deviation(diff: np.ndarray) -> float:
