@@ -50,7 +50,8 @@ class ClipInfo:
 
 @dataclass(frozen=True, slots=True)
 class Frame:
-    """One decoded frame: BGR uint8 HxWx3 image, time in seconds from the container."""
+    """One decoded frame: BGR uint8 HxWx3 image (HxW grey when the clip was opened grey, for a
+    tracker that reads grey levels only), time in seconds from the container."""
 
     index: int
     time: float
