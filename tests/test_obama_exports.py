@@ -87,7 +87,7 @@ def test_geometry_within_the_tolerance(clip):
 def tight(clip):
     anim = clip[0]
     tracks = read_tracks(anim)
-    return json.loads(lottie_bytes(plan_keyframes(tracks, TIGHT, motion=True))), animated_svg(plan_keyframes(tracks, TIGHT))
+    return json.loads(lottie_bytes(plan_keyframes(tracks, TIGHT, motion=True, easing=True))), animated_svg(plan_keyframes(tracks, TIGHT))
 
 
 def test_rlottie_matches_the_reference(clip, tight):

@@ -54,7 +54,7 @@ def session(tmp_path_factory):
     files, items = {}, {}
     for name, tol in TOLERANCES.items():
         # Each format as its exporter plans it: Lottie moves rigid shapes through transforms.
-        doc = json.loads(lottie_bytes(plan_keyframes(tracks, tol, motion=True)))
+        doc = json.loads(lottie_bytes(plan_keyframes(tracks, tol, motion=True, easing=True)))
         svg = animated_svg(plan_keyframes(tracks, tol))
         files[name] = (doc, svg)
         for part in parts if name == "tight" else [None]:

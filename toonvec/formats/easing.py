@@ -45,7 +45,8 @@ def progress(curve: np.ndarray | int, tau: np.ndarray) -> np.ndarray:
         u = (lo + hi) / 2
         below = _bezier(u, x1, x2) < tau
         lo, hi = np.where(below, u, lo), np.where(below, hi, u)
-    return np.where(np.asarray(curve) == LINEAR, tau, _bezier((lo + hi) / 2, y1, y2))
+    eased = np.where(tau <= 0.0, 0.0, np.where(tau >= 1.0, 1.0, _bezier((lo + hi) / 2, y1, y2)))
+    return np.where(np.asarray(curve) == LINEAR, tau, eased)
 
 
 def _bezier(u: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:

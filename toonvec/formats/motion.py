@@ -26,11 +26,11 @@ from .reduction import (
     fit_keys,
     hold_repeats,
     interpolate,
+    point_errors,
     reduce_keyframes,
     rounded,
     rounding_error,
     span_errors,
-    worst_error,
 )
 
 #: Share of a rotation's or a scale's budget its rounding may take: its decimal places are the
@@ -244,7 +244,7 @@ def _keys(series: _Series, budget: float, fit: bool, easings: tuple[int, ...], p
     held = hold_repeats(keys, places)
     shown = held.values * series.px_per_unit
     shown = shown if width == 2 else np.concatenate([shown, np.zeros_like(shown)], axis=1)
-    within = worst_error(series.pseudo, Keys(held.frames, shown[:, None, :], held.easing))
+    within = float(point_errors(series.pseudo, Keys(held.frames, shown[:, None, :], held.easing)).max())
     return held if within <= budget + 0.5 * 10.0**-places * reach else keys
 
 

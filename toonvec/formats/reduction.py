@@ -237,13 +237,17 @@ def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int,
     frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings, errors)
     keys = Keys(frames, rounded(values, places), curves if any(curves) else ())
     held = hold_repeats(keys, places)
-    return held if worst_error(points, held) <= budget + rounding_error(places) else keys
+    # Point by point: a point held past the budget keeps its fitted values.
+    worse = point_errors(points, held) > budget + rounding_error(places)
+    if np.any(worse):
+        held.values[:, worse] = keys.values[:, worse]
+    return held
 
 
 def hold_repeats(keys: Keys, places: int) -> Keys:
     """``keys`` with every coordinate that moves by one rounding step or less from the keyframe
     before it held at that keyframe's value instead: a number repeated from one keyframe to the
-    next is one gzip stores for little (2 % of obama2s's Lottie)."""
+    next is one gzip stores for little (2 % of obama2s's Lottie). The caller checks the error."""
     values = keys.values.copy()
     step = 10.0**-places * (1 + 1e-9)
     for k in range(1, len(values)):
@@ -252,11 +256,14 @@ def hold_repeats(keys: Keys, places: int) -> Keys:
     return Keys(keys.frames, values, keys.easing)
 
 
-def worst_error(points: np.ndarray, keys: Keys) -> float:
-    """The largest distance between what a player shows of ``keys`` and ``points``, in chunks of frames."""
+def point_errors(points: np.ndarray, keys: Keys) -> np.ndarray:
+    """Per point, the largest distance between what a player shows of ``keys`` and ``points``."""
     count = len(points)
-    return max(deviation(interpolate(keys.frames, keys.values, min(count, a + CHUNK), a, keys.easing) - points[a : a + CHUNK])
-               for a in range(0, count, CHUNK))
+    worst = np.zeros(points.shape[1])
+    for a in range(0, count, CHUNK):
+        diff = interpolate(keys.frames, keys.values, min(count, a + CHUNK), a, keys.easing) - points[a : a + CHUNK]
+        worst = np.maximum(worst, np.sqrt((diff**2).sum(axis=-1)).max(axis=0))
+    return worst
 
 
 #: How much wider than the budget frames are first chosen, then chosen again where a refit misses.
