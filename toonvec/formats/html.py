@@ -26,14 +26,14 @@ from urllib.parse import quote
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
 from .audio import EXTENSION, MIME, sound_of, write_sound
-from .lottie import lottie_bytes
+from .lottie import lottie_text
 from .plan import KeyframeOptions, KeyframePlan, export_plan
 from .svg import XML_DECLARATION
 from .svg_anim import animated_svg_text
 
 #: The id of the page's audio element and of the element that holds the drawing.
 AUDIO_ID, PLAYER_ID = "toonvec-audio", "toonvec-player"
-#: Where the SVG goes in the page's text (a control character no page text holds).
+#: Where the drawing goes in the page's text (a control character no page text holds).
 _INSIDE = "\x00svg\x00"
 
 #: Keeps the drawing on the sound's time. ``player`` (show, play, pause) is defined before it.
@@ -143,15 +143,16 @@ def svg_page(plan: KeyframePlan, animation: Animation, src: str | None) -> Itera
     yield tail
 
 
-def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, player_url: str) -> bytes:
+def lottie_page(plan: KeyframePlan, animation: Animation, src: str | None, player_url: str) -> Iterator[str]:
     """The page with the Lottie document inline (what ``export_lottie`` writes, shapes moved through
-    their group transforms), played by lottie-web from ``player_url``."""
-    document = lottie_bytes(plan).decode("utf-8").replace("<", "\\u003c")  # no "</script>" inside the script
-    after = (f'<script id="toonvec-lottie" type="application/json">{document}</script>\n'
-             f'<script src="{html.escape(player_url, quote=True)}"></script>\n')
+    their group transforms), played by lottie-web from ``player_url``; in pieces, the document's
+    as it is made (1.6 GB at 36,000 frames when it was held whole)."""
     script = _constants(animation, silent=src is None) + _LOTTIE_PLAYER + ("" if src is None else _FOLLOW)
-    page = _page(f"toonvec: {animation.title}", animation.width, "", after, script, src)
-    return page.encode("utf-8", "surrogateescape")
+    head, _, tail = _page(f"toonvec: {animation.title}", animation.width, "", _INSIDE, script, src).partition(_INSIDE)
+    yield head + '<script id="toonvec-lottie" type="application/json">'
+    for piece in lottie_text(plan):
+        yield piece.replace("<", "\\u003c")  # no "</script>" inside the script
+    yield f'</script>\n<script src="{html.escape(player_url, quote=True)}"></script>\n' + tail
 
 
 def export_html(animation: Animation, path: str | Path, options: PageOptions = PageOptions(),
