@@ -47,8 +47,10 @@ def test_the_neutral_frame_maps_exactly_onto_the_model(obama_track, name: str) -
     poses = list(track_poses(obama_track, model))
     frame = calibrate(obama_track).frame
     # The shot fades in from black over frames 13-21 (passed over); of the well-exposed faces,
-    # frame 48 is the first with the mouth held closed and the eyes open (22 has parted lips).
-    assert frame == 48
+    # frame 48 or 49 is the first with the mouth held closed and the eyes open (22 has parted
+    # lips): which of the two, a grey level of rounding in decoding decides (OpenCV's BGR frames
+    # give 48, ffmpeg's grey frames, which toonvec tracks since #15, give 49).
+    assert frame in (48, 49)
     neutral = poses[frame]
     assert neutral.index == frame and neutral.found
     assert set(neutral.pose.points) == set(model.points) and len(neutral.pose.points) == 72
@@ -66,8 +68,10 @@ def test_the_neutral_frame_skips_a_fade_in(face_frames) -> None:
     dark = [replace(o, exposure=0.05 * (k + 1)) for k, o in enumerate(face_frames[:4])]
     lit = [replace(o, exposure=0.4) for o in face_frames[4:12]]
     assert calibrate(_track(dark + lit)).frame == 4
-    # Without exposures (an older track file) every face frame is a candidate.
-    assert calibrate(_track([replace(o, exposure=0.0) for o in face_frames[:6]])).frame == 0
+    # Without exposures (an older track file) every face frame is a candidate: the choice is the
+    # one made on the mouth and eyes alone, as among the same frames all equally exposed.
+    unmeasured = calibrate(_track([replace(o, exposure=0.0) for o in face_frames[:6]])).frame
+    assert unmeasured == calibrate(_track([replace(o, exposure=0.4) for o in face_frames[:6]])).frame
 
 
 def test_the_neutral_frame_has_the_mouth_closed_and_the_eyes_open(face_frames) -> None:
