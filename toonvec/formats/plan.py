@@ -12,9 +12,12 @@ error moves a point by at most the angle times its distance from the pivot),
 the rest to the paths, and the error is measured on the rotated points.
 
 With ``motion`` (Lottie and TGS) a shape may also move as a whole through its
-group transform (:mod:`.motion`); each such candidate is measured like the
-rest and kept only when it stays within the tolerance and is smaller than
-morphing the path. The animated SVG morphs paths only (``motion=False``).
+group transform (:mod:`.motion`), or through an earlier shape's of its part (a
+pupil follows its iris: the same transform keyframes, written again, cost gzip
+a few bytes); each such candidate is measured like the rest and kept only when
+it stays within the tolerance and is smaller than morphing the path. With
+``easing`` (Lottie and TGS) a span may follow a timing curve (:mod:`.easing`).
+The animated SVG morphs paths, linearly (``motion=False``, ``easing=False``).
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
-"""Keyframe reduction: which frames a linear player needs, and how many decimals to write.
+"""Keyframe reduction: which frames a player needs, at what values, and how many decimals to write.
 
-Lottie and the animated SVG interpolate linearly between keyframes, so a
-keyframe is dropped when interpolating its kept neighbours reproduces every
-control point within the budget. A cubic Bezier is a convex combination of
-its control points, so the same bound holds for every point of the drawn
-curve.
+Players interpolate between keyframes, linearly or along a span's easing curve
+(:mod:`.easing`), so a keyframe is dropped when interpolating its kept
+neighbours reproduces every control point within the budget. A cubic Bezier is
+a convex combination of its control points, so the same bound holds for every
+point of the drawn curve. The kept values are fitted (:func:`fit_keys`), not
+the frames' own samples, wherever that is measured within the budget.
 """
 
 from __future__ import annotations
