@@ -33,6 +33,8 @@ ALL = tuple(range(len(EASINGS)))
 LINEAR_ONLY = (LINEAR,)
 #: Bisection steps solving x(u) = τ: 2^-40 of the span, far below any pixel.
 STEPS = 40
+#: Longest span whose progress is memoised (at most 5 curves x 256 lengths x 257 values).
+CACHED = 256
 
 
 def progress(curve: np.ndarray | int, tau: np.ndarray) -> np.ndarray:
@@ -55,13 +57,22 @@ def _bezier(u: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
     return 3.0 * v * v * u * p1 + 3.0 * v * u * u * p2 + u * u * u
 
 
-@cache
 def span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
     """``e`` at frames 0..length of a span ``length`` frames long, for one curve, or a row per
-    curve of a tuple (a pure function's memo: the reduction checks the same few spans thousands
-    of times)."""
+    curve of a tuple; read-only. Spans up to CACHED frames are kept (the reduction checks the
+    same few short spans thousands of times); longer ones, whose check costs more than the
+    bisection, are computed each time, so the memo stays small."""
+    return _cached_progress(curves, length) if length <= CACHED else _span_progress(curves, length)
+
+
+@cache
+def _cached_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
+    return _span_progress(curves, length)
+
+
+def _span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
     if isinstance(curves, tuple):
-        values = np.stack([span_progress(c, length) for c in curves])
+        values = np.stack([_span_progress(c, length) for c in curves])
     else:
         values = progress(curves, np.arange(length + 1) / length)
     values.setflags(write=False)
