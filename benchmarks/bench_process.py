@@ -10,9 +10,9 @@ times, interleaved with the decode-only process; the fastest run of each is kept
 out a busy machine, and the ratios are of those. Targets (issue 15): <= 1.5x, moonshot 1.2x.
 Each row also gives the CPU seconds of its fastest run, children included (``toonvec track``'s
 ffmpeg decoder, OpenCV's decoding threads): on two cores, half the CPU is the wall time an idle
-machine could reach at best. Measured at load average 5.4-6.0 on 2 cores: decode only 2.95 s
-(2.22 s CPU), ``toonvec track`` 4.23 s = 1.43x (4.43 s CPU; it was 2.58x before the ffmpeg
-decoder), ``toonvec export`` 13.50 s = 4.58x, export of the track file 6.71 s = 2.28x.
+machine could reach at best. Measured at load average 5.7-5.8 on 2 cores: decode only 1.93 s
+(2.13 s CPU), ``toonvec track`` 3.27 s = 1.69x (4.45 s CPU; 2.22x and 4.81 s before the ffmpeg
+decoder, in a run of both), ``toonvec export`` 8.23 s = 4.27x, export of the track file 5.08 s = 2.63x.
 
 Memory: obama2s is tracked once, and its track is played forward and back for ``--minutes``
 (20 min at 29.97 fps is 35,964 frames, the most toonvec makes in one run) into a track file,
