@@ -132,7 +132,13 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
     places = places_for(tolerance)
-    budget = tolerance - rounding_error(places)
+    # Drawings held in float32 (tracks.DTYPE): what is measured against them may be off the true
+    # distance by half a float32 step, which the budget and every check leave room for.
+    single = any(s.points.dtype == np.float32 for s in tracks.shapes)
+    step = float(np.finfo(np.float32).eps) * 2.0 * max(tracks.width, tracks.height, 1) if single else 0.0
+    slack = min(step, 0.25 * (tolerance - rounding_error(places)))
+    budget = tolerance - rounding_error(places) - slack
+    tolerance -= slack
     rolled = bool(np.any(tracks.rotation))
     rotation = _plan_rotation(tracks, ROTATION_SHARE * budget)
     path_budget = budget * (1.0 - ROTATION_SHARE) if rolled else budget
@@ -157,7 +163,7 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
         chosen, error, _ = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings, only, leaders)
         worst = max(worst, error)
         keys.append(chosen)
-    return KeyframePlan(tracks, tolerance, places, tuple(keys), worst, rotation)
+    return KeyframePlan(tracks, tolerance + slack, places, tuple(keys), worst, rotation)
 
 
 def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, tolerance: float,
