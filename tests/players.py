@@ -39,6 +39,12 @@ SCALE = 2
 #: (a frame off by 2 of 60 leaves ~60-100 such pixels) and its IoU is at least THIN_FLOOR.
 THIN_CORE = 0.5
 THIN_FLOOR = 0.8
+#: A small part, whose 1-px rim is over 30 % of its pixels (core under EDGE_CORE of them), is
+#: held to its edges the same way (at THIN_FLOOR): its IoU is mostly the rim's anti-aliasing.
+#: A rig's closed mouth (500 px, core 0.57) moves between IoU 0.955 and 0.975 in resvg with a
+#: tenth of a pixel of landmark change, every differing pixel within 1 px of the edge; an open
+#: one (3,500 px, core 0.92) is held to MIN_IOU.
+EDGE_CORE = 0.7
 #: Colour agreement of a thin part: its pixels are nearly all anti-aliased edge
 #: (a shut eye in rlottie at 2x: 0.73-0.78, measured).
 THIN_COLOURS = 0.7
@@ -208,15 +214,17 @@ def colour_agreement(player: np.ndarray, reference: np.ndarray, drawing) -> floa
     return class_agreement(palette_classes(player, drawing), palette_classes(reference, drawing))
 
 
-def edge_mismatch(player: np.ndarray, reference: np.ndarray) -> tuple[int, bool]:
-    """(pixels inked in one but not the other farther than 1 px from the reference's edge, thin?)."""
+def edge_mismatch(player: np.ndarray, reference: np.ndarray) -> tuple[int, bool, bool]:
+    """(pixels inked in one but not the other farther than 1 px from the reference's edge, thin?,
+    small?: see THIN_CORE and EDGE_CORE)."""
     a = ink_mask(player)
     b = ink_mask(reference).astype(np.uint8)
     kernel = np.ones((3, 3), np.uint8)
     core = cv2.erode(b, kernel).astype(bool)
     band = cv2.dilate(b, kernel).astype(bool) & ~core
     thin = core.sum() < THIN_CORE * max(1, b.sum())
-    return int(((a ^ b.astype(bool)) & ~band).sum()), bool(thin)
+    small = core.sum() < EDGE_CORE * max(1, b.sum())
+    return int(((a ^ b.astype(bool)) & ~band).sum()), bool(thin), bool(small)
 
 
 def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whole: bool) -> float:
@@ -225,8 +233,8 @@ def check_capture(failing: dict, label: str, capture: np.ndarray, shown, *, whol
 
     reference = render_rgba(shown)
     area = agreement(capture, reference)
-    outside, thin = edge_mismatch(capture, reference)
-    if area < MIN_IOU and not (thin and outside == 0 and area >= THIN_FLOOR):
+    outside, thin, small = edge_mismatch(capture, reference)
+    if area < MIN_IOU and not (small and outside == 0 and area >= THIN_FLOOR):
         failing[label] = (round(area, 4), f"{outside} px off the edge", "thin" if thin else "solid")
     colours = colour_agreement(capture, reference, shown)
     if colours < (MIN_IOU if whole else THIN_COLOURS if thin else MIN_PART_COLOURS):

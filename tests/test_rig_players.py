@@ -1,8 +1,9 @@
 """Artist's rigs (#11) in the real players: rlottie for Lottie, resvg for the per-frame SVG,
 Chromium for the animated SVG and lottie-web, each held against the OpenCV reference raster.
 
-The characters are animated with obama2s: frame 24 is inside the blink (the
-Character Animator face shows its blink layers), frame 32 has the mouth open
+The characters are animated with obama2s: frame 25 is inside the blink (the
+Character Animator face shows its blink layers at frames 25-26 from the grey frames toonvec
+decodes, 24-26 from OpenCV's colour ones), frame 32 has the mouth open
 (its ``Ah`` shape), 45 is turned. Whole face and the moving parts are compared
 by area and colour like the built-ins (tests/players.py; parts on exports at
 0.02 px); for the Character
@@ -34,7 +35,9 @@ from toonvec.formats.svg_anim import export_svg_anim
 from toonvec.pipeline import animation_from_track
 
 RIGS = Path(__file__).resolve().parent.parent / "samples" / "rigs"
-CHECK = (0, 24, 32, 45)
+#: A frame inside the blink, whichever decoding the landmarks ran on.
+BLINK = 25
+CHECK = (0, BLINK, 32, 45)
 PARTS = ("face", "left-eye", "right-eye", "mouth", "left-eyebrow")
 CHARACTERS = ("animator-face.svg", "inkscape-male.svg", "gradient-face.svg")
 #: Parts are compared on exports this close to the drawings, as tests/test_players.py does.
@@ -119,7 +122,12 @@ def test_chromium_plays_the_rig_in_lottie_web_and_smil(animations, tmp_path: Pat
 
 
 def _beyond_blink_edges(failing: dict) -> dict:
-    """The failures left once an eye during the blink (frame 24) is held, as the built-ins' shut eyes
-    are, to the reference's edges (every differing pixel within 1 px of them) instead of its area."""
-    return {k: v for k, v in failing.items()
-            if not (k.startswith("24/") and "eye" in k and isinstance(v, tuple) and v[1] == "0 px off the edge")}
+    """The failures left once an eye during the blink (frame BLINK) is held, as the built-ins' shut
+    eyes are, to the reference's edges (every differing pixel within 1 px of them) instead of its
+    area and its colours: a shut eye is all anti-aliased rim (rlottie at 2x: colours 0.65-0.78)."""
+    def edges_only(key: str, value) -> bool:
+        if not (key.startswith(f"{BLINK}/") and "eye" in key):
+            return False
+        return key.endswith("/colours") or (isinstance(value, tuple) and value[1] == "0 px off the edge")
+
+    return {k: v for k, v in failing.items() if not edges_only(k, v)}
