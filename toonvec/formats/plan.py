@@ -53,8 +53,10 @@ from .tracks import ShapeTrack, Tracks, read_tracks
 
 #: Smallest tolerance accepted, in pixels (below it rounding alone would use it up).
 MIN_TOLERANCE = 0.001
-#: Decimal places of the roll angle: 1/2000 degree moves a point 512 px away by 0.005 px.
+#: Decimal places of the roll angle: 1/2000 degree moves a point 512 px away by 0.005 px. More
+#: (up to MAX_ANGLE_PLACES) only where that rounding would take the roll past its budget.
 ANGLE_PLACES = 3
+MAX_ANGLE_PLACES = 8
 #: Share of the error budget given to the roll.
 ROTATION_SHARE = 0.05
 #: A clip longer than twice this many frames chooses each shape's kind of motion on its first
@@ -118,8 +120,18 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
     # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
     arc = np.radians(tracks.rotation)[:, None, None] * radius
-    fitted = fit_keys(np.concatenate([arc, np.zeros_like(arc)], axis=-1), budget, ANGLE_PLACES + 4)
-    return Keys(fitted.frames, rounded(np.degrees(fitted.values[:, 0, 0] / radius), ANGLE_PLACES))
+    arc = np.concatenate([arc, np.zeros_like(arc)], axis=-1)
+    # The angle's rounding moves a point too (0.0005 degrees is 0.002 px at 220 px from the pivot,
+    # twice a 0.001 px tolerance): the roll is measured as written, and where it misses the budget
+    # it is fitted again with that rounding taken off, at more places.
+    for places in range(ANGLE_PLACES, MAX_ANGLE_PLACES + 1):
+        step = np.radians(0.5 * 10.0**-places) * radius
+        fitted = fit_keys(arc, budget if places == ANGLE_PLACES else budget - step, places + 4)
+        keys = Keys(fitted.frames, rounded(np.degrees(fitted.values[:, 0, 0] / radius), places))
+        shown = interpolate(keys.frames, keys.values[:, None, None], tracks.frame_count)[:, 0, 0]
+        if float(np.radians(np.abs(shown - tracks.rotation)).max()) * radius <= budget:
+            break
+    return keys
 
 
 def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, motion: bool = False,
