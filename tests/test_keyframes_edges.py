@@ -64,3 +64,27 @@ def test_the_animated_svg_writes_the_roll_as_planned():
     exact = list(animation.frames())
     worst = max(_deviation(exact[f], svg_drawing(data, f / animation.fps)) for f in range(len(exact)))
     assert worst <= 0.001  # (SMIL's rounded keyTimes move it from the plan's 0.00006 px to 0.00013)
+
+
+def _rolling_about(pivot: tuple[float, float], roll: float = 150.0, count: int = 40) -> Animation:
+    """:func:`_rolling_line` turned by up to ``roll`` degrees about ``pivot``."""
+    base = _rolling_line(count)
+
+    def frames():
+        for d in base.frames():
+            yield Drawing(d.width, d.height, d.shapes, "", d.rotation * roll / 30.0, pivot)
+
+    return Animation(512, 512, 30.0, count, frames, title="rolling-about")
+
+
+def test_the_pivot_is_measured_as_written():
+    # Lottie wrote the pivot at 3 places while the planner measured about the exact one: a
+    # 150 degree roll about (256.00049, 255.99951) drew 0.00136 px off where 0.00005 was reported.
+    animation = _rolling_about((256.00049, 255.99951))
+    exact = list(animation.frames())
+    for tolerance in (0.001, 0.01):
+        plan = plan_keyframes(read_tracks(animation), tolerance, motion=True, easing=True)
+        doc = json.loads(lottie_bytes(plan))
+        worst = max(_deviation(exact[f], lottie_drawing(doc, f)) for f in range(len(exact)))
+        assert worst <= tolerance
+        assert abs(plan.max_error - worst) < 1e-5

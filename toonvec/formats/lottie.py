@@ -35,12 +35,12 @@ from .lottie_objects import (
     keyframes,
 )
 from .motion import Motion
-from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs
+from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs, written_pivot
 from .reduction import rounded
 from .tracks import ShapeTrack, split_contours
 
-#: Decimal places of the head's pivot: it is written once, so keep it exact.
-PIVOT_PLACES = 3
+#: Decimal places of a gradient's end points (the head's pivot is the plan's: plan.written_pivot).
+GRADIENT_PLACES = 3
 #: Decimal places of stroke widths.
 WIDTH_PLACES = 2
 
@@ -88,8 +88,8 @@ def _shape_group(keys: ShapeKeys, places: int) -> Group:
 
 def _gradient(gradient: Gradient) -> dict[str, Any]:
     """A gradient paint's fields (in canvas coordinates: a shape with one is never moved by its group)."""
-    start = [round(float(v), PIVOT_PLACES) + 0.0 for v in gradient.start]
-    end = [round(float(v), PIVOT_PLACES) + 0.0 for v in gradient.end]
+    start = [round(float(v), GRADIENT_PLACES) + 0.0 for v in gradient.start]
+    end = [round(float(v), GRADIENT_PLACES) + 0.0 for v in gradient.end]
     values: list[float] = []
     for offset, hex_colour, _ in gradient.stops:
         values += [round(offset, COLOUR_PLACES), *colour(hex_colour).value[:3]]
@@ -138,8 +138,7 @@ def _motion_transform(motion: Motion | None) -> GroupTransform:
 
 def _head_transform(plan: KeyframePlan) -> LayerTransform:
     """The head's roll as the layer's rotation about the pivot (anchor and position both on it)."""
-    px, py = plan.tracks.pivot
-    pivot = Static(value=(round(px, PIVOT_PLACES) + 0.0, round(py, PIVOT_PLACES) + 0.0, 0))
+    pivot = Static(value=(*written_pivot(plan.tracks), 0))
     roll = plan.rotation
     rotation: Static | Animated
     if roll.static:

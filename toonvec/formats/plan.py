@@ -57,6 +57,10 @@ MIN_TOLERANCE = 0.001
 #: (up to MAX_ANGLE_PLACES) only where that rounding would take the roll past its budget.
 ANGLE_PLACES = 3
 MAX_ANGLE_PLACES = 8
+#: Decimal places of the pivot the roll turns about, as the formats write it: a pivot off by d
+#: moves a point turned by a by 2 sin(a/2) d (at 3 places, 0.0014 px under a 150 degree roll,
+#: more than a 0.001 px tolerance); at 6, at most 1.5e-6 px, which the budget leaves room for.
+PIVOT_PLACES = 6
 #: Share of the error budget given to the roll.
 ROTATION_SHARE = 0.05
 #: A clip longer than twice this many frames chooses each shape's kind of motion on its first
@@ -149,9 +153,11 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     single = any(s.points.dtype == np.float32 for s in tracks.shapes)
     step = float(np.finfo(np.float32).eps) * 2.0 * max(tracks.width, tracks.height, 1) if single else 0.0
     slack = min(step, 0.25 * (tolerance - rounding_error(places)))
+    rolled = bool(np.any(tracks.rotation))
+    if rolled:  # the pivot as written (written_pivot), which the errors are measured about
+        slack += 2.0 * rounding_error(PIVOT_PLACES)
     budget = tolerance - rounding_error(places) - slack
     tolerance -= slack
-    rolled = bool(np.any(tracks.rotation))
     rotation = _plan_rotation(tracks, ROTATION_SHARE * budget)
     path_budget = budget * (1.0 - ROTATION_SHARE) if rolled else budget
     shown_angle = interpolate(rotation.frames, rotation.values[:, None, None], tracks.frame_count)[:, 0, 0]
@@ -249,9 +255,14 @@ def _error(tracks: Tracks, keys: ShapeKeys, shown_angle: np.ndarray | None) -> f
         if shown_angle is not None:
             angle = radians(shown_angle[start:stop])
             true_angle = radians(tracks.rotation[start:stop])
-            drawn, exact = rotate_points(drawn, angle, tracks.pivot), rotate_points(exact, true_angle, tracks.pivot)
+            drawn, exact = rotate_points(drawn, angle, written_pivot(tracks)), rotate_points(exact, true_angle, tracks.pivot)
         worst = max(worst, deviation(drawn - exact))
     return worst
+
+
+def written_pivot(tracks: Tracks) -> tuple[float, float]:
+    """The pivot of the roll as a format writes it: rounded to PIVOT_PLACES."""
+    return (round(float(tracks.pivot[0]), PIVOT_PLACES) + 0.0, round(float(tracks.pivot[1]), PIVOT_PLACES) + 0.0)
 
 
 def plan_report(format: str, path: str | os.PathLike[str], plan: KeyframePlan, size: int, gzipped: int) -> ExportReport:

@@ -174,17 +174,17 @@ def part_attributes(part: str) -> dict[str, str]:
     return {"id": part, "inkscape:groupmode": "layer", "inkscape:label": part}
 
 
-def rotate_value(angle: float, pivot: tuple[float, float], places: int = 3) -> str:
+def rotate_value(angle: float, pivot: tuple[float, float], places: int = 3, pivot_places: int = 3) -> str:
     """An SVG rotation about a point (also the value syntax of ``animateTransform``), the angle
-    to ``places`` (a planned roll is rounded already, at 3 places or more)."""
-    return f"{fmt(angle, places)} {fmt(pivot[0], 3)} {fmt(pivot[1], 3)}"
+    to ``places`` and the point to ``pivot_places`` (a planned roll and pivot are rounded already)."""
+    return f"{fmt(angle, places)} {fmt(pivot[0], pivot_places)} {fmt(pivot[1], pivot_places)}"
 
 
-def head_attributes(drawing: Drawing, places: int = 3) -> dict[str, str]:
-    """The group that holds every part and carries the head's roll (its angle to ``places``)."""
+def head_attributes(drawing: Drawing, places: int = 3, pivot_places: int = 3) -> dict[str, str]:
+    """The group that holds every part and carries the head's roll (as :func:`rotate_value`)."""
     attrs = {"id": "head"}
     if drawing.rotation:
-        attrs["transform"] = f"rotate({rotate_value(drawing.rotation, drawing.pivot, places)})"
+        attrs["transform"] = f"rotate({rotate_value(drawing.rotation, drawing.pivot, places, pivot_places)})"
     return attrs
 
 

@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from ..contracts import Animation, Drawing, ExportReport, ProgressCallback
-from .plan import MAX_ANGLE_PLACES, KeyframeOptions, KeyframePlan, ShapeKeys, export_plan, part_runs
+from .plan import MAX_ANGLE_PLACES, PIVOT_PLACES, KeyframeOptions, KeyframePlan, ShapeKeys, export_plan, part_runs
 from .svg import (
     Element,
     PathDataPen,
@@ -85,14 +85,14 @@ def animated_svg_text(plan: KeyframePlan) -> Iterator[str]:
     count = tracks.frame_count
     first = Drawing(tracks.width, tracks.height, (), tracks.title, float(roll.values[0]), tracks.pivot)
     yield svg_start(first)
-    head = head_attributes(first, MAX_ANGLE_PLACES)
+    head = head_attributes(first, MAX_ANGLE_PLACES, PIVOT_PLACES)
     dur = fmt(count / tracks.fps, TIME_PLACES)
     timing = {"dur": f"{dur}s", "repeatCount": "indefinite", "fill": "freeze", "calcMode": "linear"}
     if roll.static and not plan.shapes:
         yield start_tag("g", head, 1, empty=True)
     else:
         if not roll.static:
-            angles = [rotate_value(float(v), tracks.pivot, MAX_ANGLE_PLACES) for v in roll.values]
+            angles = [rotate_value(float(v), tracks.pivot, MAX_ANGLE_PLACES, PIVOT_PLACES) for v in roll.values]
             head["transform"] = f"rotate({angles[0]})"
         yield start_tag("g", head, 1)
         if not roll.static:
