@@ -7,7 +7,7 @@ numbers per keyframe, and the path keeps only what the transform does not explai
 residual, in the shape's own frame), which often never changes. Each property is reduced on
 its own, so it keeps only the frames where it moves.
 
-A candidate is not trusted: the planner measures what a linear player draws of it
+A candidate is not trusted: the planner measures what a player draws of it
 (:func:`shown`) and keeps it only when that stays within the tolerance and is smaller than
 morphing the path.
 """
@@ -177,8 +177,9 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
     Budgets: the transform's share splits evenly over its properties (an angle error of e
     radians, or a scale error of e, moves a point by at most the shape's radius times e); the
     residual gets the rest, shrunk by the largest scale, since the transform magnifies it. The
-    residual's spans may take ``easings``; the transform's are linear. ``fit`` fits the keyframes' values (:func:`.reduction.fit_keys`); without it they are the
-    samples' own, which is quicker and sizes a candidate nearly as well.
+    residual's spans and each property's may take ``easings``. ``fit`` fits the keyframes'
+    values (:func:`.reduction.fit_keys`); without it they are the samples' own, which is
+    quicker and sizes a candidate nearly as well.
     """
     fine = places + 1
     count = len(points)
