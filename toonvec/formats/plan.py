@@ -130,7 +130,7 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
     # it is fitted again with that rounding taken off, at more places.
     for places in range(ANGLE_PLACES, MAX_ANGLE_PLACES + 1):
         step = np.radians(0.5 * 10.0**-places) * radius
-        fitted = fit_keys(arc, budget if places == ANGLE_PLACES else budget - step, places + 4)
+        fitted = fit_keys(arc, budget if places == ANGLE_PLACES else max(0.0, budget - step), places + 4)
         keys = Keys(fitted.frames, rounded(np.degrees(fitted.values[:, 0, 0] / radius), places))
         shown = interpolate(keys.frames, keys.values[:, None, None], tracks.frame_count)[:, 0, 0]
         if float(np.radians(np.abs(shown - tracks.rotation)).max()) * radius <= budget:
