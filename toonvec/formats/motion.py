@@ -23,6 +23,7 @@ from .reduction import (
     CHUNK,
     MAX_PLACES,
     Keys,
+    as_points,
     fit_keys,
     hold_repeats,
     interpolate,
@@ -226,7 +227,7 @@ class _Series:
     @staticmethod
     def of(values: np.ndarray, px_per_unit: np.ndarray, easings: tuple[int, ...]) -> _Series:
         weighted = values * px_per_unit
-        pseudo = (weighted if weighted.shape[1] == 2 else np.concatenate([weighted, np.zeros_like(weighted)], axis=1))[:, None, :]
+        pseudo = as_points(weighted)
         return _Series(values, px_per_unit, pseudo, span_errors(pseudo, easings))
 
 
@@ -243,9 +244,8 @@ def _keys(series: _Series, budget: float, fit: bool, easings: tuple[int, ...], p
     keys = Keys(fitted.frames, rounded(fitted.values[:, 0, :width] / series.px_per_unit, places), fitted.easing)
     # Repeated numbers where that stays within the budget and the rounding (as fit_keys does).
     held = hold_repeats(keys, places)
-    shown = held.values * series.px_per_unit
-    shown = shown if width == 2 else np.concatenate([shown, np.zeros_like(shown)], axis=1)
-    within = float(point_errors(series.pseudo, Keys(held.frames, shown[:, None, :], held.easing)).max())
+    shown = as_points(held.values * series.px_per_unit)
+    within = float(point_errors(series.pseudo, Keys(held.frames, shown, held.easing)).max())
     return held if within <= budget + 0.5 * 10.0**-places * reach else keys
 
 

@@ -42,6 +42,7 @@ from .motion import Motion, follow, path_cost, plan_motion, shown
 from .reduction import (
     CHUNK,
     Keys,
+    as_points,
     deviation,
     fit_keys,
     interpolate,
@@ -123,8 +124,7 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
         return Keys((0,), np.zeros(1))
     radius = max((float(np.abs(s.points - tracks.pivot).max()) for s in tracks.shapes), default=1.0) * math.sqrt(2.0)
     # An angle error of e radians moves a point at distance d from the pivot by at most d * e.
-    arc = np.radians(tracks.rotation)[:, None, None] * radius
-    arc = np.concatenate([arc, np.zeros_like(arc)], axis=-1)
+    arc = as_points(np.radians(tracks.rotation)[:, None] * radius)
     # The angle's rounding moves a point too (0.0005 degrees is 0.002 px at 220 px from the pivot,
     # twice a 0.001 px tolerance): the roll is measured as written, and where it misses the budget
     # it is fitted again with that rounding taken off, at more places.
@@ -193,11 +193,16 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
     measured within the tolerance; with the error a player shows and the leader followed."""
     # A gradient is painted where it was drawn: a group transform would carry it along.
     painted = track.shape.fill_gradient is not None or track.shape.stroke_gradient is not None
+
+    def own(kind: str, share: float) -> ShapeKeys:
+        """The shape moved by a transform of its own, of ``kind`` at ``share``, fitted as written."""
+        ((m, k),) = plan_motion(track.points, budget, places, easings, only=(kind, share))
+        return _shape_keys(k, track, m)
+
     if only is not None and only[0] != "none" and not painted:
         # A long clip's kind of motion is chosen already (on its first frames): the path morphed is
         # only the fallback, should that motion miss the tolerance over the whole clip.
-        ((m, k),) = plan_motion(track.points, budget, places, easings, only=only)
-        chosen = _shape_keys(k, track, m)
+        chosen = own(*only)
         error = _error(tracks, chosen, angle)
         if error <= tolerance:
             return chosen, error, None
@@ -208,23 +213,21 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
         (path_cost(k) + m.cost(), m.kind, m.share)
         for m, k in plan_motion(track.points, budget, places, easings, limit=path_cost(plain), only=only, fit=False))
     # Every kind and share is sized with the samples' own values (quick); the FINALISTS smallest
-    # are fitted as written and measured, and the smallest within the tolerance wins.
-    best, best_cost, lead = plain, path_cost(plain), None
-    for _, kind, share in sized[:FINALISTS]:
-        ((m, k),) = plan_motion(track.points, budget, places, easings, only=(kind, share))
-        candidate = _shape_keys(k, track, m)
-        cost = path_cost(candidate) + m.cost()
-        if cost < best_cost and _error(tracks, candidate, angle) <= tolerance:
-            best, best_cost = candidate, cost
-    # Following a leader repeats its transform's keyframes byte for byte, which gzip stores for
-    # a few bytes: the shape pays for its residual path alone.
+    # are fitted as written and measured, and the smallest within the tolerance wins. Following a
+    # leader repeats its transform's keyframes byte for byte, which gzip stores for a few bytes:
+    # the shape pays for its residual path alone.
+    candidates = [(own(kind, share), None) for _, kind, share in sized[:FINALISTS]]
     for index, leader in leaders:
         local, stretch = follow(leader.motion, track.points)
-        candidate = _shape_keys(fit_keys(local, budget / stretch, places, easings), track, leader.motion)
-        cost = path_cost(candidate) + leader.motion.repeat_cost()
-        if cost < best_cost and _error(tracks, candidate, angle) <= tolerance:
-            best, best_cost, lead = candidate, cost, index
-    return best, _error(tracks, best, angle), lead
+        candidates.append((_shape_keys(fit_keys(local, budget / stretch, places, easings), track, leader.motion), index))
+    best, best_cost, best_error, lead = plain, path_cost(plain), None, None
+    for candidate, index in candidates:
+        cost = path_cost(candidate) + (candidate.motion.cost() if index is None else candidate.motion.repeat_cost())
+        if cost < best_cost:
+            error = _error(tracks, candidate, angle)
+            if error <= tolerance:
+                best, best_cost, best_error, lead = candidate, cost, error, index
+    return best, _error(tracks, best, angle) if best_error is None else best_error, lead
 
 
 def _leaders(planned: Sequence[ShapeKeys], track: ShapeTrack) -> list[tuple[int, ShapeKeys]]:

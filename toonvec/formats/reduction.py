@@ -230,7 +230,7 @@ def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int,
     holds on every frame.
     """
     count = len(points)
-    middle = (_range_min(points) + _range_max(points)) / 2.0
+    middle = _middle(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - middle) <= budget for a in range(0, count, CHUNK)):
         return Keys((0,), rounded(middle[None], places))
     if errors is None:
@@ -292,12 +292,20 @@ def _fitted(points: np.ndarray, first: int, last: int, budget: float, widenings:
     return tuple(out_frames), tuple(out_curves), np.array(out_values)
 
 
-def _range_min(points: np.ndarray) -> np.ndarray:
-    return np.min([points[a : a + CHUNK].min(axis=0) for a in range(0, len(points), CHUNK)], axis=0)
+def _middle(points: np.ndarray) -> np.ndarray:
+    """The middle of each coordinate's range over the frames, read in chunks of frames."""
+    pieces = [points[a : a + CHUNK] for a in range(0, len(points), CHUNK)]
+    low = np.min([p.min(axis=0) for p in pieces], axis=0)
+    high = np.max([p.max(axis=0) for p in pieces], axis=0)
+    return (low + high) / 2.0
 
 
-def _range_max(points: np.ndarray) -> np.ndarray:
-    return np.max([points[a : a + CHUNK].max(axis=0) for a in range(0, len(points), CHUNK)], axis=0)
+def as_points(series: np.ndarray) -> np.ndarray:
+    """A (frames, 1 or 2) series as (frames, 1, 2) points, a lone column paired with zeros, so one
+    reduction serves positions, angles and scales."""
+    if series.shape[1] == 1:
+        series = np.concatenate([series, np.zeros_like(series)], axis=1)
+    return series[:, None, :]
 
 
 #: Keyframes refitted together, and the reweighting passes that push the fit from least
