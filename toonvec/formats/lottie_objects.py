@@ -12,7 +12,9 @@ keyframe but the last.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -108,26 +110,24 @@ def to_json(value: Any) -> Any:
 
 def iter_json(value: Any) -> Iterator[str]:
     """The compact JSON text of :func:`to_json`'s value, in pieces, without building that value:
-    a long animation's document is written as it is made (same characters as ``json.dumps``)."""
-    if dataclasses.is_dataclass(value):
+    a long animation's document is written as it is made (same characters as ``json.dumps``).
+    The containers (composition, layer, groups, a property's keyframes) come piece by piece;
+    each keyframe, and any other object, comes whole (:func:`_text`), as a generator per number
+    took most of the writing's time."""
+    if isinstance(value, _STREAMED):
         kind = getattr(value, "TYPE", None)
         sep = "{"
         if kind is not None:
             yield sep + '"ty":' + json.dumps(kind)
             sep = ","
-        for f in dataclasses.fields(value):
-            item = getattr(value, f.name)
+        for name, key in _keys(type(value)):
+            item = getattr(value, name)
             if item is not None:
-                yield sep + json.dumps(LOTTIE_KEYS[f.name]) + ":"
+                yield sep + key
                 yield from iter_json(item)
                 sep = ","
         yield "{}" if sep == "{" else "}"
-    elif isinstance(value, np.ndarray):
-        yield _array_text(value.tolist())
-    elif isinstance(value, (list, tuple)):
-        if not value:
-            yield "[]"
-            return
+    elif isinstance(value, (list, tuple)) and value:
         sep = "["
         for item in value:
             yield sep
@@ -135,14 +135,54 @@ def iter_json(value: Any) -> Iterator[str]:
             sep = ","
         yield "]"
     else:
-        yield json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+        yield _text(value)
 
 
-def _array_text(value: Any) -> str:
-    """A nested list of numbers as compact JSON, integers without their ``.0`` (as :func:`to_json`)."""
-    if isinstance(value, list):
-        return "[" + ",".join(_array_text(v) for v in value) + "]"
-    return json.dumps(to_json(float(value)), allow_nan=False)
+def _text(value: Any) -> str:
+    """The compact JSON text of :func:`to_json`'s value, whole."""
+    if type(value) is float:
+        return _numbers_text([value])[0]
+    if type(value) is int:
+        return str(value)
+    if isinstance(value, np.ndarray):
+        return _array_text(value)
+    if dataclasses.is_dataclass(value):
+        kind = getattr(value, "TYPE", None)
+        fields = [] if kind is None else ['"ty":' + json.dumps(kind)]
+        for name, key in _keys(type(value)):
+            item = getattr(value, name)
+            if item is not None:
+                fields.append(key + _text(item))
+        return "{" + ",".join(fields) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(map(_text, value)) + "]"
+    return json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+
+
+@functools.cache
+def _keys(kind: type) -> tuple[tuple[str, str], ...]:
+    """A Lottie object's fields, each with its JSON key as written (``"k":``), in order."""
+    return tuple((f.name, json.dumps(LOTTIE_KEYS[f.name]) + ":") for f in dataclasses.fields(kind))
+
+
+def _array_text(value: np.ndarray) -> str:
+    """An array of numbers as compact JSON, nested as its shape, integers without their ``.0``
+    (as :func:`to_json`): formatted as one flat list, then grouped, which is several times quicker
+    than a ``json.dumps`` per number."""
+    if value.ndim == 0 or 0 in value.shape:
+        return json.dumps(to_json(value.tolist()), separators=(",", ":"), allow_nan=False)
+    texts = _numbers_text(np.asarray(value, dtype=np.float64).ravel().tolist())
+    for size in reversed(value.shape[1:]):
+        texts = ["[" + ",".join(texts[i : i + size]) + "]" for i in range(0, len(texts), size)]
+    return "[" + ",".join(texts) + "]"
+
+
+def _numbers_text(numbers: list[float]) -> list[str]:
+    """Each number as :func:`to_json` and ``json.dumps`` write it: a whole number without ``.0``,
+    -0 as 0, any other as its shortest repr; NaN and infinities are not JSON."""
+    if not all(map(math.isfinite, numbers)):
+        raise ValueError("Out of range float values are not JSON compliant")
+    return [str(int(x)) if x.is_integer() else repr(x + 0.0) for x in numbers]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -309,6 +349,10 @@ class Composition:
     three_d: int = 0
     assets: Sequence[Any] = ()
     layers: Sequence[ShapeLayer]
+
+
+#: What :func:`iter_json` writes piece by piece: the objects that hold a long list.
+_STREAMED = (Composition, ShapeLayer, Group, ShapePath, Animated, GroupTransform, LayerTransform)
 
 
 def colour(hex_colour: str) -> Static:
