@@ -27,7 +27,7 @@ import itertools
 import math
 import os
 import zlib
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -36,6 +36,7 @@ import numpy as np
 from ..atomic import atomic_path, write_bytes_atomic
 from ..contracts import DEFAULT_TOLERANCE, Animation, ExportReport, ProgressCallback
 from ..errors import ExportError
+from ..forked import cores, forked_map
 from ..geometry import rotate_points
 from .easing import ALL, LINEAR_ONLY
 from .motion import Motion, follow, path_cost, plan_motion, shown
@@ -139,11 +140,14 @@ def _plan_rotation(tracks: Tracks, budget: float) -> Keys:
 
 
 def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, motion: bool = False,
-                   easing: bool = False) -> KeyframePlan:
+                   easing: bool = False, processes: int | None = None) -> KeyframePlan:
     """Choose keyframes and rounding for every shape and the roll; measure the error actually left.
 
     ``motion`` lets shapes move through their group transform where that is smaller; ``easing``
     lets a path's span between keyframes follow one of :data:`.easing.EASINGS` instead of a line.
+    The face's parts are planned apart (a shape may follow only a shape of its own part), shared
+    between ``processes`` (by default one per core, where forking is safe: :mod:`toonvec.forked`);
+    the plan is the same however many.
     """
     if not tolerance >= MIN_TOLERANCE:
         raise ExportError(f"the tolerance must be at least {MIN_TOLERANCE} px, not {tolerance}")
@@ -164,24 +168,46 @@ def plan_keyframes(tracks: Tracks, tolerance: float = DEFAULT_TOLERANCE, *, moti
     angle = shown_angle if rolled else None
     sample = _first_frames(tracks, SAMPLE) if motion and tracks.frame_count > 2 * SAMPLE else None
     easings = ALL if easing else LINEAR_ONLY
-    keys: list[ShapeKeys] = []
-    sampled: list[ShapeKeys] = []
-    worst = 0.0
+
+    def plan_part(indices: Sequence[int]) -> list[tuple[int, Keys, Motion | None, float]]:
+        """The shapes of one part, in order (a shape may follow an earlier one of its part)."""
+        keys: dict[int, ShapeKeys] = {}
+        sampled: dict[int, ShapeKeys] = {}
+        planned = []
+        for k in indices:
+            track = tracks.shapes[k]
+            only, leaders = None, _leaders(keys) if motion else []
+            if sample is not None:  # a long clip: choose the kind of motion (or whose) on its first frames
+                chosen, _, lead = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance,
+                                              None if angle is None else angle[:SAMPLE], True, easings, None,
+                                              _leaders(sampled))
+                sampled[k] = chosen
+                followed = lead is not None and lead in keys and keys[lead].motion is not None
+                own = chosen.motion is not None and lead is None
+                only = (chosen.motion.kind, chosen.motion.share) if own else ("none", 0.0)
+                leaders = [(lead, keys[lead])] if followed else []
+            chosen, error, _ = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings,
+                                           only, leaders)
+            keys[k] = chosen
+            # What travels back from a forked copy: the keys without the track, which is here already.
+            planned.append((k, Keys(chosen.frames, chosen.values, chosen.easing), chosen.motion, error))
+        return planned
+
+    parts = _parts(tracks)
+    done = {k: (shape, motion_, error) for part in forked_map(plan_part, parts, processes or cores())
+            for k, shape, motion_, error in part}
+    shapes = tuple(_shape_keys(done[k][0], track, done[k][1]) for k, track in enumerate(tracks.shapes))
+    worst = max((error for _, _, error in done.values()), default=0.0)
+    return KeyframePlan(tracks, tolerance + slack, places, shapes, worst, rotation)
+
+
+def _parts(tracks: Tracks) -> list[list[int]]:
+    """The shapes' indices by part (planned apart from each other), the costliest part first:
+    a part's cost grows with its shapes' points (what the planner measures, frame by frame)."""
+    parts: dict[str, list[int]] = {}
     for k, track in enumerate(tracks.shapes):
-        only, leaders = None, _leaders(keys, track) if motion else []
-        if sample is not None:  # a long clip: choose the kind of motion (or whose) on its first frames
-            chosen, _, lead = _plan_shape(sample, sample.shapes[k], places, path_budget, tolerance,
-                                          None if angle is None else angle[:SAMPLE], True, easings, None,
-                                          _leaders(sampled, track))
-            sampled.append(chosen)
-            followed = lead is not None and lead < len(keys) and keys[lead].motion is not None
-            own = chosen.motion is not None and lead is None
-            only = (chosen.motion.kind, chosen.motion.share) if own else ("none", 0.0)
-            leaders = [(lead, keys[lead])] if followed else []
-        chosen, error, _ = _plan_shape(tracks, track, places, path_budget, tolerance, angle, motion, easings, only, leaders)
-        worst = max(worst, error)
-        keys.append(chosen)
-    return KeyframePlan(tracks, tolerance + slack, places, tuple(keys), worst, rotation)
+        parts.setdefault(track.shape.part, []).append(k)
+    return sorted(parts.values(), key=lambda ks: -sum(8 + tracks.shapes[k].points.shape[1] for k in ks))
 
 
 def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, tolerance: float,
@@ -230,10 +256,9 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
     return best, _error(tracks, best, angle) if best_error is None else best_error, lead
 
 
-def _leaders(planned: Sequence[ShapeKeys], track: ShapeTrack) -> list[tuple[int, ShapeKeys]]:
-    """The planned shapes of ``track``'s part that move by a transform of their own."""
-    return [(j, keys) for j, keys in enumerate(planned)
-            if keys.motion is not None and keys.track.shape.part == track.shape.part]
+def _leaders(planned: Mapping[int, ShapeKeys]) -> list[tuple[int, ShapeKeys]]:
+    """The shapes planned so far (of one part) that move by a transform of their own."""
+    return [(j, keys) for j, keys in planned.items() if keys.motion is not None]
 
 
 def _shape_keys(keys: Keys, track: ShapeTrack, motion: Motion | None = None) -> ShapeKeys:

@@ -1,0 +1,99 @@
+"""Independent pieces of work shared between this process and forked copies of it, one per core.
+
+Why a fork: the work's inputs (a clip's drawings: hundreds of MB at 36,000 frames) are in memory
+already, and a forked copy shares them without pickling a byte; only the results travel back,
+through a pipe. Why only sometimes: a fork copies whatever locks other threads hold at that
+moment (OpenCV's pool, a decoder's reader), so it is made only by a process that runs one thread,
+on Linux, and never by a process that ``multiprocessing`` started (a batch worker, whose pool
+fills the cores already).
+
+Every piece is computed by the same code whichever process takes it, so the results are the
+same as computing them in a row. A copy that fails or dies simply leaves its pieces undone, and
+this process computes them itself: an error then surfaces here, as it would have without copies.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+import threading
+from collections.abc import Callable, Sequence
+from multiprocessing.connection import Connection
+from typing import Any, TypeVar
+
+Item = TypeVar("Item")
+Result = TypeVar("Result")
+
+
+def cores() -> int:
+    """How many processes are worth sharing work between here (1: work in this process only)."""
+    if not sys.platform.startswith("linux") or multiprocessing.parent_process() is not None:
+        return 1
+    if threading.active_count() > 1:
+        return 1
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return 1
+
+
+def forked_map(work: Callable[[Item], Result], items: Sequence[Item], processes: int) -> list[Result]:
+    """``[work(item) for item in items]``, shared by this process and ``processes - 1`` forked copies.
+
+    Each process takes the next item nobody has taken (so put the longest first), until none is
+    left; a copy sends each result as soon as it has it.
+    """
+    copies = min(processes, len(items)) - 1
+    if copies < 1:
+        return [work(item) for item in items]
+    context = multiprocessing.get_context("fork")
+    taken = context.RawValue("l", 0)
+    lock = context.Lock()
+
+    def next_item() -> int:
+        with lock:
+            index = taken.value
+            taken.value = index + 1
+        return index
+
+    results: dict[int, Any] = {}
+    children: list[tuple[Any, Connection]] = []
+    try:
+        for _ in range(copies):
+            receiver, sender = context.Pipe(duplex=False)
+            child = context.Process(target=_serve, args=(work, items, next_item, sender), daemon=True)
+            child.start()
+            sender.close()
+            children.append((child, receiver))
+        while (index := next_item()) < len(items):
+            results[index] = work(items[index])
+        for child, receiver in children:
+            try:
+                while True:
+                    index, result = receiver.recv()
+                    results[index] = result
+            except (EOFError, OSError):
+                pass  # the copy is done (or died): whatever it did not send is computed below
+        for index in range(len(items)):
+            if index not in results:
+                results[index] = work(items[index])
+    finally:
+        for child, receiver in children:
+            if child.is_alive():
+                child.terminate()
+            child.join()
+            receiver.close()
+    return [results[index] for index in range(len(items))]
+
+
+def _serve(work: Callable[[Any], Any], items: Sequence[Any], next_item: Callable[[], int], sender: Connection) -> None:
+    """A copy's loop: take items, send (index, result) back; on any failure, stop quietly (the
+    parent computes what was not sent, and reports its error itself)."""
+    try:
+        while (index := next_item()) < len(items):
+            sender.send((index, work(items[index])))
+    except BaseException:  # noqa: BLE001 - including a Ctrl-C: the parent handles it
+        pass
+    finally:
+        sender.close()
