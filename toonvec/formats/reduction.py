@@ -24,6 +24,8 @@ MAX_PLACES = 4
 #: once (:func:`_window_fits`), spans up to ``WINDOW`` frames long.
 SMALL_SERIES = 2
 WINDOW = 16
+#: Spans up to this many frames are checked along every easing at once (:func:`_span_fits`).
+SHORT_SPAN = 64
 #: Frames checked at once: a span of a long clip is checked in pieces, so the memory a check
 #: takes stays small however many frames the span covers.
 CHUNK = 1024
@@ -89,7 +91,7 @@ def span_errors(points: np.ndarray, easings: tuple[int, ...]) -> np.ndarray | No
     A few dozen array operations, after which each reduction of the series (at any budget)
     takes the longest span that fits with no search."""
     count = len(points)
-    if points.shape[1] > SMALL_SERIES or count <= 4 * WINDOW:
+    if points.shape[1] > SMALL_SERIES or count <= WINDOW + 1:
         return None
     errors = np.full((count, WINDOW + 1, len(easings)), np.inf)
     errors[: count - 1, 1] = 0.0
@@ -180,6 +182,15 @@ def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple
         return easings[0]
     start, step = points[a], points[b] - points[a]
     limit = budget * budget
+    if b - a <= SHORT_SPAN and len(easings) > 1:
+        # Every curve at once: a short span's check is a few tiny arrays, so what counts is the
+        # number of numpy calls, not their size (the same arithmetic as below, so the same answer).
+        table = span_progress(easings, b - a).reshape(len(easings), -1)[:, 1 : b - a]
+        d = start + table[:, :, None, None] * step - points[a + 1 : b]
+        d *= d
+        worst = (d[..., 0] + d[..., 1]).reshape(len(easings), -1).max(axis=1)  # a sum over axis -1 costs more
+        fits = np.flatnonzero(worst <= limit)
+        return easings[int(fits[0])] if len(fits) else None
     pieces = _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),)
     line = span_progress(easings[0], b - a)
     along = (step * step).sum(axis=-1)
