@@ -58,33 +58,45 @@ def forked_map(work: Callable[[Item], Result], items: Sequence[Item], processes:
         return index
 
     results: dict[int, Any] = {}
-    children: list[tuple[Any, Connection]] = []
+    children: list[tuple[Any, Connection, threading.Thread]] = []
     try:
         for _ in range(copies):
             receiver, sender = context.Pipe(duplex=False)
             child = context.Process(target=_serve, args=(work, items, next_item, sender), daemon=True)
             child.start()
             sender.close()
-            children.append((child, receiver))
+            children.append((child, receiver, threading.Thread(target=_collect, args=(receiver, results), daemon=True)))
+        for _, _, reader in children:
+            # A result bigger than the pipe's buffer would hold its copy up until this process
+            # read it: a thread takes each one as it comes (started after the last fork, so no
+            # copy inherits a thread's half-held state).
+            reader.start()
         while (index := next_item()) < len(items):
             results[index] = work(items[index])
-        for child, receiver in children:
-            try:
-                while True:
-                    index, result = receiver.recv()
-                    results[index] = result
-            except (EOFError, OSError):
-                pass  # the copy is done (or died): whatever it did not send is computed below
+        for _, _, reader in children:
+            reader.join()  # the copy is done (or died): whatever it did not send is computed below
         for index in range(len(items)):
             if index not in results:
                 results[index] = work(items[index])
     finally:
-        for child, receiver in children:
+        for child, receiver, reader in children:
             if child.is_alive():
                 child.terminate()
             child.join()
+            if reader.ident is not None:
+                reader.join()
             receiver.close()
     return [results[index] for index in range(len(items))]
+
+
+def _collect(receiver: Connection, results: dict[int, Any]) -> None:
+    """Take a copy's (index, result) pairs until it closes its end."""
+    try:
+        while True:
+            index, result = receiver.recv()
+            results[index] = result
+    except (EOFError, OSError):
+        pass
 
 
 def _serve(work: Callable[[Any], Any], items: Sequence[Any], next_item: Callable[[], int], sender: Connection) -> None:
