@@ -90,3 +90,18 @@ def test_the_plan_is_the_same_in_one_process_and_in_two():
     for a, b in zip(alone.shapes, shared.shapes):
         assert a.track is b.track  # the tracks stay this process's own
         assert a.frames == b.frames and np.array_equal(a.values, b.values)
+
+
+@linux
+def test_a_copy_is_not_held_up_by_results_bigger_than_the_pipe():
+    import time
+
+    parent = os.getpid()
+
+    def work(n: int) -> tuple[int, bytes]:
+        time.sleep(0.02)
+        return os.getpid(), bytes(300_000)  # several times a pipe's buffer
+
+    done = forked_map(work, list(range(30)), 2)
+    by_copy = sum(1 for pid, _ in done if pid != parent)
+    assert by_copy >= 5  # about half; a copy stuck on its first send would do one
