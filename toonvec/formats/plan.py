@@ -66,9 +66,11 @@ PIVOT_PLACES = 6
 #: Share of the error budget given to the roll.
 ROTATION_SHARE = 0.05
 #: A clip longer than twice this many frames chooses each shape's kind of motion on its first
-#: frames (3 s at 30 fps), then plans only that one over the whole clip: trying every kind took
+#: frames (1.5 s at 30 fps), then plans only that one over the whole clip: trying every kind took
 #: 4.5 s of a 360-frame export (planning without motion: 0.16 s) and minutes at 36,000 frames.
-SAMPLE = 90
+#: Choosing on 90 frames instead took two thirds of that clip's planning (3.4 of 5.2 s CPU) for
+#: 0.5 % more gzipped bytes than on 45 (89,600 against 89,151 B); on 30 the choice drifts.
+SAMPLE = 45
 #: Motion candidates fitted in full for a shape, of those that size smallest with plain samples.
 FINALISTS = 2
 #: Characters of text gathered before each write of a streamed export.
