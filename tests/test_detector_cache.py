@@ -9,7 +9,14 @@ import pytest
 
 dlib = pytest.importorskip("dlib")
 
+from toonvec.tracker.dlib import models  # noqa: E402
 from toonvec.tracker.dlib.models import load_models  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _no_predictor(monkeypatch) -> None:
+    """These tests are about the detector: the predictor's own cache is tested with it."""
+    monkeypatch.setattr(models, "_predictor", lambda dlib, path: None)
 
 
 def _search_image(clip: Path):

@@ -363,17 +363,14 @@ class DlibTracker:
         the test clip: the worst key point of a well-lit frame went from 3.3 % to 2.4 % of
         the inter-ocular distance from the reference).
         """
-        import dlib
-
         x0, y0 = crop.x0, crop.y0
         cx, cy = (box[0] + box[2]) / 2 - x0, (box[1] + box[3]) / 2 - y0
         half_w, half_h = (box[2] - box[0]) / 2, (box[3] - box[1]) / 2
         total = np.zeros((LANDMARK_COUNT, 2))
         for scale in self.box_scales:
             w, h = half_w * scale, half_h * scale
-            rect = dlib.rectangle(round(cx - w), round(cy - h), round(cx + w), round(cy + h))
-            shape = self._models.predictor(crop.gray, rect)  # type: ignore[union-attr]
-            points = np.array([(p.x, p.y) for p in shape.parts()], dtype=np.float64)
+            rect = (round(cx - w), round(cy - h), round(cx + w), round(cy + h))
+            points = self._models.predictor.predict(crop.gray, rect)  # type: ignore[union-attr]
             if points.shape != (LANDMARK_COUNT, 2):  # pragma: no cover - a different model file
                 raise UsageError(f"the landmark model gives {points.shape[0]} points, not 68")
             total += points
