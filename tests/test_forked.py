@@ -3,6 +3,7 @@ whatever a copy does, and the same keyframe plan however many processes plan it.
 
 from __future__ import annotations
 
+import itertools
 import os
 import sys
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 from synthetic import talking_animation
 
-from toonvec.forked import cores, forked_map
+from toonvec.forked import cores, forked_each, forked_map
 from toonvec.formats.lottie import lottie_bytes
 from toonvec.formats.plan import plan_keyframes
 from toonvec.formats.tracks import read_tracks
@@ -105,3 +106,69 @@ def test_a_copy_is_not_held_up_by_results_bigger_than_the_pipe():
     done = forked_map(work, list(range(30)), 2)
     by_copy = sum(1 for pid, _ in done if pid != parent)
     assert by_copy >= 5  # about half; a copy stuck on its first send would do one
+
+
+@linux
+def test_the_earliest_error_surfaces_whichever_process_met_it():
+    import time
+
+    def work(n: int) -> int:
+        time.sleep(0.01)
+        if n in (3, 30):
+            raise ValueError(f"item {n}")
+        return n
+
+    for _ in range(3):  # the copy may take item 3, or this process may: the same error either way
+        with pytest.raises(ValueError, match="item 3$"):
+            forked_map(work, list(range(40)), 2)
+
+
+@linux
+def test_results_are_handed_over_here_as_they_come():
+    import time
+    import threading
+
+    seen = []
+
+    def work(n: int) -> int:
+        time.sleep(0.01)
+        return n
+
+    forked_each(work, list(range(20)), 2, lambda index, result: seen.append((index, result, threading.get_ident())))
+    assert sorted(seen)[0][:2] == (0, 0) and sorted(i for i, _, _ in seen) == list(range(20))
+    assert {ident for _, _, ident in seen} == {threading.get_ident()}
+
+
+def _ranged(animation, bad: tuple[int, ...] = ()):
+    """``animation`` with a ``frame_range`` (as the pipeline's), frames in ``bad`` drawn without
+    their last shape (a topology error, as a broken drawer would make)."""
+    from dataclasses import replace
+
+    def frame_range(start: int, stop: int):
+        for k, drawing in enumerate(itertools.islice(animation.frames(), start, stop), start=start):
+            yield replace(drawing, shapes=drawing.shapes[:-1]) if k in bad else drawing
+
+    return replace(animation, frames=lambda: frame_range(0, animation.frame_count), frame_range=frame_range)
+
+
+@linux
+def test_drawing_shared_between_the_cores_reads_the_same_tracks():
+    animation = talking_animation(96)
+    counted = []
+    shared = read_tracks(_ranged(animation), counted.append)
+    alone = read_tracks(animation)
+    assert sum(counted) == 96
+    assert np.array_equal(shared.rotation, alone.rotation)
+    for a, b in zip(shared.shapes, alone.shapes, strict=True):
+        assert np.array_equal(a.points, b.points)
+        assert (a.opacity is None) == (b.opacity is None)
+
+
+@linux
+def test_a_bad_frame_drawn_by_either_process_is_the_first_reported():
+    from toonvec.errors import TopologyError
+
+    for bad in ((20,), (70,), (70, 20), (90,)):
+        with pytest.raises(TopologyError) as caught:
+            read_tracks(_ranged(talking_animation(96), bad))
+        assert caught.value.frame == min(bad), bad

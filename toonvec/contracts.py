@@ -273,7 +273,10 @@ class Animation:
     memory unless it chooses to. Frame k is shown at time k / fps. Every
     drawing has the same topology (same shapes, same path operations).
     ``source_frames``, when given, yields the input video frame (BGR) shown
-    at each output frame, for side-by-side previews.
+    at each output frame, for side-by-side previews. ``frame_range(start, stop)``,
+    when given, yields the drawings of frames ``start`` to ``stop - 1`` alone (what
+    ``frames()`` would yield there), so an exporter may draw pieces on several cores;
+    a copy with other frames (``dataclasses.replace``) must replace or drop it too.
     """
 
     width: int
@@ -288,6 +291,7 @@ class Animation:
     #: ``start + duration``.
     clip: str = ""
     start: float = 0.0
+    frame_range: Callable[[int, int], Iterator[Drawing]] | None = None
 
     @property
     def duration(self) -> float:

@@ -119,11 +119,14 @@ def animation_from_track(
     first = draw_face(model, poses.pose(shown[0]), size=size)
 
     def frames() -> Iterator[Drawing]:
+        return frame_range(0, len(shown))
+
+    def frame_range(start: int, stop: int) -> Iterator[Drawing]:
         # The drawer's operations depend on the model alone; the exporters that morph
         # (keyframes, resampling) check every frame against the first themselves. A frame
         # showing the same pose as the one before (a higher output rate) is the same drawing.
         drawing, last = first, shown[0]
-        for i in shown:
+        for i in shown[max(0, start) : stop]:
             if i != last:
                 drawing, last = draw_face(model, poses.pose(i), size=size), i
             yield drawing
@@ -137,6 +140,7 @@ def animation_from_track(
         fps=timeline.fps,
         frame_count=timeline.frame_count,
         frames=frames,
+        frame_range=frame_range,
         title=model.name,
         source_frames=source_frames if with_source else None,
         clip=track.clip.path,

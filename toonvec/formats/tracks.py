@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from itertools import chain
+from itertools import chain, islice
 
 import numpy as np
 
@@ -20,6 +20,7 @@ from ..contracts import Animation, Drawing, Op, PathOp, Point, ProgressCallback,
 from ..draw.drawing import check_topology
 from ..draw.pens import Pen, replay
 from ..errors import ExportError, TopologyError
+from ..forked import cores, forked_each
 
 
 #: Control points are held as float32: half a float32 step is at most 0.00003 px on a canvas under
@@ -28,6 +29,11 @@ from ..errors import ExportError, TopologyError
 #: export peaked at 824 MB instead of 1147). The planner measures its error against these numbers,
 #: so the reported error is the true one within that rounding.
 DTYPE = np.float32
+#: Frames read (and, shared between the cores, drawn) together: a piece's numbers cross a pipe
+#: once (3.6 MB at 512 frames of 924 points), and a long clip holds only a few pieces at a time.
+PIECE = 512
+#: Animations of fewer frames are drawn in this process alone: a fork costs more than their drawing.
+SHARED_FRAMES = 64
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,56 +180,102 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
     the frames promised and filled in place: a long clip's points are held once, compactly, never as
     a list per frame. A frame's control points are gathered straight from its pen operations' points
     by an index made once from the first frame (:func:`gather_index`), as its operations must be the
-    first frame's.
+    first frame's. An animation that can draw any run of its frames (``frame_range``) is drawn in
+    pieces shared between the cores (:mod:`toonvec.forked`): drawing was a fifth of an export.
     """
-    reference: Drawing | None = None
-    signature: tuple[list[tuple[str, str, int]], list[Op]] = ([], [])
-    layouts: list[tuple[ContourLayout, ...]] = []
-    gather, bounds, series = np.zeros(0, dtype=np.intp), [], []
     count = animation.frame_count
-    alpha = np.empty((count, 0))
+    shared = animation.frame_range is not None and count >= SHARED_FRAMES
+    processes = cores() if shared else 1
+    frames = iter(animation.frame_range(0, 1) if processes > 1 else animation.frames())  # type: ignore[misc]
+    first = next(frames, None)
+    if first is None:
+        raise ExportError("the animation has no frames")
+    reading = _Reading(animation, first)
+    series = [np.empty((count, b - a, 2), dtype=DTYPE) for a, b in reading.spans]
+    alpha = np.empty((count, len(first.shapes)))
     angles = np.empty(count)
-    index = -1
-    for index, drawing in enumerate(animation.frames()):
-        if index >= count:
+
+    def keep(start: int, piece: tuple[np.ndarray, np.ndarray, np.ndarray], counted: bool = True) -> None:
+        points, opacities, rotations = piece
+        stop = start + len(points)
+        for k, (a, b) in enumerate(reading.spans):
+            series[k][start:stop] = points[:, a:b]
+        alpha[start:stop], angles[start:stop] = opacities, rotations
+        if progress is not None and not counted:
+            progress(stop - start)
+
+    if processes > 1:
+        size = min(PIECE, max(16, -(-count // (4 * processes))))  # a few pieces a process, for balance
+        starts = range(0, count, size)
+
+        def draw(start: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            stop = min(count, start + size)
+            return reading.piece(start, stop, iter(animation.frame_range(start, stop)))  # type: ignore[misc]
+
+        forked_each(draw, starts, processes, lambda k, piece: keep(starts[k], piece, counted=False))
+    else:
+        stream = chain([first], frames)
+        for start in range(0, count, PIECE):
+            keep(start, reading.piece(start, min(count, start + PIECE), stream, progress))
+        if next(stream, None) is not None:
             raise ExportError(f"the animation promised {count} frames but gave more")
-        if reference is None:
-            reference, signature = drawing, _signature(drawing)
-            layouts, gather, bounds = _layouts(drawing)
-            series = [np.empty((count, b - a, 2), dtype=DTYPE) for a, b in zip([0, *bounds], bounds)]
-            alpha = np.empty((count, len(drawing.shapes)))
-        else:
-            if _signature(drawing) != signature:
+    shapes = tuple(
+        ShapeTrack(shape, reading.layouts[k], series[k],
+                   None if np.all(alpha[:, k] == shape.opacity) else alpha[:, k])
+        for k, shape in enumerate(first.shapes)
+    )
+    pivot = (float(first.pivot[0]), float(first.pivot[1]))
+    return Tracks(animation.width, animation.height, animation.fps, count, animation.title, shapes, angles, pivot)
+
+
+class _Reading:
+    """What every frame is checked against and how its numbers are gathered: the first frame's."""
+
+    def __init__(self, animation: Animation, first: Drawing) -> None:
+        self.animation = animation
+        self.reference, self.signature = first, _signature(first)
+        self.layouts, self.gather, bounds = _layouts(first)
+        #: Where each shape's control points are among a frame's gathered points.
+        self.spans = list(zip([0, *bounds], bounds))
+
+    def piece(self, start: int, stop: int, drawings: Iterator[Drawing],
+              progress: ProgressCallback | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Frames ``start``..``stop - 1`` from ``drawings`` (checked, each counted by ``progress``):
+        their control points (frames, points, 2), opacities (frames, shapes) and roll angles (frames)."""
+        count = stop - start
+        points = np.empty((count, len(self.gather), 2), dtype=DTYPE)
+        alpha = np.empty((count, len(self.reference.shapes)))
+        angles = np.empty(count)
+        done = 0
+        for done, drawing in enumerate(islice(drawings, count), start=1):
+            index = start + done - 1
+            self.check(index, drawing)
+            ops = [op.points for shape in drawing.shapes for op in shape.path]
+            flat = np.fromiter(chain.from_iterable(chain.from_iterable(ops)), dtype=float).reshape(-1, 2)
+            points[done - 1] = flat[self.gather]
+            alpha[done - 1] = [shape.opacity for shape in drawing.shapes]
+            angles[done - 1] = drawing.rotation
+            if progress is not None:
+                progress(1)
+        if done != count:
+            raise ExportError(f"the animation promised {self.animation.frame_count} frames but gave {start + done}")
+        return points, alpha, angles
+
+    def check(self, index: int, drawing: Drawing) -> None:
+        """Frame ``index`` against the first: the same operations, styles, pivot and canvas."""
+        reference, animation = self.reference, self.animation
+        if index > 0:
+            if _signature(drawing) != self.signature:
                 check_topology(reference, drawing, frame=index)
                 raise TopologyError("the pen operations differ from the first frame's", frame=index)
             _check_style(reference, drawing, index)
             if math.dist(drawing.pivot, reference.pivot) > 1e-6:
                 raise ExportError("the head's pivot moves; only its angle may animate", frame=index)
-        angles[index] = drawing.rotation
         if (drawing.width, drawing.height) != (animation.width, animation.height):
             raise ExportError(
                 f"drawing is {drawing.width}x{drawing.height} on a {animation.width}x{animation.height} animation",
                 frame=index,
             )
-        ops = [op.points for shape in drawing.shapes for op in shape.path]
-        flat = np.fromiter(chain.from_iterable(chain.from_iterable(ops)), dtype=float).reshape(-1, 2)
-        points = flat[gather]
-        for k, (a, b) in enumerate(zip([0, *bounds], bounds)):
-            series[k][index] = points[a:b]
-        alpha[index] = [shape.opacity for shape in drawing.shapes]
-        if progress is not None:
-            progress(1)
-    if reference is None:
-        raise ExportError("the animation has no frames")
-    if index + 1 != count:
-        raise ExportError(f"the animation promised {count} frames but gave {index + 1}")
-    shapes = tuple(
-        ShapeTrack(shape, layouts[k], series[k],
-                   None if np.all(alpha[:, k] == shape.opacity) else alpha[:, k])
-        for k, shape in enumerate(reference.shapes)
-    )
-    pivot = (float(reference.pivot[0]), float(reference.pivot[1]))
-    return Tracks(animation.width, animation.height, animation.fps, count, animation.title, shapes, angles, pivot)
 
 
 def _layouts(drawing: Drawing) -> tuple[list[tuple[ContourLayout, ...]], np.ndarray, list[int]]:
