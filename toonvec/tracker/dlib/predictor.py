@@ -59,7 +59,7 @@ def _leaf_table(depth: int) -> np.ndarray:
     for _ in range(depth):
         left = (codes >> node) & 1
         node = 2 * node + 2 - left
-    return (node - splits).astype(np.intp)
+    return (node - splits).astype(np.uint8)
 
 
 class CascadePredictor:
@@ -113,7 +113,7 @@ class CascadePredictor:
         rows, columns = gray.shape
         # The image in a frame of zeros one pixel wide: a feature pixel outside the image is
         # moved onto the frame (it reads 0, as dlib reads it), which costs one clip a level.
-        framed = np.zeros((rows + 2, columns + 2), np.int16)
+        framed = np.zeros((rows + 2, columns + 2), np.uint8)
         framed[1:-1, 1:-1] = gray
         pixels = framed.ravel()
         stride = columns + 2
@@ -130,27 +130,39 @@ class CascadePredictor:
         total = np.empty((self._trees + 1, self._initial.size), np.float32)
         shape = total[0]
         shape[:] = self._initial
-        terms = np.empty((3, 2, self._anchor_count), np.float32)
+        count = self._anchor_count
+        terms = np.empty((3, 2, count), np.float32)
         factors = np.ones((2, 1, 1), np.float32)
+        position = np.empty((2, count), np.float32)
+        where = np.empty((2, count), np.float64)
+        whole = np.empty((2, count), np.intp)
+        flat = np.empty(count, np.intp)
+        values = np.empty(count, np.uint8)
+        pair = np.empty((2, self._trees * 16), np.uint8)
+        difference = np.empty(self._trees * 16, np.int16)
+        above = np.empty(self._trees * 16, np.bool_)
+        leaf = np.empty(self._trees, np.intp)
         for level in self._levels:
             factors[:, 0, 0] = self._similarity @ shape
             # The feature pixels: offsets turned into the current shape's frame in float32 as
             # dlib does (a dx - b dy, b dx + a dy), placed from their anchors, then in the image.
             np.multiply(factors, level.offsets, out=terms[:2])
             shape.take(level.anchors, out=terms[2], mode="clip")
-            where = np.add.reduce(terms, axis=0) * scale
+            np.add.reduce(terms, axis=0, out=position)
+            np.multiply(position, scale, out=where)
             where += offset
-            where = where.astype(np.intp)
-            np.clip(where, low, high, out=where)
-            flat = place @ where
+            np.copyto(whole, where, casting="unsafe")  # truncation: floor, as all are positive
+            np.maximum(whole, low, out=whole)  # off the image: onto the frame (np.clip
+            np.minimum(whole, high, out=whole)  # costs three times as much)
+            np.matmul(place, whole, out=flat)
             flat -= origin
-            values = pixels.take(flat)
+            pixels.take(flat, out=values, mode="clip")
             # Every split of every tree at once, the decisions packed into a code per tree, which
             # gives the leaf its path reaches.
-            pair = values.take(level.pairs)
-            above = np.subtract(pair[0], pair[1]) > level.floor_thresholds
-            leaf = self._leaf_of.take(np.packbits(above, bitorder="little").view("<u2"))
-            leaf += self._leaf_base
+            values.take(level.pairs, out=pair, mode="clip")
+            np.subtract(pair[0], pair[1], out=difference, dtype=np.int16)
+            np.greater(difference, level.floor_thresholds, out=above)
+            np.add(self._leaf_base, self._leaf_of.take(np.packbits(above, bitorder="little").view("<u2")), out=leaf)
             level.leaves.take(leaf, axis=0, out=total[1:], mode="clip")  # unbuffered: in range
             np.add.reduce(total, axis=0, out=shape)
         where = (shape.reshape(-1, 2).T * scale + offset).astype(np.intp) - (_OFFSET + 1)
