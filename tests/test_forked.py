@@ -172,3 +172,40 @@ def test_a_bad_frame_drawn_by_either_process_is_the_first_reported():
         with pytest.raises(TopologyError) as caught:
             read_tracks(_ranged(talking_animation(96), bad))
         assert caught.value.frame == min(bad), bad
+
+
+@linux
+def test_a_copy_ended_early_says_nothing_even_under_the_commands_signal_handlers():
+    """toonvec's command turns SIGTERM into an exception; a copy it ends must not inherit that and
+    print a traceback on its way out (a full-disk export printed 15 lines instead of its one)."""
+    import subprocess
+    import textwrap
+    from pathlib import Path
+
+    script = textwrap.dedent("""
+        import signal, sys, time
+        from toonvec.forked import forked_map
+
+        def handler(number, frame):
+            raise KeyboardInterrupt
+        for number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(number, handler)
+
+        def work(n):
+            if n == 0:
+                time.sleep(0.3)  # the copy is busy with item 1 by now
+                raise ValueError("stop")
+            time.sleep(5)
+            return n
+
+        try:
+            forked_map(work, [0, 1, 2], 2)
+        except ValueError:
+            print("error seen", file=sys.stderr)
+        for _ in range(8):  # and copies that are just exiting when the work is done (a race: 1 in 3 before)
+            forked_map(lambda n: n, list(range(50)), 2)
+    """)
+    root = Path(__file__).resolve().parent.parent
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": str(root)}, check=False)
+    assert done.returncode == 0 and done.stderr.strip() == "error seen", done.stderr

@@ -18,12 +18,15 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue
+import signal
 import sys
 import threading
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection
 from typing import Any, TypeVar
 
+#: The signals that end a run (see ``toonvec.cli``): a copy takes their default action.
+_SIGNALS = {getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)}
 Item = TypeVar("Item")
 Result = TypeVar("Result")
 
@@ -96,7 +99,13 @@ def forked_each(work: Callable[[Item], Result], items: Sequence[Item], processes
         for _ in range(copies):
             receiver, sender = context.Pipe(duplex=False)
             child = context.Process(target=_serve, args=(work, items, next_item, sender), daemon=True)
-            child.start()
+            # The copy must not run this process's handlers (the command's turn a signal into an
+            # exception, which would unwind the copy noisily): signals wait until it has reset them.
+            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+            try:
+                child.start()
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
             sender.close()
             children.append((child, receiver, threading.Thread(target=_collect, args=(receiver, arrived), daemon=True)))
         for _, _, reader in children:
@@ -129,6 +138,8 @@ def forked_each(work: Callable[[Item], Result], items: Sequence[Item], processes
 def _stop(children: list[tuple[Any, Connection, threading.Thread]]) -> None:
     """End the copies still running and release their pipes; safe to call twice."""
     for child, receiver, reader in children:
+        exiting = reader.ident is not None and not reader.is_alive()  # it closed its end: let it finish
+        child.join(timeout=1.0 if exiting else 0.0)
         if child.is_alive():
             child.terminate()
         child.join()
@@ -151,6 +162,9 @@ def _collect(receiver: Connection, arrived: queue.Queue[tuple[int, Any] | None])
 def _serve(work: Callable[[Any], Any], items: Sequence[Any], next_item: Callable[[], int], sender: Connection) -> None:
     """A copy's loop: take items, send (index, result) back; on any failure, stop quietly (the
     parent computes what was not sent, and reports its error itself)."""
+    for number in _SIGNALS:  # ended by a signal the way any process is: quietly, at once
+        signal.signal(number, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
     try:
         while (index := next_item()) < len(items):
             sender.send((index, work(items[index])))
