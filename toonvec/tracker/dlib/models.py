@@ -13,9 +13,9 @@ that cannot be written or read is passed over: the built-in copy is always there
 
 The predictor (a 99 MB file, which dlib reads in 1.0-1.3 s holding the interpreter lock) is
 run in numpy (:mod:`predictor`) from its arrays, converted once (:mod:`dlibfile`, about 2 s)
-and memory-mapped from the same cache folder afterwards (:mod:`cascade_cache`, a few ms): the
-same points as dlib's. A model file the converter does not know is left to dlib, behind the
-same call.
+and read from the same cache folder afterwards (:mod:`cascade_cache`, 30-60 ms): the same
+points as dlib's. A model file the converter does not know is left to dlib, behind the same
+call.
 """
 
 from __future__ import annotations

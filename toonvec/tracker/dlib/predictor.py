@@ -1,4 +1,5 @@
-"""dlib's 68-point shape predictor, evaluated in numpy from its arrays: the same points, sooner.
+"""dlib's shape predictor (the 68-point model, or any of its layout), evaluated in numpy from its
+arrays: the same points as dlib's, without dlib's second of loading.
 
 The predictor is the cascade of regression trees of Kazemi and Sullivan (2014), "One
 Millisecond Face Alignment with an Ensemble of Regression Trees". Each level of the cascade
@@ -12,7 +13,10 @@ dlib computes in float32, and a pixel difference against a threshold can flip on
 so every step that rounds is done as dlib does it: the pixel offsets turned and added in float32,
 mapped into the image in float64 and rounded half up, and the leaves summed in float32 in the
 trees' order (numpy's reduction along the outer axis adds rows one after another). Measured
-against dlib on every frame of the test clips: the same integer points.
+against dlib on every frame of the test clips, on boxes shifted, scaled and off the picture, on
+other photos: the same integer points, every one. (dlib finds the similarity by an SVD, here it
+is in closed form: the two agree to float64 rounding, which the float32 they are rounded to
+hides unless a value falls within 1e-16 of a float32 tie.)
 """
 
 from __future__ import annotations
@@ -63,7 +67,7 @@ def _leaf_table(depth: int) -> np.ndarray:
 
 
 class CascadePredictor:
-    """68 landmarks for a face box, computed as dlib's ``shape_predictor`` computes them."""
+    """The landmarks for a face box, computed as dlib's ``shape_predictor`` computes them."""
 
     def __init__(self, arrays: CascadeArrays) -> None:
         self.arrays = arrays
@@ -79,7 +83,7 @@ class CascadePredictor:
         # The least-squares similarity (a, b) = ([[a, -b], [b, a]]) from the mean face onto a
         # shape is linear in the shape: a = sum(r . s) / |r|^2, b = sum(r x s) / |r|^2, with r
         # the mean face centred (the shape needs no centring: r sums to zero). dlib's
-        # find_similarity_transform gives the same (in float64), then rounds it to float32.
+        # find_similarity_transform gives the same in float64, then rounds it to float32.
         reference = arrays.initial_shape.astype(np.float64)
         reference -= reference.mean(axis=0)
         norm = float((reference ** 2).sum())
