@@ -14,7 +14,7 @@ dlib = pytest.importorskip("dlib")
 from toonvec.errors import ToonvecError  # noqa: E402
 from toonvec.tracker.dlib import cascade_cache, models  # noqa: E402
 from toonvec.tracker.dlib.cascade_cache import cache_file, load_cascade, read_cache, write_cache  # noqa: E402
-from toonvec.tracker.dlib.dlibfile import CascadeArrays, DlibFileError, read_cascade  # noqa: E402
+from toonvec.tracker.dlib.dlibfile import CascadeArrays, DlibFileError, packed_integers, read_cascade  # noqa: E402
 from toonvec.tracker.dlib.framing import GreyCrop  # noqa: E402
 from toonvec.tracker.dlib.predictor import CascadePredictor, DlibPredictor  # noqa: E402
 
@@ -75,6 +75,22 @@ def test_the_numpy_predictor_gives_dlibs_points(converted, dlibs, faces) -> None
             points = ours.predict(image, rect)
             assert points.shape == (68, 2) and points.dtype == np.float64
             np.testing.assert_array_equal(points, dlibs.predict(image, rect), err_msg=str(rect))
+
+
+def _packed(value: int) -> bytes:
+    """One number as dlib packs it (as described in dlibfile), written plainly for the test."""
+    size = max(1, (abs(value).bit_length() + 7) // 8)
+    return bytes([size | (0x80 if value < 0 else 0)]) + abs(value).to_bytes(size, "little")
+
+
+@pytest.mark.parametrize("count, bits", [(0, 8), (1, 8), (7, 20), (3000, 31), (120_000, 31), (50_000, 62)])
+def test_packed_integers_are_found_across_chunks(count: int, bits: int) -> None:
+    rng = np.random.default_rng(count)
+    values = [int(v) >> int(s) for v, s in zip(rng.integers(-(1 << bits), 1 << bits, count), rng.integers(0, bits, count))]
+    data = b"".join(_packed(v) for v in values)
+    buffer = np.zeros(len(data) + 16, np.uint8)
+    buffer[:len(data)] = np.frombuffer(data, np.uint8)
+    assert packed_integers(buffer, len(data)).tolist() == values
 
 
 def test_the_conversion_reads_every_number(converted, model: str) -> None:

@@ -7,8 +7,10 @@ is, in this order: a version (1), the initial shape (a column matrix: its rows a
 its values as x0, y0, x1, y1 ...), the forests (per cascade level, per tree: the splits, each
 two feature-pixel indices and a threshold, then the leaves, each a column matrix like the
 initial shape), the feature pixels' anchor landmarks (per level) and their offsets from them
-(per level, an x and a y). Found on ``face_recognition_models``' 68-point file, whose 32 M
-numbers a Python loop reads in about 27 s.
+(per level, an x and a y). Found on ``face_recognition_models``' 68-point file (15 levels of
+500 trees of depth 4, 500 feature pixels a level), whose 33.4 M numbers a Python loop reads in
+about 27 s; this reader takes 1.9-2.5 s (1.1 s of it finding where the numbers start), every
+array equal to the loop's.
 
 The numbers are length-prefixed, so where one starts depends on all those before it. Here the
 bytes are cut into chunks and every chunk is walked from its first byte at once, one numpy step
@@ -150,7 +152,8 @@ def _number_starts(buffer: np.ndarray, size: int) -> np.ndarray:
         on_walk[begins[1:][offset < lead] + offset] = False
     on_walk[passed.ravel()] = True
     on_walk[sink] = False
-    final = np.flatnonzero(on_walk[size - 9:size]) + size - 9
+    tail = max(size - 9, 0)
+    final = np.flatnonzero(on_walk[tail:size]) + tail
     if final.size == 0 or final[-1] + steps[buffer[final[-1]]] != size:
         raise DlibFileError("the last number runs past the end of the file")
     return np.flatnonzero(on_walk[:size])
