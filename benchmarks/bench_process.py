@@ -10,9 +10,9 @@ times, interleaved with the decode-only process; the fastest run of each is kept
 out a busy machine, and the ratios are of those. Targets (issue 15): <= 1.5x, moonshot 1.2x.
 Each row also gives the CPU seconds of its fastest run, children included (``toonvec track``'s
 ffmpeg decoder, OpenCV's decoding threads): on two cores, half the CPU is the wall time an idle
-machine could reach at best. Measured at load average 5.7-5.8 on 2 cores: decode only 1.93 s
-(2.13 s CPU), ``toonvec track`` 3.27 s = 1.69x (4.45 s CPU; 2.22x and 4.81 s before the ffmpeg
-decoder, in a run of both), ``toonvec export`` 8.23 s = 4.27x, export of the track file 5.08 s = 2.63x.
+machine could reach at best. The README's "Measured" section has the latest table. A first run
+on a machine also fills toonvec's cache (the detector, the landmark model's arrays), which the
+timed runs then read: the warm-up run below makes it.
 
 Memory: obama2s is tracked once, and its track is played forward and back for ``--minutes``
 (20 min at 29.97 fps is 35,964 frames, the most toonvec makes in one run) into a track file,
@@ -102,6 +102,7 @@ def speed(folder: Path, repeat: int) -> None:
         "toonvec export of the track file": toonvec("export", str(track), "-o", str(folder / "from-track.json")),
     }
     run(commands["decode only (OpenCV)"])  # warm the file cache
+    run(commands["toonvec track"])  # and toonvec's own (a new machine converts the landmark model once)
     load_before = os.getloadavg()[0]
     best: dict[str, tuple[float, float]] = {}
     for _ in range(repeat):
