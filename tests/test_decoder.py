@@ -54,6 +54,77 @@ def test_grey_frames_are_opencvs_frames_greyed_with_the_same_times(obama_clip: P
     assert np.percentile(np.abs(difference), 99) <= 4
 
 
+def _ffmpeg_grey(clip: Path, size: str | None = None, *inputs: str) -> np.ndarray:
+    """ffmpeg's own ``-pix_fmt gray`` of ``clip`` (what toonvec read before #15's planes), stepped
+    down a level as toonvec steps its grey."""
+    from toonvec.decoder import _STEP
+
+    grey = subprocess.run([ffmpeg_executable(), "-v", "error", *inputs, "-i", str(clip), "-vf", "format=gray",
+                           "-f", "rawvideo", "-pix_fmt", "gray", "pipe:1"], check=True, capture_output=True).stdout
+    return np.maximum(np.frombuffer(grey, np.uint8).astype(np.int16) - _STEP, 0)
+
+
+@pytest.mark.parametrize("full_range", [False, True])
+def test_the_luma_table_is_ffmpegs_grey_at_every_level(tmp_path: Path, full_range: bool) -> None:
+    """Every luma level 0-255 through ffmpeg's own grey conversion, at video range and at full
+    range, against the table the decoder maps the planes with (what spares ffmpeg converting)."""
+    from toonvec.decoder import grey_table
+
+    planes = np.concatenate([np.tile(np.arange(256, dtype=np.uint8), (16, 1)).ravel(), np.full(2 * 8 * 128, 128, np.uint8)])
+    (tmp_path / "ramp.yuv").write_bytes(planes.tobytes())
+    raw = ["-f", "rawvideo", "-pix_fmt", "yuvj420p" if full_range else "yuv420p", "-s", "256x16"]
+    levels = _ffmpeg_grey(tmp_path / "ramp.yuv", None, *raw)[:256]
+    assert np.array_equal(grey_table(full_range), levels)
+
+
+@pytest.mark.parametrize(("codec", "pix_fmt", "name", "exact"), [
+    ("libx264", "yuvj420p", "full.mp4", True),  # full range, said by the stream
+    ("mjpeg", "yuvj422p", "clip.avi", True),  # full range, 4:2:2: ffmpeg subsamples the chroma only
+    ("ffv1", "yuv420p", "odd.mkv", True),  # odd sizes, which H.264 cannot hold
+    ("png", "rgb24", "clip.mov", False),  # no luma plane at all: ffmpeg converts, within a level
+    ("ffv1", "yuv420p10le", "ten.mkv", False),  # ten bits, the same
+])
+def test_other_planes_and_odd_sizes_give_ffmpegs_own_grey(obama_clip: Path, tmp_path: Path, codec, pix_fmt, name,
+                                                          exact) -> None:
+    clip = tmp_path / name
+    size = "320:180" if codec == "libx264" else "321:181"
+    subprocess.run([ffmpeg_executable(), "-v", "error", "-y", "-i", str(obama_clip), "-t", "0.3", "-an",
+                    "-vf", f"scale={size}", "-c:v", codec, "-pix_fmt", pix_fmt, str(clip)], check=True)
+    with open_clip(clip, grey=True) as grey:
+        frames = np.stack([f.image for f in grey]).astype(np.int16)
+    width, height = map(int, size.split(":"))
+    assert frames.shape[1:] == (height, width) and len(frames) >= 9
+    difference = np.abs(frames.ravel() - _ffmpeg_grey(clip)[: frames.size])
+    assert difference.max() == 0 if exact else (difference.max() <= 1 and difference.mean() < 0.5)
+
+
+def test_an_ffmpeg_that_never_states_its_output_range_is_refused_not_waited_for(obama_clip: Path, tmp_path: Path) -> None:
+    """The planes' range is read from ffmpeg's log before any frame; a log without it (another
+    ffmpeg) is one clear failure, and the decoder is stopped rather than left blocked on its pipe."""
+    from toonvec.decoder import GreyDecoder
+    from toonvec.native import MAX_PIXELS
+
+    wrapper = tmp_path / "ffmpeg"
+    wrapper.write_text(f"""#!{sys.executable}
+import subprocess, sys
+child = subprocess.Popen([{ffmpeg_executable()!r}, *sys.argv[1:]], stderr=subprocess.PIPE)
+for line in child.stderr:
+    if b"Video: rawvideo" not in line:
+        sys.stderr.buffer.write(line)
+        sys.stderr.flush()
+sys.exit(child.wait())
+""")
+    wrapper.chmod(0o755)
+    decoder = GreyDecoder(obama_clip, executable=str(wrapper), max_pixels=MAX_PIXELS)
+    started = time.monotonic()
+    try:
+        assert list(decoder) == []
+    finally:
+        decoder.close()
+    assert "not understood" in (decoder.failure or "")
+    assert time.monotonic() - started < 60
+
+
 def test_a_variable_frame_rate_keeps_its_times(obama_clip: Path, tmp_path: Path) -> None:
     """Frames at irregular times (every third one held twice as long) come out once each, at their times."""
     vfr = tmp_path / "vfr.mp4"

@@ -335,7 +335,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         capture.release()
         try:
             decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS,
-                                                                  frame_bytes=width * height)))
+                                                                  frame_pixels=width * height)))
         except OSError as exc:
             resources.close()
             raise ClipError(f"the ffmpeg decoder cannot be run ({exc.strerror or exc})", path=text) from None

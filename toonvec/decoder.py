@@ -2,8 +2,13 @@
 
 Why a process: the tracker needs grey levels only, and decoding in a process of its own runs on
 another core while this one loads the landmark model and tracks (decoding in a thread of this
-process would share its interpreter lock with the tracker). ffmpeg hands over the luma plane at
-full range (``-pix_fmt gray``): no colour frame is ever made, and a third of the bytes of BGR
+process would share its interpreter lock with the tracker). ffmpeg hands over its decoder's own
+planes (``-pix_fmt yuv420p``, what nearly every video holds, so nothing is converted; another
+format is converted to it), and the luma plane is mapped to grey levels here by a table
+(:func:`grey_table`): exactly ffmpeg's own ``-pix_fmt gray`` at every level, whose conversion cost
+ffmpeg a quarter of its CPU (0.9-1.1 s of a 360-frame 1080p clip's 3.4-3.8 s). Whether the planes
+are at video range (16-235) or full range (0-255) is what ffmpeg's log says of its output stream,
+read before the first frame is handed over. No colour frame is ever made; half the bytes of BGR
 cross the pipe. This is imageio-ffmpeg's binary, the one ``formats/ffmpeg.py`` encodes with.
 
 ffmpeg decodes ahead of its reader into a queue of its own (the ``fifo`` muxer), so the frames of
@@ -39,13 +44,13 @@ import numpy as np
 #: The pipe's buffer is raised to this (Linux allows it unprivileged), so ffmpeg writes a frame
 #: in a few large steps instead of sixteen-odd 64 KB ones.
 _PIPE_BYTES = 1 << 20
-#: Times and sizes first, then grey.
-_FILTERS = "showinfo=checksum=0,format=gray"
+#: Times and sizes first, then the planes toonvec reads (unchanged when the video holds them).
+_FILTERS = "showinfo=checksum=0,format=yuv420p"
 #: ffmpeg's grey is stepped down this many levels as it is read: OpenCV's BGR frames, greyed, come
 #: out about a level below the luma plane (measured on obama2s, the sample clip and blink-smile:
 #: mean difference +0.98 to +1.42 levels without the step, +0.03 to +0.42 with it; mean absolute
-#: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave. Done here (0.2 ms
-#: a 1080p frame) rather than by ffmpeg's lut filter, which costs five times as much.
+#: 1.27-1.42 without, 0.51-0.66 with), so tracks stay what OpenCV's frames gave. Done by the same
+#: table as the range (0.2 ms a 1080p frame), not by ffmpeg's lut filter, which costs five times as much.
 _STEP = 1
 #: How far ffmpeg decodes ahead of the reader: its fifo muxer holds up to this many frames (within
 #: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.65 s, when
@@ -57,6 +62,9 @@ _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
 _SHOWINFO = re.compile(_PREFIX)
+#: The output's stream in ffmpeg's log: its planes are full range when it says ``yuv420p(pc``.
+_OUTPUT = re.compile(rb"^Output #0")
+_OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, yuv420p(\(pc\b)?")
 
 
 def ffmpeg_executable() -> str | None:
@@ -67,6 +75,27 @@ def ffmpeg_executable() -> str | None:
         return imageio_ffmpeg.get_ffmpeg_exe()
     except (ImportError, RuntimeError):
         return None
+
+
+def grey_table(full_range: bool) -> np.ndarray:
+    """Luma levels to the grey levels ffmpeg's ``-pix_fmt gray`` gives (video range 16-235
+    stretched to 0-255, rounded half to even, as measured at every level; full range as it is),
+    each stepped down by ``_STEP`` (saturating at 0)."""
+    levels = np.arange(256.0)
+    if not full_range:
+        levels = np.clip(np.round((levels - 16) * 255 / 219), 0, 255)
+    return np.clip(levels - _STEP, 0, 255).astype(np.uint8)
+
+
+def _fill(stream: io.RawIOBase, view: memoryview) -> bool:
+    """Fill ``view`` from the pipe; False when the pipe ends first."""
+    got = 0
+    while got < len(view):
+        count = stream.readinto(view[got:])
+        if not count:
+            return False
+        got += count
+    return True
 
 
 def _threads() -> int:
@@ -84,23 +113,27 @@ class GreyDecoder:
 
     After the frames run out, :attr:`failure` says why ffmpeg stopped when it did not finish
     cleanly (its exit code or signal and its last line), else it is None. ``max_pixels`` bounds a
-    frame's size, checked before its bytes are read.
+    frame's size, checked before its bytes are read; ``frame_pixels`` (the header's frame size, when
+    known) sizes the decode-ahead queue.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, executable: str, max_pixels: int,
-                 frame_bytes: int = 0) -> None:
+                 frame_pixels: int = 0) -> None:
         self.path = os.fspath(path)
         self.max_pixels = max_pixels
         self.failure: str | None = None
-        ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_bytes, 1)))
+        ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_pixels * 3 // 2, 1)))
         command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
                    "-threads", str(_threads()), "-i", "file:" + os.fspath(Path(path).absolute()),
                    "-map", "0:v:0", "-an", "-sn", "-dn",
-                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "gray",
+                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "yuv420p",
                    "-f", "fifo", "-fifo_format", "rawvideo", "-queue_size", str(ahead), "pipe:1"]
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
         self._stopped = False
+        #: The planes' range, as ffmpeg's log says before the first frame is handed over.
+        self.full_range: bool | None = None
+        self._unreadable = False
         try:
             import fcntl
 
@@ -124,47 +157,69 @@ class GreyDecoder:
         # would be read a byte per system call.
         stream = io.open(self._process.stderr.fileno(), "rb", closefd=False)
         numerator, denominator = 0, 1
+        # Frames are held until the output's range is known (ffmpeg says it just after the first
+        # frame's line); a log that does not say within a few frames is one this toonvec cannot read.
+        held: list[tuple[float | None, int, int]] | None = []
+        output = False
         try:
             for line in stream:
                 frame = _FRAME.match(line)
                 if frame is not None:
                     pts, width, height = frame.groups()
                     ms = None if pts == b"NOPTS" or numerator == 0 else int(pts) * (numerator / denominator) * 1000
-                    self._frames.put((ms, int(width), int(height)))
+                    if held is None:
+                        self._frames.put((ms, int(width), int(height)))
+                    elif len(held) < _AHEAD_FRAMES[0]:
+                        held.append((ms, int(width), int(height)))
+                    else:
+                        self._unreadable = True  # no range said in time: the run fails as not understood
+                        break
                     continue
                 config = _CONFIG.match(line)
                 if config is not None:
                     numerator, denominator = int(config[1]), max(int(config[2]), 1)
+                elif output and held is not None and (video := _OUTPUT_VIDEO.match(line)) is not None:
+                    self.full_range = video[1] is not None
+                    for record in held:
+                        self._frames.put(record)
+                    held = None
+                elif _OUTPUT.match(line):
+                    output = True
                 elif not _SHOWINFO.match(line) and line.strip():
                     self._last_lines.append(line.decode("utf-8", "replace").strip()[:300])
         except (OSError, ValueError):
             pass  # the pipe was closed under us: close() is ending the run
         finally:
+            if held and not self._unreadable:  # ffmpeg ended before its output began: its exit says why
+                for record in held:
+                    self._frames.put(record)
             self._frames.put(None)
 
     def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
         stream = self._process.stdout
         assert stream is not None
+        table, scratch = None, bytearray()
         while True:
             record = self._frames.get()
             if record is None:
-                if stream.read(1):  # frames its log never announced: an ffmpeg whose log reads otherwise
+                if self._unreadable or stream.read(1):  # no range said, or frames its log never announced
                     self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
+                    if self._process.poll() is None:
+                        self._process.kill()
                 break
             ms, width, height = record
             if width * height > self.max_pixels:
                 self.failure = f"a frame of {width}x{height} is over {self.max_pixels // 1_000_000} megapixels"
                 return
+            if table is None:
+                table = grey_table(bool(self.full_range))
             image = np.empty((height, width), np.uint8)
-            view, got = memoryview(image).cast("B"), 0
-            while got < image.nbytes:
-                count = stream.readinto(view[got:])
-                if not count:
-                    break
-                got += count
-            if got < image.nbytes:
+            chroma = 2 * ((width + 1) // 2) * ((height + 1) // 2)  # the two quarter planes, read past
+            if len(scratch) < chroma:
+                scratch = bytearray(chroma)
+            if not (_fill(stream, memoryview(image).cast("B")) and _fill(stream, memoryview(scratch)[:chroma])):
                 break  # ffmpeg stopped mid-frame: its exit says why
-            cv2.subtract(image, _STEP, dst=image)  # saturating: 0 stays 0
+            cv2.LUT(image, table, dst=image)
             yield image, ms
         self._finish()
 
