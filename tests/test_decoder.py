@@ -75,6 +75,14 @@ def test_the_luma_table_is_ffmpegs_grey_at_every_level(tmp_path: Path, full_rang
     raw = ["-f", "rawvideo", "-pix_fmt", "yuvj420p" if full_range else "yuv420p", "-s", "256x16"]
     levels = _ffmpeg_grey(tmp_path / "ramp.yuv", None, *raw)[:256]
     assert np.array_equal(grey_table(full_range), levels)
+    # and the arithmetic the decoder applies instead of the table, at every level and image size
+    from toonvec.decoder import to_grey
+
+    rng = np.random.default_rng(3)
+    for luma in (np.tile(np.arange(256, dtype=np.uint8), (3, 1)), rng.integers(0, 256, (1080, 1920), dtype=np.uint8),
+                 rng.integers(0, 256, (7, 3), dtype=np.uint8)):
+        expected = grey_table(full_range)[luma]
+        assert np.array_equal(to_grey(luma.copy(), full_range), expected)
 
 
 @pytest.mark.parametrize(("codec", "pix_fmt", "name", "exact"), [

@@ -2,14 +2,15 @@
 
 Why a process: the tracker needs grey levels only, and decoding in a process of its own runs on
 another core while this one loads the landmark model and tracks (decoding in a thread of this
-process would share its interpreter lock with the tracker). ffmpeg hands over its decoder's own
-planes (``-pix_fmt yuv420p``, what nearly every video holds, so nothing is converted; another
-format is converted to it), and the luma plane is mapped to grey levels here by a table
-(:func:`grey_table`): exactly ffmpeg's own ``-pix_fmt gray`` at every level, whose conversion cost
-ffmpeg a quarter of its CPU (0.9-1.1 s of a 360-frame 1080p clip's 3.4-3.8 s). Whether the planes
-are at video range (16-235) or full range (0-255) is what ffmpeg's log says of its output stream,
-read before the first frame is handed over. No colour frame is ever made; half the bytes of BGR
-cross the pipe. This is imageio-ffmpeg's binary, the one ``formats/ffmpeg.py`` encodes with.
+process would share its interpreter lock with the tracker). ffmpeg hands over the luma plane of
+its decoder's own planes (``format=yuv420p,extractplanes=y``: nothing is converted for nearly
+every video, another format is converted to 4:2:0 first), and the levels are mapped to grey here
+(:func:`to_grey`, exactly ffmpeg's own ``-pix_fmt gray`` at every level: :func:`grey_table`),
+which was a quarter of ffmpeg's CPU (0.9 s of a 360-frame 1080p clip's 3.75 s). Whether the plane
+is at video range (16-235) or full range (0-255) is what ffmpeg's log says of its output stream,
+read before the first frame is handed over. No colour frame is ever made, and a third of the
+bytes of BGR cross the pipe. This is imageio-ffmpeg's binary, the one ``formats/ffmpeg.py``
+encodes with.
 
 ffmpeg decodes ahead of its reader into a queue of its own (the ``fifo`` muxer), so the frames of
 the second or so that toonvec spends loading the landmark model are ready when tracking starts.
@@ -45,7 +46,7 @@ import numpy as np
 #: in a few large steps instead of sixteen-odd 64 KB ones.
 _PIPE_BYTES = 1 << 20
 #: Times and sizes first, then the planes toonvec reads (unchanged when the video holds them).
-_FILTERS = "showinfo=checksum=0,format=yuv420p"
+_FILTERS = "showinfo=checksum=0,format=yuv420p,extractplanes=y"
 #: ffmpeg's grey is stepped down this many levels as it is read: OpenCV's BGR frames, greyed, come
 #: out about a level below the luma plane (measured on obama2s, the sample clip and blink-smile:
 #: mean difference +0.98 to +1.42 levels without the step, +0.03 to +0.42 with it; mean absolute
@@ -62,9 +63,9 @@ _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
 _SHOWINFO = re.compile(_PREFIX)
-#: The output's stream in ffmpeg's log: its planes are full range when it says ``yuv420p(pc``.
+#: The output's stream in ffmpeg's log: its plane is full range when it says ``gray(pc``.
 _OUTPUT = re.compile(rb"^Output #0")
-_OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, yuv420p(\(pc\b)?")
+_OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, gray(\(pc\b)?")
 
 
 def ffmpeg_executable() -> str | None:
@@ -85,6 +86,16 @@ def grey_table(full_range: bool) -> np.ndarray:
     if not full_range:
         levels = np.clip(np.round((levels - 16) * 255 / 219), 0, 255)
     return np.clip(levels - _STEP, 0, 255).astype(np.uint8)
+
+
+def to_grey(luma: np.ndarray, full_range: bool) -> np.ndarray:
+    """``grey_table`` applied to ``luma`` in place, as arithmetic: a table lookup cost 0.6-0.8 ms a
+    1080p frame on the tracker's core, this 0.4 ms at video range (the same value at every level,
+    which the tests check) and 0.04 ms at full range."""
+    if full_range:
+        return cv2.subtract(luma, _STEP, dst=luma)  # saturating: 0 stays 0
+    cv2.addWeighted(luma, 255 / 219, luma, 0, -16 * 255 / 219 - _STEP, dst=luma)  # rounds, saturates at 0
+    return cv2.min(luma, 255 - _STEP, dst=luma)
 
 
 def _fill(stream: io.RawIOBase, view: memoryview) -> bool:
@@ -122,11 +133,11 @@ class GreyDecoder:
         self.path = os.fspath(path)
         self.max_pixels = max_pixels
         self.failure: str | None = None
-        ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_pixels * 3 // 2, 1)))
+        ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_pixels, 1)))
         command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
                    "-threads", str(_threads()), "-i", "file:" + os.fspath(Path(path).absolute()),
                    "-map", "0:v:0", "-an", "-sn", "-dn",
-                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "yuv420p",
+                   "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "gray",
                    "-f", "fifo", "-fifo_format", "rawvideo", "-queue_size", str(ahead), "pipe:1"]
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
@@ -198,7 +209,6 @@ class GreyDecoder:
     def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
         stream = self._process.stdout
         assert stream is not None
-        table, scratch = None, bytearray()
         while True:
             record = self._frames.get()
             if record is None:
@@ -211,15 +221,10 @@ class GreyDecoder:
             if width * height > self.max_pixels:
                 self.failure = f"a frame of {width}x{height} is over {self.max_pixels // 1_000_000} megapixels"
                 return
-            if table is None:
-                table = grey_table(bool(self.full_range))
             image = np.empty((height, width), np.uint8)
-            chroma = 2 * ((width + 1) // 2) * ((height + 1) // 2)  # the two quarter planes, read past
-            if len(scratch) < chroma:
-                scratch = bytearray(chroma)
-            if not (_fill(stream, memoryview(image).cast("B")) and _fill(stream, memoryview(scratch)[:chroma])):
+            if not _fill(stream, memoryview(image).cast("B")):
                 break  # ffmpeg stopped mid-frame: its exit says why
-            cv2.LUT(image, table, dst=image)
+            to_grey(image, bool(self.full_range))
             yield image, ms
         self._finish()
 
