@@ -63,7 +63,9 @@ _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
 _SHOWINFO = re.compile(_PREFIX)
-#: The output's stream in ffmpeg's log: its plane is full range when it says ``gray(pc``.
+#: The output's stream in ffmpeg's log: its plane is full range when it says ``gray(pc``; how
+#: long the first frame waits for that line (it comes with the header, before any frame's bytes).
+_RANGE_WAIT = 10.0
 _OUTPUT = re.compile(rb"^Output #0")
 _OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, gray(\(pc\b)?")
 
@@ -142,9 +144,9 @@ class GreyDecoder:
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
         self._stopped = False
-        #: The planes' range, as ffmpeg's log says before the first frame is handed over.
+        #: The plane's range, as ffmpeg's log says of its output (set once that line is read).
         self.full_range: bool | None = None
-        self._unreadable = False
+        self._range_said = threading.Event()
         try:
             import fcntl
 
@@ -168,9 +170,6 @@ class GreyDecoder:
         # would be read a byte per system call.
         stream = io.open(self._process.stderr.fileno(), "rb", closefd=False)
         numerator, denominator = 0, 1
-        # Frames are held until the output's range is known (ffmpeg says it just after the first
-        # frame's line); a log that does not say within a few frames is one this toonvec cannot read.
-        held: list[tuple[float | None, int, int]] | None = []
         output = False
         try:
             for line in stream:
@@ -178,22 +177,14 @@ class GreyDecoder:
                 if frame is not None:
                     pts, width, height = frame.groups()
                     ms = None if pts == b"NOPTS" or numerator == 0 else int(pts) * (numerator / denominator) * 1000
-                    if held is None:
-                        self._frames.put((ms, int(width), int(height)))
-                    elif len(held) < _AHEAD_FRAMES[0]:
-                        held.append((ms, int(width), int(height)))
-                    else:
-                        self._unreadable = True  # no range said in time: the run fails as not understood
-                        break
+                    self._frames.put((ms, int(width), int(height)))
                     continue
                 config = _CONFIG.match(line)
                 if config is not None:
                     numerator, denominator = int(config[1]), max(int(config[2]), 1)
-                elif output and held is not None and (video := _OUTPUT_VIDEO.match(line)) is not None:
+                elif output and not self._range_said.is_set() and (video := _OUTPUT_VIDEO.match(line)) is not None:
                     self.full_range = video[1] is not None
-                    for record in held:
-                        self._frames.put(record)
-                    held = None
+                    self._range_said.set()
                 elif _OUTPUT.match(line):
                     output = True
                 elif not _SHOWINFO.match(line) and line.strip():
@@ -201,9 +192,7 @@ class GreyDecoder:
         except (OSError, ValueError):
             pass  # the pipe was closed under us: close() is ending the run
         finally:
-            if held and not self._unreadable:  # ffmpeg ended before its output began: its exit says why
-                for record in held:
-                    self._frames.put(record)
+            self._range_said.set()  # or never will be: ffmpeg's log has ended
             self._frames.put(None)
 
     def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
@@ -212,10 +201,8 @@ class GreyDecoder:
         while True:
             record = self._frames.get()
             if record is None:
-                if self._unreadable or stream.read(1):  # no range said, or frames its log never announced
-                    self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
-                    if self._process.poll() is None:
-                        self._process.kill()
+                if stream.read(1):  # frames its log never announced: an ffmpeg whose log reads otherwise
+                    self._not_understood()
                 break
             ms, width, height = record
             if width * height > self.max_pixels:
@@ -224,9 +211,21 @@ class GreyDecoder:
             image = np.empty((height, width), np.uint8)
             if not _fill(stream, memoryview(image).cast("B")):
                 break  # ffmpeg stopped mid-frame: its exit says why
-            to_grey(image, bool(self.full_range))
+            # ffmpeg says its output's range as it writes the header, before this frame's bytes:
+            # the line is at most a moment behind them, unless this ffmpeg's log reads otherwise.
+            if not self._range_said.wait(_RANGE_WAIT) or self.full_range is None:
+                self._not_understood()
+                break
+            to_grey(image, self.full_range)
             yield image, ms
         self._finish()
+
+    def _not_understood(self) -> None:
+        """Fail the run as one whose log this toonvec cannot read, and stop ffmpeg."""
+        self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
+        if self._process.poll() is None:
+            self._stopped = True
+            self._process.kill()
 
     def _finish(self) -> None:
         """Wait for ffmpeg's exit and record why it failed, if it did."""

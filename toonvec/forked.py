@@ -117,12 +117,12 @@ def forked_each(work: Callable[[Item], Result], items: Sequence[Item], processes
         while (index := next_item()) < len(items):
             try:
                 result = work(items[index])
-            except BaseException:
+            except Exception:
                 _stop(children)
                 for earlier in range(index):  # an earlier item's error comes first, as in a row
                     if earlier not in done:
                         work(items[earlier])
-                raise
+                raise  # (a Ctrl-C, not an Exception, ends the work at once)
             done.add(index)
             take(index, result)
             finished += hand_over(block=False)

@@ -195,14 +195,12 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
     alpha = np.empty((count, len(first.shapes)))
     angles = np.empty(count)
 
-    def keep(start: int, piece: tuple[np.ndarray, np.ndarray, np.ndarray], counted: bool = True) -> None:
+    def keep(start: int, piece: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         points, opacities, rotations = piece
         stop = start + len(points)
         for k, (a, b) in enumerate(reading.spans):
             series[k][start:stop] = points[:, a:b]
         alpha[start:stop], angles[start:stop] = opacities, rotations
-        if progress is not None and not counted:
-            progress(stop - start)
 
     if processes > 1:
         size = min(PIECE, max(16, -(-count // (4 * processes))))  # a few pieces a process, for balance
@@ -212,7 +210,12 @@ def read_tracks(animation: Animation, progress: ProgressCallback | None = None) 
             stop = min(count, start + size)
             return reading.piece(start, stop, iter(animation.frame_range(start, stop)))  # type: ignore[misc]
 
-        forked_each(draw, starts, processes, lambda k, piece: keep(starts[k], piece, counted=False))
+        def take(k: int, piece: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+            keep(starts[k], piece)
+            if progress is not None:
+                progress(len(piece[0]))  # a piece at a time: its frames were drawn elsewhere
+
+        forked_each(draw, starts, processes, take)
     else:
         stream = chain([first], frames)
         for start in range(0, count, PIECE):
