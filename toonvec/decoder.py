@@ -63,11 +63,12 @@ _PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
 _CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
 _FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
 _SHOWINFO = re.compile(_PREFIX)
-#: The output's stream in ffmpeg's log: its plane is full range when it says ``gray(pc``; how
-#: long the first frame waits for that line (it comes with the header, before any frame's bytes).
-_RANGE_WAIT = 10.0
+#: The output's stream in ffmpeg's log, after its ``Output #0`` line: its plane is full range
+#: when it says ``gray(pc``.
 _OUTPUT = re.compile(rb"^Output #0")
 _OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, gray(\(pc\b)?")
+#: How long the first frame waits for that line (it comes with the header, before any frame's bytes).
+_RANGE_WAIT = 10.0
 
 
 def ffmpeg_executable() -> str | None:
@@ -198,6 +199,7 @@ class GreyDecoder:
     def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
         stream = self._process.stdout
         assert stream is not None
+        full_range: bool | None = None
         while True:
             record = self._frames.get()
             if record is None:
@@ -211,12 +213,14 @@ class GreyDecoder:
             image = np.empty((height, width), np.uint8)
             if not _fill(stream, memoryview(image).cast("B")):
                 break  # ffmpeg stopped mid-frame: its exit says why
-            # ffmpeg says its output's range as it writes the header, before this frame's bytes:
-            # the line is at most a moment behind them, unless this ffmpeg's log reads otherwise.
-            if not self._range_said.wait(_RANGE_WAIT) or self.full_range is None:
-                self._not_understood()
-                break
-            to_grey(image, self.full_range)
+            if full_range is None:
+                # ffmpeg says its output's range as it writes the header, before the first frame's
+                # bytes: the line is at most a moment behind them, unless its log reads otherwise.
+                if not self._range_said.wait(_RANGE_WAIT) or self.full_range is None:
+                    self._not_understood()
+                    break
+                full_range = self.full_range
+            to_grey(image, full_range)
             yield image, ms
         self._finish()
 

@@ -115,17 +115,11 @@ def iter_json(value: Any) -> Iterator[str]:
     each keyframe, and any other object, comes whole (:func:`_text`), as a generator per number
     took most of the writing's time."""
     if isinstance(value, _STREAMED):
-        kind = getattr(value, "TYPE", None)
         sep = "{"
-        if kind is not None:
-            yield sep + '"ty":' + json.dumps(kind)
+        for key, item in _members(value):
+            yield sep + key
+            yield from iter_json(item)
             sep = ","
-        for name, key in _keys(type(value)):
-            item = getattr(value, name)
-            if item is not None:
-                yield sep + key
-                yield from iter_json(item)
-                sep = ","
         yield "{}" if sep == "{" else "}"
     elif isinstance(value, (list, tuple)) and value:
         sep = "["
@@ -147,16 +141,22 @@ def _text(value: Any) -> str:
     if isinstance(value, np.ndarray):
         return _array_text(value)
     if dataclasses.is_dataclass(value):
-        kind = getattr(value, "TYPE", None)
-        fields = [] if kind is None else ['"ty":' + json.dumps(kind)]
-        for name, key in _keys(type(value)):
-            item = getattr(value, name)
-            if item is not None:
-                fields.append(key + _text(item))
-        return "{" + ",".join(fields) + "}"
+        return "{" + ",".join(key + _text(item) for key, item in _members(value)) + "}"
     if isinstance(value, (list, tuple)):
         return "[" + ",".join(map(_text, value)) + "]"
     return json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+
+
+def _members(value: Any) -> Iterator[tuple[str, Any]]:
+    """A Lottie object's members as written: ``"ty":`` and its type first, then each field that
+    is set, by its key (``"k":``)."""
+    kind = getattr(value, "TYPE", None)
+    if kind is not None:
+        yield '"ty":', kind
+    for name, key in _keys(type(value)):
+        item = getattr(value, name)
+        if item is not None:
+            yield key, item
 
 
 @functools.cache

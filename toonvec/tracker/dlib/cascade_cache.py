@@ -16,7 +16,6 @@ from __future__ import annotations
 import hashlib
 import os
 import struct
-import tempfile
 import zipfile
 from dataclasses import fields
 from pathlib import Path
@@ -66,19 +65,13 @@ def load_cascade(model_path: str, folder: Path | None) -> CascadeArrays:
 
 def write_cache(arrays: CascadeArrays, path: Path) -> bool:
     """Keep ``arrays`` at ``path`` (whole or not at all); False when the folder is not writable."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".shape_predictor-", suffix=".tmp")
-        try:
-            with os.fdopen(handle, "wb") as stream:
-                np.savez(stream, **{field.name: getattr(arrays, field.name) for field in fields(arrays)})
-            os.replace(temporary, path)
-        finally:
-            if os.path.exists(temporary):
-                os.unlink(temporary)
-    except OSError:
-        return False
-    return True
+    from toonvec.tracker.dlib.models import keep_cached
+
+    def write(temporary: str) -> None:
+        with open(temporary, "wb") as stream:  # a file, not a name: savez would add ".npz" to one
+            np.savez(stream, **{field.name: getattr(arrays, field.name) for field in fields(arrays)})
+
+    return keep_cached(path, write)
 
 
 def read_cache(path: Path) -> CascadeArrays | None:
