@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from toonvec.tracker.dlib.cachefile import keep_cached
 from toonvec.tracker.dlib.dlibfile import CascadeArrays, read_cascade
 
 #: Changes when the arrays kept change (their names, types or layout).
@@ -65,8 +66,6 @@ def load_cascade(model_path: str, folder: Path | None) -> CascadeArrays:
 
 def write_cache(arrays: CascadeArrays, path: Path) -> bool:
     """Keep ``arrays`` at ``path`` (whole or not at all); False when the folder is not writable."""
-    from toonvec.tracker.dlib.models import keep_cached
-
     def write(temporary: str) -> None:
         with open(temporary, "wb") as stream:  # a file, not a name: savez would add ".npz" to one
             np.savez(stream, **{field.name: getattr(arrays, field.name) for field in fields(arrays)})

@@ -21,8 +21,6 @@ call.
 from __future__ import annotations
 
 import os
-import tempfile
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -30,6 +28,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from toonvec.errors import ToonvecError
+from toonvec.tracker.dlib.cachefile import keep_cached
 
 
 class LandmarkPredictor(Protocol):
@@ -103,25 +102,6 @@ def _detector(dlib: Any) -> Any:
     detector = dlib.get_frontal_face_detector()
     keep_cached(cached, detector.save)  # a read-only home: the next run decodes the built-in copy again
     return detector
-
-
-def keep_cached(path: Path, write: Callable[[str], None]) -> bool:
-    """Put a file in the cache whole or not at all: ``write`` fills a temporary file beside
-    ``path``, which then replaces it (another run writing the same file at the same time writes
-    the same bytes). False when it cannot be written (a read-only home, a full disk)."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".tmp")
-        os.close(handle)
-        try:
-            write(temporary)
-            os.replace(temporary, path)
-        finally:
-            if os.path.exists(temporary):
-                os.unlink(temporary)
-    except (OSError, RuntimeError):  # RuntimeError: dlib's own writer failing
-        return False
-    return True
 
 
 def predictor_location() -> str:
