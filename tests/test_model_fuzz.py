@@ -63,3 +63,30 @@ def test_nan_and_infinity_are_refused_in_text() -> None:
             assert "x.json" in str(exc)
         else:
             raise AssertionError(f"{token} was accepted")
+
+
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(ALL_PATHS), JSON, st.booleans())
+def test_the_compiled_model_check_answers_as_jsonschema(path, value, remove) -> None:
+    """Valid models pass on the compiled check alone (jsonschema is not imported for them), so it
+    must give jsonschema's answer on every model, valid or not: patterns, oneOf, exclusive bounds."""
+    import jsonschema
+
+    from toonvec.jsonio import load_schema
+    from toonvec.quickschema import compile_schema
+
+    schema = load_schema("face-model.schema.json")
+    document = changed(GOOD, path, value, remove)
+    assert compile_schema(schema)(document) == jsonschema.Draft202012Validator(schema).is_valid(document)
+
+
+def test_the_compiled_check_knows_patterns_and_exclusive_bounds() -> None:
+    from toonvec.quickschema import compile_schema
+
+    colour = compile_schema({"type": "string", "pattern": "^#[0-9a-f]{6}(?!\\n)$"})
+    assert colour("#00ff00") and not colour("#00ff00\n") and not colour("00ff00") and not colour(7)
+    assert compile_schema({"pattern": "b"})("abc") and compile_schema({"pattern": "b"})(3)  # searched, strings only
+    positive = compile_schema({"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 2})
+    assert positive(1) and not positive(0) and not positive(2)
+    one = compile_schema({"oneOf": [{"type": "integer"}, {"minimum": 5}]})
+    assert one(3) and one(5.5) and not one(7) and one("x")  # a string is no integer, and passes minimum

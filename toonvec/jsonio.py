@@ -16,9 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import jsonschema
-
 from .errors import ToonvecError
+from .quickschema import Unsupported, compile_schema
 
 
 def _refuse_constant(name: str) -> Any:
@@ -80,8 +79,32 @@ def load_schema(name: str) -> dict[str, Any]:
     return json.loads(text)
 
 
+def check(schema: Any) -> Callable[[Any], bool]:
+    """Whether a value satisfies ``schema``: compiled (:mod:`toonvec.quickschema`, 40 us a track
+    frame where jsonschema takes 3 ms), or jsonschema's answer if the schema uses more than it
+    compiles."""
+    try:
+        return compile_schema(schema)
+    except Unsupported:
+        import jsonschema
+
+        return jsonschema.Draft202012Validator(schema).is_valid
+
+
+@lru_cache(maxsize=None)
+def _checks(name: str) -> Callable[[Any], bool]:
+    return check(load_schema(name))
+
+
 def validate(data: Any, schema_name: str, *, source: str, error: type[ToonvecError]) -> None:
-    """Raise ``error`` naming the file and the field of the most relevant violation."""
+    """Raise ``error`` naming the file and the field of the most relevant violation.
+
+    A valid document (nearly all of them) is passed by the compiled check alone: jsonschema,
+    a tenth of a second to import, is imported only to explain a refusal."""
+    if _checks(schema_name)(data):
+        return
+    import jsonschema
+
     validator = jsonschema.Draft202012Validator(load_schema(schema_name))
     problem = jsonschema.exceptions.best_match(validator.iter_errors(data))
     if problem is not None:

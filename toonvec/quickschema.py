@@ -11,6 +11,7 @@ not written here is not compiled (:class:`Unsupported`), so the predicate never 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -18,8 +19,9 @@ Check = Callable[[Any], bool]
 #: The types ``json`` parses numbers into (``type(v) in``: a bool is not a number).
 _NUMBERS = frozenset({int, float})
 
-#: Keywords that only annotate: they never make a value invalid.
-ANNOTATIONS = frozenset({"description", "title", "$comment", "$schema", "$id", "default", "examples"})
+#: Keywords that only annotate: they never make a value invalid (``format`` asserts nothing in
+#: draft 2020-12 unless a format checker is asked for, and toonvec asks for none).
+ANNOTATIONS = frozenset({"description", "title", "$comment", "$schema", "$id", "default", "examples", "format"})
 
 
 class Unsupported(ValueError):
@@ -105,6 +107,14 @@ def _length(of: type, test: Callable[[int, int], bool]) -> Callable[[Any, dict],
     return lambda limit, _: (lambda v: not isinstance(v, of) or test(len(v), limit))
 
 
+def _pattern(expression: Any, _: dict) -> Check:
+    """A string matching the regular expression anywhere, searched as jsonschema searches (``re``)."""
+    if not isinstance(expression, str):
+        raise Unsupported("a pattern that is not a string")
+    search = re.compile(expression).search
+    return lambda v: not isinstance(v, str) or search(v) is not None
+
+
 def _const(value: Any, _: dict) -> Check:
     c = _constant(value)
     return lambda v: _scalar_equal(v, c)
@@ -145,6 +155,11 @@ def _if(schema: Any, parent: dict) -> Check:
     return lambda v: then(v) if test(v) else otherwise(v)
 
 
+def _one_of(schemas: Any, _: dict) -> Check:
+    options = [compile_schema(s) for s in schemas]
+    return lambda v: sum(1 for option in options if option(v)) == 1
+
+
 def _ignored(_: Any, __: dict) -> None:
     """``then`` and ``else`` mean nothing without ``if``, which reads them."""
     return None
@@ -154,10 +169,13 @@ _KEYWORDS: Mapping[str, Callable[[Any, dict], Check | None]] = {
     "type": _type,
     "minimum": _bound(lambda v, m: v >= m),
     "maximum": _bound(lambda v, m: v <= m),
+    "exclusiveMinimum": _bound(lambda v, m: v > m),
+    "exclusiveMaximum": _bound(lambda v, m: v < m),
     "minItems": _length(list, lambda n, m: n >= m),
     "maxItems": _length(list, lambda n, m: n <= m),
     "minLength": _length(str, lambda n, m: n >= m),
     "maxLength": _length(str, lambda n, m: n <= m),
+    "pattern": _pattern,
     "const": _const,
     "enum": _enum,
     "items": _items,
@@ -166,6 +184,7 @@ _KEYWORDS: Mapping[str, Callable[[Any, dict], Check | None]] = {
     "additionalProperties": _additional,
     "propertyNames": _names,
     "if": _if,
+    "oneOf": _one_of,
     "then": _ignored,
     "else": _ignored,
 }

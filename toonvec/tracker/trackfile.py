@@ -21,18 +21,14 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
-
-import jsonschema
 
 from toonvec.atomic import atomic_path
 from toonvec.clip import ClipInfo
 from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
-from toonvec.jsonio import load_schema, parse_json, read_bounded, validate
-from toonvec.quickschema import Unsupported, compile_schema
+from toonvec.jsonio import check, load_schema, parse_json, read_bounded, validate
 from toonvec.tracker.names import POINT_NAMES
 from toonvec.tracker.packed import NamedPoints, PackedPoints, offsets
 
@@ -128,19 +124,9 @@ def _observation(item: dict[str, Any]) -> Observation:
     )
 
 
-def _check(schema: dict[str, Any]) -> Callable[[Any], bool]:
-    """Whether a value satisfies ``schema``: compiled (:mod:`toonvec.quickschema`, 40 us a frame
-    where jsonschema takes 3 ms), or jsonschema's answer if the schema uses more than it compiles."""
-    try:
-        return compile_schema(schema)
-    except Unsupported:
-        return jsonschema.Draft202012Validator(schema).is_valid
-
-
 def _validate(document: Any, source: str) -> None:
     """Raise a TrackError naming the field if ``document`` is not a valid track (jsonschema explains)."""
-    if not _check(load_schema(SCHEMA))(document):
-        validate(document, SCHEMA, source=source, error=TrackError)
+    validate(document, SCHEMA, source=source, error=TrackError)
 
 
 def track_from_json(document: Any, *, source: str) -> Track:
@@ -171,7 +157,7 @@ def _track(document: dict[str, Any], frames: list[Observation], source: str) -> 
 def load_track(path: str | os.PathLike[str]) -> Track:
     """Read and check a track file; any problem is a TrackError naming the file and field."""
     source = os.fspath(path)
-    frame = _check(load_schema(SCHEMA)["properties"]["frames"]["items"])
+    frame = check(load_schema(SCHEMA)["properties"]["frames"]["items"])
 
     def read_frame(item: dict[str, Any]) -> Any:
         # Each frame is checked and packed as soon as it is parsed, so the document's frames
