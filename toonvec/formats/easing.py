@@ -35,6 +35,9 @@ LINEAR_ONLY = (LINEAR,)
 STEPS = 40
 #: Longest span whose progress is memoised (at most 5 curves x 256 lengths x 257 values).
 CACHED = 256
+#: Span lengths whose progress is solved together, once one of them is asked for: the bisection's
+#: cost is its numpy calls (STEPS of them, a dozen operations each), hardly their size.
+BLOCK = 16
 
 
 def progress(curve: np.ndarray | int, tau: np.ndarray) -> np.ndarray:
@@ -67,12 +70,31 @@ def span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
 
 @cache
 def _cached_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
-    return _span_progress(curves, length)
+    if isinstance(curves, tuple):
+        values = np.stack([_cached_progress(c, length) for c in curves])
+        values.setflags(write=False)
+        return values
+    if curves == LINEAR:
+        return _span_progress(curves, length)
+    return _block_progress(curves, (length - 1) // BLOCK)[(length - 1) % BLOCK]
+
+
+@cache
+def _block_progress(curve: int, block: int) -> tuple[np.ndarray, ...]:
+    """:func:`_span_progress` of ``curve`` for the BLOCK lengths from ``block * BLOCK + 1``, in
+    one bisection (each value is solved on its own, so the same as one length at a time)."""
+    lengths = range(block * BLOCK + 1, (block + 1) * BLOCK + 1)
+    tau = np.concatenate([np.arange(length + 1) / length for length in lengths])
+    values = progress(curve, tau)
+    values.setflags(write=False)
+    return tuple(np.split(values, np.cumsum([length + 1 for length in lengths])[:-1]))
 
 
 def _span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
     if isinstance(curves, tuple):
         values = np.stack([_span_progress(c, length) for c in curves])
+    elif curves == LINEAR:  # e(τ) = τ: no bisection
+        values = np.arange(length + 1) / length
     else:
         values = progress(curves, np.arange(length + 1) / length)
     values.setflags(write=False)

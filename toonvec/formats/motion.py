@@ -14,6 +14,7 @@ morphing the path.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,7 @@ from .reduction import (
     CHUNK,
     MAX_PLACES,
     Keys,
+    Spans,
     as_points,
     fit_keys,
     hold_repeats,
@@ -31,7 +33,6 @@ from .reduction import (
     reduce_keyframes,
     rounded,
     rounding_error,
-    span_errors,
 )
 
 #: Share of a rotation's or a scale's budget its rounding may take: its decimal places are the
@@ -168,7 +169,8 @@ def _local(points: np.ndarray, centre: np.ndarray, kind: str, mean: np.ndarray,
 
 
 def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY, *,
-                limit: float = np.inf, only: tuple[str, float] | None = None, fit: bool = True) -> list[tuple[Motion, Keys]]:
+                limit: float = np.inf, only: tuple[str, float] | None = None, fit: bool = True,
+                keep: int | None = None) -> list[tuple[Motion, Keys]]:
     """Candidate (transform, residual keyframes) pairs for one shape: every kind and share (or
     ``only`` one), leaving out those whose transform alone costs ``limit`` or more.
 
@@ -180,7 +182,10 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
     residual gets the rest, shrunk by the largest scale, since the transform magnifies it. The
     residual's spans and each property's may take ``easings``. ``fit`` fits the keyframes'
     values (:func:`.reduction.fit_keys`); without it they are the samples' own, which is
-    quicker and sizes a candidate nearly as well.
+    quicker and sizes a candidate nearly as well. With ``keep``, every candidate is so sized
+    and only the ``keep`` smallest (by :func:`size`, ties by kind and share) are fitted and
+    returned, smallest first: a candidate's sizing is given up as soon as it is sure to cost
+    more than all of those, and what the sizing measured is reused by the fit.
     """
     fine = places + 1
     count = len(points)
@@ -188,60 +193,130 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
     mean = sum((points[c] - centre[c, None, :]).sum(axis=0) for c in _chunks(count)) / count
     anchor = (round(float(centre[0, 0]), fine) + 0.0, round(float(centre[0, 1]), fine) + 0.0)
     radius = np.abs(mean).max(axis=0) * 1.5 + 1.0  # per axis, with room for frames larger than the mean
+    # Each property's series is the same at every share (only its budget changes), the position's at every kind.
+    moves = _Series.of(centre, np.ones(2), easings)
+    fitting = fit and keep is None
     candidates: list[tuple[Motion, Keys]] = []
+    ranked: list[tuple[int, str, float, int]] = []  # (size, kind, share, index in candidates)
+    frames: dict[str, _Frame] = {}  # kept for the fit of the candidates kept
     for kind in KINDS if only is None else (only[0],):
+        frame = _Frame.of(points, centre, kind, mean, anchor, radius, moves, easings)
+        if frame is None:
+            continue
+        for share in SHARES if only is None else (only[1],):
+            motion = frame.motion(share, budget, fine, fitting)
+            if motion is None or motion.cost() >= limit:
+                continue
+            most = _room(ranked, keep, motion.cost(), KEYFRAME_BYTES + NUMBER_BYTES * points[0].size)
+            if most is not None and most < 1:
+                continue
+            residual = frame.residual(share, budget, places, fitting, most)
+            if residual is not None:
+                candidates.append((motion, residual))
+                ranked.append((size(motion, residual), kind, share, len(candidates) - 1))
+                ranked.sort()
+        if keep is not None:
+            frames[kind] = frame
+        del frame  # a long clip holds one residual at a time
+    if keep is None:
+        return candidates
+    return [frames[kind].candidate(share, budget, places) for _, kind, share, _ in ranked[:keep]]
+
+
+@dataclass(frozen=True, slots=True)
+class _Frame:
+    """A shape seen through one kind of transform: the transform's properties (as series) and
+    the residual path, each the same at every share (only the budgets change)."""
+
+    kind: str
+    anchor: tuple[float, float]
+    moves: _Series
+    turns: _Series | None
+    grows: _Series | None
+    local: Spans
+    stretch: float
+
+    @staticmethod
+    def of(points: np.ndarray, centre: np.ndarray, kind: str, mean: np.ndarray, anchor: tuple[float, float],
+           radius: np.ndarray, moves: _Series, easings: tuple[int, ...]) -> _Frame | None:
+        """None where ``kind`` cannot map the mean outline (a shape with no extent)."""
         angle, scale, local = _local(points, centre, kind, mean, anchor)
         if local is points:
-            continue
-        parts = 1 + (angle is not None) + (scale is not None)
+            return None
         stretch = 1.0 if scale is None else float(scale.max())
-        # Each property's series is the same at every share (only its budget changes).
-        moves = _Series.of(centre, np.ones(2), easings)
         turns = None if angle is None else _Series.of(np.degrees(angle)[:, None], np.radians(1.0) * radius.max() * np.ones(1) * stretch, easings)
         grows = None if scale is None else _Series.of(100.0 * scale, radius / 100.0, easings)
-        for share in SHARES if only is None else (only[1],):
-            each = (share * budget - rounding_error(fine)) / parts
-            if each <= 0:
-                continue
-            position = _keys(moves, each, fit, easings, fine)
-            rotation = None if turns is None else _keys(turns, each, fit, easings)
-            scaled = None if grows is None else _keys(grows, each, fit, easings)
-            motion = Motion(anchor, position, rotation, scaled, kind, share)
-            if motion.cost() >= limit:
-                continue
-            candidates.append((motion, _series_keys(local, (1.0 - share) * budget / stretch, places, fit, easings)))
-        del local
-    return candidates
+        return _Frame(kind, anchor, moves, turns, grows, Spans.of(local, easings), stretch)
+
+    def motion(self, share: float, budget: float, fine: int, fit: bool) -> Motion | None:
+        """The transform given ``share`` of ``budget``; None when its rounding alone would take that."""
+        parts = 1 + (self.turns is not None) + (self.grows is not None)
+        each = (share * budget - rounding_error(fine)) / parts
+        if each <= 0:
+            return None
+        position = _keys(self.moves, each, fit, fine)
+        rotation = None if self.turns is None else _keys(self.turns, each, fit)
+        scaled = None if self.grows is None else _keys(self.grows, each, fit)
+        return Motion(self.anchor, position, rotation, scaled, self.kind, share)
+
+    def residual(self, share: float, budget: float, places: int, fit: bool, most: int | None = None) -> Keys | None:
+        """The residual path's keyframes, given what ``share`` of ``budget`` leaves."""
+        return _series_keys(self.local, (1.0 - share) * budget / self.stretch, places, fit, most)
+
+    def candidate(self, share: float, budget: float, places: int) -> tuple[Motion, Keys]:
+        """The transform and residual at ``share``, fitted (a share the sizing kept, so one that fits)."""
+        motion, residual = self.motion(share, budget, places + 1, True), self.residual(share, budget, places, True)
+        assert motion is not None and residual is not None
+        return motion, residual
+
+
+def size(motion: Motion, path: Keys) -> int:
+    """Rough JSON bytes of a candidate: its transform's keyframes and its residual path's."""
+    return path_cost(path) + motion.cost()
+
+
+def _room(ranked: Sequence[tuple[int, str, float, int]], keep: int | None, transform: int, each: int) -> int | None:
+    """The most residual keyframes (``each`` bytes apiece) a candidate whose transform costs
+    ``transform`` may have and still rank among the ``keep`` smallest so far; None: no bound.
+    A tie in size may still rank ahead (by kind and share), so it stays."""
+    if keep is None or len(ranked) < keep:
+        return None
+    return (ranked[keep - 1][0] - transform) // each
 
 
 @dataclass(frozen=True, slots=True)
 class _Series:
     """A transform property per frame (frames, d), how many px one unit moves a point per column,
-    the values so weighted as (frames, 1, 2) points, and their short spans' errors."""
+    and the values so weighted as (frames, 1, 2) points, with their spans' errors."""
 
     values: np.ndarray
     px_per_unit: np.ndarray
-    pseudo: np.ndarray
-    errors: np.ndarray | None
+    spans: Spans
+
+    @property
+    def pseudo(self) -> np.ndarray:
+        return self.spans.points
 
     @staticmethod
     def of(values: np.ndarray, px_per_unit: np.ndarray, easings: tuple[int, ...]) -> _Series:
         weighted = values * px_per_unit
-        pseudo = as_points(weighted)
-        return _Series(values, px_per_unit, pseudo, span_errors(pseudo, easings))
+        return _Series(values, px_per_unit, Spans.of(as_points(weighted), easings))
 
 
-def _keys(series: _Series, budget: float, fit: bool, easings: tuple[int, ...], places: int | None = None) -> Keys:
+def _keys(series: _Series, budget: float, fit: bool, places: int | None = None) -> Keys:
     """Keyframes of a transform property within ``budget`` px, rounded to ``places`` (by default
     the fewest whose rounding takes at most ROUNDING_SHARE of the budget, which is then left to
-    the keys)."""
+    the keys). Without ``fit`` (a candidate only sized), the samples' own values, none held."""
     reach = float(np.sqrt((np.asarray(series.px_per_unit, dtype=float) ** 2).sum()))
     if places is None:
         places = next((p for p in range(MAX_PLACES + 2) if 0.5 * 10.0**-p * reach <= ROUNDING_SHARE * budget), MAX_PLACES + 1)
         budget -= 0.5 * 10.0**-places * reach
-    fitted = _series_keys(series.pseudo, budget, places + 6, fit, easings, series.errors)
+    fitted = _series_keys(series.spans, budget, places + 6, fit)
+    assert fitted is not None  # no bound on the keyframes
     width = series.values.shape[1]
     keys = Keys(fitted.frames, rounded(fitted.values[:, 0, :width] / series.px_per_unit, places), fitted.easing)
+    if not fit:  # what holding repeats saves gzip is not sized: a keyframe costs the same
+        return keys
     # Repeated numbers where that stays within the budget and the rounding (as fit_keys does).
     held = hold_repeats(keys, places)
     shown = as_points(held.values * series.px_per_unit)
@@ -249,10 +324,14 @@ def _keys(series: _Series, budget: float, fit: bool, easings: tuple[int, ...], p
     return held if within <= budget + 0.5 * 10.0**-places * reach else keys
 
 
-def _series_keys(points: np.ndarray, budget: float, places: int, fit: bool,
-                 easings: tuple[int, ...] = LINEAR_ONLY, errors: np.ndarray | None = None) -> Keys:
-    """Keyframes within ``budget``: fitted values, or (``fit`` off) the samples' own."""
+def _series_keys(spans: Spans, budget: float, places: int, fit: bool, most: int | None = None) -> Keys | None:
+    """Keyframes of ``spans``' points within ``budget``: fitted values, or (``fit`` off) the
+    samples' own, or None when (``fit`` off) they would be more than ``most``."""
+    points, easings = spans.points, spans.easings
     if fit:
-        return fit_keys(points, budget, places, easings, errors)
-    frames, curves = reduce_keyframes(points, budget, easings, errors)
+        return fit_keys(points, budget, places, easings, spans)
+    reduced = reduce_keyframes(points, budget, easings, spans, most)
+    if reduced is None:
+        return None
+    frames, curves = reduced
     return Keys(frames, rounded(points[list(frames)], places), curves if any(curves) else ())

@@ -237,14 +237,13 @@ def _plan_shape(tracks: Tracks, track: ShapeTrack, places: int, budget: float, t
     plain = _shape_keys(fit_keys(track.points, budget, places, easings), track)
     if plain.static or not motion or painted:
         return plain, _error(tracks, plain, angle), None
-    sized = [] if only is not None and only[0] == "none" else sorted(
-        (path_cost(k) + m.cost(), m.kind, m.share)
-        for m, k in plan_motion(track.points, budget, places, easings, limit=path_cost(plain), only=only, fit=False))
     # Every kind and share is sized with the samples' own values (quick); the FINALISTS smallest
     # are fitted as written and measured, and the smallest within the tolerance wins. Following a
     # leader repeats its transform's keyframes byte for byte, which gzip stores for a few bytes:
     # the shape pays for its residual path alone.
-    candidates = [(own(kind, share), None) for _, kind, share in sized[:FINALISTS]]
+    finalists = [] if only is not None and only[0] == "none" else plan_motion(
+        track.points, budget, places, easings, limit=path_cost(plain), only=only, keep=FINALISTS)
+    candidates: list[tuple[ShapeKeys, int | None]] = [(_shape_keys(k, track, m), None) for m, k in finalists]
     for index, leader in leaders:
         local, stretch = follow(leader.motion, track.points)
         candidates.append((_shape_keys(fit_keys(local, budget / stretch, places, easings), track, leader.motion), index))

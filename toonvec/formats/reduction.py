@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -66,7 +66,7 @@ def places_for(tolerance: float) -> int:
 
 
 def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...] = LINEAR_ONLY,
-                     errors: np.ndarray | None = None) -> tuple[tuple[int, ...], tuple[int, ...]]:
+                     spans: Spans | None = None, most: int | None = None) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
     """Frames to keep, and each span's easing, so that a player stays within ``budget`` of ``points``.
 
     ``points`` is (frames, n, 2). One keyframe (frame 0) when every frame is
@@ -75,13 +75,43 @@ def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...]
     far as it will go (galloping, then bisecting), with the first of ``easings``
     (indices into :data:`.easing.EASINGS`, linear first) that fits. Every
     accepted span is checked on every frame inside it, so the bound holds even
-    where the search misses a longer span. ``errors`` are the series'
-    :func:`span_errors`, when already known (a series reduced at several budgets).
+    where the search misses a longer span. ``spans`` are the series' :class:`Spans`, when
+    kept (a series reduced at several budgets). With ``most``, None as soon as more than
+    ``most`` keyframes are sure to be needed (a candidate already too big to matter need not be
+    sized to the end).
     """
     count = len(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
         return (0,), ()
-    return _greedy(points, budget, easings, errors)
+    return _greedy(spans or Spans.of(points, easings), budget, 0, count - 1, most)
+
+
+@dataclass(frozen=True, slots=True)
+class Spans:
+    """A series of points (frames, n, 2) and what the searches through it have measured, kept
+    because a series is reduced at several budgets (each share of a motion, each widening of a
+    fit) whose searches check many of the same spans: its :func:`span_errors`, and the squared
+    worst error per easing of each short span checked (:meth:`fits`)."""
+
+    points: np.ndarray
+    easings: tuple[int, ...]
+    errors: np.ndarray | None
+    checked: dict[tuple[int, int], tuple[float, ...]] = field(default_factory=dict)
+
+    @staticmethod
+    def of(points: np.ndarray, easings: tuple[int, ...]) -> Spans:
+        return Spans(points, easings, span_errors(points, easings))
+
+    def fits(self, a: int, b: int, budget: float) -> int | None:
+        """The first of the easings along which the span from ``a`` to ``b`` stays within
+        ``budget``, or None (as :func:`_span_fits`, whose arithmetic a short span's check shares)."""
+        if b - a < 2 or b - a > SHORT_SPAN or len(self.easings) == 1:
+            return _span_fits(self.points, a, b, budget, self.easings)
+        worst = self.checked.get((a, b))
+        if worst is None:
+            worst = self.checked[a, b] = tuple(_short_worst(self.points, a, b, self.easings).tolist())
+        limit = budget * budget
+        return next((curve for curve, error in zip(self.easings, worst) if error <= limit), None)
 
 
 def span_errors(points: np.ndarray, easings: tuple[int, ...]) -> np.ndarray | None:
@@ -107,47 +137,47 @@ def span_errors(points: np.ndarray, easings: tuple[int, ...]) -> np.ndarray | No
     return errors
 
 
-def _greedy(points: np.ndarray, budget: float, easings: tuple[int, ...],
-            errors: np.ndarray | None = None) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """:func:`reduce_keyframes` without its static case: the first and last frames are always kept."""
-    count = len(points)
-    if errors is None:
-        errors = span_errors(points, easings)
-    near = None if errors is None else _window_fits(errors[:count], budget, easings)
-    kept = [0]
+def _greedy(spans: Spans, budget: float, first: int, last: int,
+            most: int | None = None) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
+    """:func:`reduce_keyframes` from frame ``first`` to ``last`` of ``spans`` without its static
+    case: both are always kept."""
+    errors = spans.errors
+    near = None if errors is None else _window_fits(errors[first : last + 1], budget, spans.easings)
+    kept = [first]
     curves: list[int] = []
-    a = 0
-    while a < count - 1:
+    a = first
+    while a < last:
+        if most is not None and len(kept) >= most:  # one more keyframe at least is to come
+            return None
         if near is not None:
-            row = near[a][: count - a]  # spans ending inside this series
+            row = near[a - first][: last + 1 - a]  # spans ending inside this series
             good = a + max(k for k in range(1, len(row)) if row[k] >= 0)
-            if good < min(count - 1, a + WINDOW):
+            if good < min(last, a + WINDOW):
                 kept.append(good)
                 curves.append(row[good - a])
                 a = good
                 continue
             curve = row[good - a]
         else:
-            good, curve = a + 1, easings[0]
-        good, curve = _push(points, a, good, curve, budget, easings)
+            good, curve = a + 1, spans.easings[0]
+        good, curve = _push(spans, a, good, curve, budget, last)
         kept.append(good)
         curves.append(curve)
         a = good
     return tuple(kept), tuple(curves)
 
 
-def _push(points: np.ndarray, a: int, good: int, curve: int, budget: float, easings: tuple[int, ...]) -> tuple[int, int]:
+def _push(spans: Spans, a: int, good: int, curve: int, budget: float, last: int) -> tuple[int, int]:
     """The span from ``a`` pushed past ``good`` (which fits along ``curve``) as far as it goes,
-    galloping then bisecting; with the easing it fits along."""
-    count = len(points)
+    up to ``last``, galloping then bisecting; with the easing it fits along."""
     step = max(1, (good - a) // 2)
     bad = None
-    while good < count - 1:
-        b = min(a + 2 * step, count - 1)
+    while good < last:
+        b = min(a + 2 * step, last)
         if b <= good:
             step *= 2
             continue
-        fitted = _span_fits(points, a, b, budget, easings)
+        fitted = spans.fits(a, b, budget)
         if fitted is not None:
             good, curve = b, fitted
             step *= 2
@@ -157,7 +187,7 @@ def _push(points: np.ndarray, a: int, good: int, curve: int, budget: float, easi
     if bad is not None:
         while bad - good > 1:
             mid = (good + bad) // 2
-            fitted = _span_fits(points, a, mid, budget, easings)
+            fitted = spans.fits(a, mid, budget)
             if fitted is not None:
                 good, curve = mid, fitted
             else:
@@ -183,13 +213,7 @@ def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple
     start, step = points[a], points[b] - points[a]
     limit = budget * budget
     if b - a <= SHORT_SPAN and len(easings) > 1:
-        # Every curve at once: a short span's check is a few tiny arrays, so what counts is the
-        # number of numpy calls, not their size (the same arithmetic as below, so the same answer).
-        table = span_progress(easings, b - a).reshape(len(easings), -1)[:, 1 : b - a]
-        d = start + table[:, :, None, None] * step - points[a + 1 : b]
-        d *= d
-        worst = (d[..., 0] + d[..., 1]).reshape(len(easings), -1).max(axis=1)  # a sum over axis -1 costs more
-        fits = np.flatnonzero(worst <= limit)
+        fits = np.flatnonzero(_short_worst(points, a, b, easings) <= limit)
         return easings[int(fits[0])] if len(fits) else None
     pieces = _pieces(a + 1, b) if b - a > CHUNK else ((a + 1, b),)
     line = span_progress(easings[0], b - a)
@@ -220,13 +244,24 @@ def _span_fits(points: np.ndarray, a: int, b: int, budget: float, easings: tuple
     return group[int(np.argmax(fits))]
 
 
+def _short_worst(points: np.ndarray, a: int, b: int, easings: tuple[int, ...]) -> np.ndarray:
+    """The squared worst error of the span from ``a`` to ``b`` (at most SHORT_SPAN frames) along
+    each of ``easings``. Every curve at once: a short span's check is a few tiny arrays, so what
+    counts is the number of numpy calls, not their size (the same arithmetic as the long check's)."""
+    start, step = points[a], points[b] - points[a]
+    table = span_progress(easings, b - a).reshape(len(easings), -1)[:, 1 : b - a]
+    d = start + table[:, :, None, None] * step - points[a + 1 : b]
+    d *= d
+    return (d[..., 0] + d[..., 1]).reshape(len(easings), -1).max(axis=1)  # a sum over axis -1 costs more
+
+
 def _pieces(lo: int, hi: int) -> list[tuple[int, int]]:
     """``lo``..``hi`` in pieces of at most CHUNK frames."""
     return [(x, min(hi, x + CHUNK)) for x in range(lo, hi, CHUNK)]
 
 
 def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int, ...] = LINEAR_ONLY,
-             errors: np.ndarray | None = None) -> Keys:
+             spans: Spans | None = None) -> Keys:
     """Keyframes for a player that stay within ``budget`` of ``points`` (frames, n, 2), their
     values rounded to ``places`` (the caller leaves room for the rounding), each span eased by
     one of ``easings``.
@@ -238,15 +273,13 @@ def fit_keys(points: np.ndarray, budget: float, places: int, easings: tuple[int,
     budget (:func:`reduce_keyframes`), and the values refitted window by window
     (:func:`_refit`); a window whose refit misses the budget is chosen again with a narrower
     one, down to the budget itself, where the samples' own values always fit. So the bound
-    holds on every frame.
+    holds on every frame. ``spans`` are the series' :class:`Spans`, when kept.
     """
     count = len(points)
     middle = _middle(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - middle) <= budget for a in range(0, count, CHUNK)):
         return Keys((0,), rounded(middle[None], places))
-    if errors is None:
-        errors = span_errors(points, easings)
-    frames, curves, values = _fitted(points, 0, count - 1, budget, WIDENINGS, easings, errors)
+    frames, curves, values = _fitted(spans or Spans.of(points, easings), 0, count - 1, budget, WIDENINGS)
     keys = Keys(frames, rounded(values, places), curves if any(curves) else ())
     held = hold_repeats(keys, places)
     # Point by point: a point held past the budget keeps its fitted values.
@@ -282,23 +315,24 @@ def point_errors(points: np.ndarray, keys: Keys) -> np.ndarray:
 WIDENINGS = (1.4, 1.15, 1.0)
 
 
-def _fitted(points: np.ndarray, first: int, last: int, budget: float, widenings: tuple[float, ...],
-            easings: tuple[int, ...], errors: np.ndarray | None) -> tuple[tuple[int, ...], tuple[int, ...], np.ndarray]:
+def _fitted(spans: Spans, first: int, last: int, budget: float,
+            widenings: tuple[float, ...]) -> tuple[tuple[int, ...], tuple[int, ...], np.ndarray]:
     """Keyframes from ``first`` to ``last`` (both kept with their samples' values): frames, easings, values."""
-    span = None if errors is None else errors[first : last + 1]
-    frames, curves = _greedy(points[first : last + 1], budget * widenings[0], easings, span)
-    frames = tuple(first + f for f in frames)
+    points = spans.points
+    found = _greedy(spans, budget * widenings[0], first, last)
+    assert found is not None  # no bound on the keyframes
+    frames, curves = found
     out_frames, out_curves, out_values = [first], [], [points[first]]
     for w0 in range(0, len(frames) - 1, REFIT_WINDOW):
         w1 = min(len(frames) - 1, w0 + REFIT_WINDOW)
-        keys, spans = frames[w0 : w1 + 1], curves[w0:w1]
-        values = _refit(points, keys, spans, budget)
+        keys, eased = frames[w0 : w1 + 1], curves[w0:w1]
+        values = _refit(points, keys, eased, budget)
         if values is None and len(widenings) > 1:
-            keys, spans, values = _fitted(points, keys[0], keys[-1], budget, widenings[1:], easings, errors)
+            keys, eased, values = _fitted(spans, keys[0], keys[-1], budget, widenings[1:])
         elif values is None:
             values = points[list(keys)]
         out_frames.extend(keys[1:])
-        out_curves.extend(spans)
+        out_curves.extend(eased)
         out_values.extend(values[1:])
     return tuple(out_frames), tuple(out_curves), np.array(out_values)
 
