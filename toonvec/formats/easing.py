@@ -90,6 +90,15 @@ def _block_progress(curve: int, block: int) -> tuple[np.ndarray, ...]:
     return tuple(np.split(values, np.cumsum([length + 1 for length in lengths])[:-1]))
 
 
+@cache
+def inner_progress(curves: tuple[int, ...], length: int) -> np.ndarray:
+    """:func:`span_progress` of ``curves`` at the frames strictly inside a span of at most CACHED
+    frames, shaped (curves, length - 1, 1, 1) to broadcast over a span's points; read-only."""
+    values = np.ascontiguousarray(span_progress(curves, length).reshape(len(curves), -1)[:, 1:length, None, None])
+    values.setflags(write=False)
+    return values
+
+
 def _span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
     if isinstance(curves, tuple):
         values = np.stack([_span_progress(c, length) for c in curves])
@@ -104,7 +113,7 @@ def _span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
 def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, j: np.ndarray) -> np.ndarray:
     """``e`` at frames ``f`` (ascending), each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``)."""
     keys = np.asarray(frames)
-    tau = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)
+    tau = np.minimum(np.maximum((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0), 1.0)  # np.clip, for less
     if not easing or not any(easing):
         return tau
     out = tau.copy()
@@ -113,5 +122,5 @@ def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, 
         if curve != LINEAR:
             inside = slice(*np.searchsorted(j, [span, span + 1]))
             table = span_progress(curve, int(keys[span + 1] - keys[span]))
-            out[inside] = table[np.clip(f[inside] - keys[span], 0, len(table) - 1)]
+            out[inside] = table[np.minimum(np.maximum(f[inside] - keys[span], 0), len(table) - 1)]
     return out

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .easing import LINEAR_ONLY, frame_progress, span_progress
+from .easing import LINEAR_ONLY, frame_progress, inner_progress, span_progress
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
@@ -249,8 +249,7 @@ def _short_worst(points: np.ndarray, a: int, b: int, easings: tuple[int, ...]) -
     each of ``easings``. Every curve at once: a short span's check is a few tiny arrays, so what
     counts is the number of numpy calls, not their size (the same arithmetic as the long check's)."""
     start, step = points[a], points[b] - points[a]
-    table = span_progress(easings, b - a).reshape(len(easings), -1)[:, 1 : b - a]
-    d = start + table[:, :, None, None] * step - points[a + 1 : b]
+    d = start + inner_progress(easings, b - a) * step - points[a + 1 : b]
     d *= d
     return (d[..., 0] + d[..., 1]).reshape(len(easings), -1).max(axis=1)  # a sum over axis -1 costs more
 
@@ -307,7 +306,7 @@ def point_errors(points: np.ndarray, keys: Keys) -> np.ndarray:
     worst = np.zeros(points.shape[1])
     for a in range(0, count, CHUNK):
         diff = interpolate(keys.frames, keys.values, min(count, a + CHUNK), a, keys.easing) - points[a : a + CHUNK]
-        worst = np.maximum(worst, np.sqrt((diff**2).sum(axis=-1)).max(axis=0))
+        worst = np.maximum(worst, np.sqrt((diff**2).sum(axis=-1).max(axis=0)))  # the root of the largest: the same, fewer roots
     return worst
 
 
@@ -371,40 +370,59 @@ def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], b
     flat = span.reshape(len(span), -1).astype(float)
     values = flat[np.asarray(keys) - first].copy()
     f = np.arange(first, keys[-1] + 1)
-    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, count - 2)
+    j = _span_of(keys, f)
     t = frame_progress(keys, curves, f, j)
+    rest = 1.0 - t
     starts = np.asarray(keys[:-1]) - first  # each span's first frame (the last frame closes the last span)
+    error = None
     if count > 2:
         weight = np.ones(len(span))
         for _ in range(REFIT_PASSES):
-            lo, hi = (1.0 - t) * weight, t * weight
-            diag = np.bincount(j, lo * (1.0 - t), count) + np.bincount(j + 1, hi * t, count)
+            lo, hi = rest * weight, t * weight
+            diag = np.bincount(j, lo * rest, count) + np.bincount(j + 1, hi * t, count)
             off = np.bincount(j, lo * t, count - 1)  # between key s and key s + 1
             rhs = np.zeros_like(values)
             rhs[:-1] += np.add.reduceat(lo[:, None] * flat, starts)
             rhs[1:] += np.add.reduceat(hi[:, None] * flat, starts)
             rhs[1] -= off[0] * values[0]
             rhs[-2] -= off[-1] * values[-1]
-            inner = count - 2
-            normal = np.diag(diag[1:-1] + 1e-9) + np.diag(off[1:-1], 1) + np.diag(off[1:-1], -1) if inner > 1 else diag[1:-1, None] + 1e-9
-            values[1:-1] = np.linalg.solve(normal, rhs[1:-1])
-            error = _frame_errors(values, j, t, flat)
+            values[1:-1] = np.linalg.solve(_tridiagonal(diag[1:-1] + 1e-9, off[1:-1]), rhs[1:-1])
+            error = _frame_errors(values, j, t, rest, flat)
             weight = weight * (error / max(float(error.max()), 1e-12)) + 1e-3
-    error = _frame_errors(values, j, t, flat)
+    if error is None:  # else measured already, at the values of the last pass
+        error = _frame_errors(values, j, t, rest, flat)
     return values.reshape(count, *points.shape[1:]) if float(error.max()) <= budget else None
 
 
-def _frame_errors(values: np.ndarray, j: np.ndarray, t: np.ndarray, flat: np.ndarray) -> np.ndarray:
-    """Per frame, the worst point's distance between the spans drawn from ``values`` and ``flat``."""
-    drawn = values[j] * (1.0 - t)[:, None] + values[j + 1] * t[:, None] - flat
-    return np.sqrt((drawn.reshape(len(flat), -1, 2) ** 2).sum(axis=-1)).max(axis=-1)
+def _tridiagonal(diag: np.ndarray, off: np.ndarray) -> np.ndarray:
+    """The symmetric matrix with ``diag`` on its diagonal and ``off`` beside it."""
+    size = len(diag)
+    normal = np.zeros((size, size))
+    normal.flat[:: size + 1] = diag
+    normal.flat[1 :: size + 1] = off
+    normal.flat[size :: size + 1] = off
+    return normal
+
+
+def _span_of(keys: Sequence[int], f: np.ndarray) -> np.ndarray:
+    """The span (from ``keys[j]`` to ``keys[j + 1]``) each frame ``f`` is drawn in: the first
+    before the first key, the last after the last (np.clip's answer, for less)."""
+    return np.minimum(np.maximum(np.searchsorted(keys, f, side="right") - 1, 0), len(keys) - 2)
+
+
+def _frame_errors(values: np.ndarray, j: np.ndarray, t: np.ndarray, rest: np.ndarray, flat: np.ndarray) -> np.ndarray:
+    """Per frame, the worst point's distance between the spans drawn from ``values`` (at ``t``
+    along span ``j``, ``rest`` = 1 - ``t``) and ``flat``."""
+    drawn = values[j] * rest[:, None] + values[j + 1] * t[:, None] - flat
+    squared = drawn * drawn
+    return np.sqrt((squared[:, 0::2] + squared[:, 1::2]).max(axis=-1))  # the root of the largest: the same, fewer roots
 
 
 def deviation(diff: np.ndarray) -> float:
     """The longest of the (..., 2) differences ``diff``: how far the worst point is off."""
     if diff.size == 0:
         return 0.0
-    return float(np.sqrt((diff**2).sum(axis=-1)).max())
+    return math.sqrt(float((diff**2).sum(axis=-1).max()))  # the root of the largest: the same, fewer roots
 
 
 def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0, easing: Sequence[int] = ()) -> np.ndarray:
@@ -413,6 +431,6 @@ def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: in
         return np.broadcast_to(values[0], (count - start, *values.shape[1:]))
     keys = np.asarray(frames)
     f = np.arange(start, count)
-    j = np.clip(np.searchsorted(keys, f, side="right") - 1, 0, len(keys) - 2)
+    j = _span_of(keys, f)
     t = frame_progress(frames, easing, f, j)[:, None, None]
     return values[j] * (1.0 - t) + values[j + 1] * t
