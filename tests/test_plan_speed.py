@@ -6,7 +6,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from toonvec.formats.easing import ALL, BLOCK, CACHED, EASINGS, LINEAR_ONLY, progress, span_progress
+from toonvec.formats.easing import (
+    ALL,
+    BLOCK,
+    CACHED,
+    EASINGS,
+    LINEAR,
+    LINEAR_ONLY,
+    frame_progress,
+    progress,
+    span_progress,
+)
 from toonvec.formats.motion import plan_motion, size
 from toonvec.formats.reduction import Spans, fit_keys, reduce_keyframes
 
@@ -89,3 +99,27 @@ def test_span_progress_solved_in_blocks_is_the_bisection_of_each_length():
         both = span_progress(ALL[1:], length)
         assert both.tobytes() == np.stack([progress(c, tau) for c in ALL[1:]]).tobytes()
         assert not both.flags.writeable
+
+
+def _progress_span_by_span(frames, easing, f, j) -> np.ndarray:
+    """frame_progress the long way: each eased span's frames read from its own table."""
+    keys = np.asarray(frames)
+    out = np.clip((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0, 1.0)
+    for span in np.unique(j):
+        if easing and easing[span] != LINEAR:
+            inside = j == span
+            table = span_progress(easing[span], int(keys[span + 1] - keys[span]))
+            out[inside] = table[np.clip(f[inside] - keys[span], 0, len(table) - 1)]
+    return out
+
+
+def test_frame_progress_reads_every_eased_span_as_its_own_table_would():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        count = int(rng.integers(2, 30))
+        frames = np.sort(rng.choice(np.arange(600), count, replace=False)).tolist()
+        easing = tuple(int(c) for c in rng.integers(0, len(EASINGS), count - 1)) if rng.random() < 0.8 else ()
+        start = int(rng.integers(0, frames[-1] + 1))
+        f = np.arange(start, int(rng.integers(start + 1, frames[-1] + 40)))  # before, inside and after the keys
+        j = np.clip(np.searchsorted(frames, f, side="right") - 1, 0, count - 2)
+        assert frame_progress(frames, easing, f, j).tobytes() == _progress_span_by_span(frames, easing, f, j).tobytes()

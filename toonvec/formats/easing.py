@@ -111,16 +111,24 @@ def _span_progress(curves: int | tuple[int, ...], length: int) -> np.ndarray:
 
 
 def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """``e`` at frames ``f`` (ascending), each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``)."""
+    """``e`` at frames ``f`` (ascending), each inside span ``j`` (from ``frames[j]`` to ``frames[j + 1]``).
+
+    The eased spans' tables are read at once, laid end to end: a window has dozens of spans,
+    and a few numpy calls per span cost more than their arithmetic."""
     keys = np.asarray(frames)
     tau = np.minimum(np.maximum((f - keys[j]) / (keys[j + 1] - keys[j]), 0.0), 1.0)  # np.clip, for less
     if not easing or not any(easing):
         return tau
+    eased = [span for span in np.unique(j).tolist() if easing[span] != LINEAR]
+    if not eased:
+        return tau
+    tables = [span_progress(easing[span], int(keys[span + 1] - keys[span])) for span in eased]
+    first = np.full(len(keys) - 1, -1)  # where each eased span's table starts, end to end
+    first[eased] = np.cumsum([0] + [len(table) for table in tables[:-1]])
+    last = np.zeros(len(keys) - 1, dtype=int)
+    last[eased] = [len(table) - 1 for table in tables]
+    inside = first[j] >= 0
+    at, span = f[inside], j[inside]
     out = tau.copy()
-    for span in np.unique(j):
-        curve = easing[span]
-        if curve != LINEAR:
-            inside = slice(*np.searchsorted(j, [span, span + 1]))
-            table = span_progress(curve, int(keys[span + 1] - keys[span]))
-            out[inside] = table[np.minimum(np.maximum(f[inside] - keys[span], 0), len(table) - 1)]
+    out[inside] = np.concatenate(tables)[first[span] + np.minimum(np.maximum(at - keys[span], 0), last[span])]
     return out
