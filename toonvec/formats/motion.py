@@ -217,7 +217,7 @@ def plan_motion(points: np.ndarray, budget: float, places: int, easings: tuple[i
                 ranked.sort()
         if keep is not None:
             frames[kind] = frame
-        del frame  # a long clip holds one residual at a time
+        del frame  # unless kept, a long clip holds one residual at a time
     if keep is None:
         return candidates
     return [frames[kind].candidate(share, budget, places) for _, kind, share, _ in ranked[:keep]]
