@@ -112,3 +112,50 @@ def test_the_summary_reports_what_was_detected(obama_track, tmp_path: Path) -> N
     line = result.stderr.strip().splitlines()[-1]
     # The lids have risen by 26 or 27, as a level of rounding in decoding decides (test_expression.OBAMA_BLINKS).
     assert any(f"1 blink (frames 23-{last})" in line for last in (26, 27)) and "dark or unsure frames eased" in line
+
+
+def _command(script: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+
+
+def test_an_interrupt_that_passed_through_string_compiled_code_still_exits_130(tmp_path: Path) -> None:
+    """``python -m`` (CPython's Py_RunMain) kills itself by SIGINT at exit once a KeyboardInterrupt
+    has left code that exec compiled from a string (a dataclass's methods, as its module is
+    imported), even when it was caught: a Ctrl-C landing in an import. The command's entry still
+    ends with the code it documents; plain ``sys.exit(main())`` dies by SIGINT (returncode -2)."""
+    script = ("import sys\n"
+              "import toonvec.cli as cli\n"
+              "def main(argv=None):\n"
+              "    try:\n"
+              "        exec('raise KeyboardInterrupt')\n"
+              "    except KeyboardInterrupt:\n"
+              "        return 130\n"
+              "cli.main = main\n"
+              "cli.entry() if sys.argv[1:] == ['entry'] else sys.exit(cli.main())\n")
+    (tmp_path / "interrupted_in_exec.py").write_text(script)
+
+    def run_module(*args: str) -> int:
+        return subprocess.run([sys.executable, "-m", "interrupted_in_exec", *args], cwd=tmp_path, capture_output=True,
+                              timeout=120).returncode
+
+    assert run_module("entry") == 130
+    assert run_module() == -2  # the quirk itself, so the test above tests something
+
+
+def test_whatever_a_signal_turns_into_where_it_lands_is_an_interruption() -> None:
+    """numpy's import, interrupted, raises ImportError: after a signal, any error is the interruption."""
+    script = ("import os, signal, time\n"
+              "import toonvec.cli.draw as draw\n"
+              "from toonvec.cli import entry\n"
+              "def run(args):\n"
+              "    try:\n"
+              "        os.kill(os.getpid(), signal.SIGTERM)\n"
+              "        time.sleep(5)\n"
+              "    except KeyboardInterrupt:\n"
+              "        raise ImportError('what a C extension made of it')\n"
+              "draw.run_models = run\n"
+              "import sys; sys.argv = ['toonvec', 'models']\n"
+              "entry()\n")
+    done = _command(script)
+    assert done.returncode == 143, done.stderr
+    assert done.stderr.strip() == "toonvec: interrupted; no partial output was left"

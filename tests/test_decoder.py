@@ -217,10 +217,8 @@ def test_ctrl_c_mid_track_stops_the_decoder_too(obama_clip: Path, tmp_path: Path
     time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    # 130, or (about one run in twenty under load, since tracking is fast enough for the signal to
-    # land mid-frame rather than in the model's load) the same interruption ending by SIGINT
-    # itself after its one line: a shell shows 130 for both. See #15's closing note.
-    assert proc.returncode in (130, -signal.SIGINT), err
+    # 130, also when the signal lands in an import (toonvec.cli.entry; tests/test_cli.py).
+    assert proc.returncode == 130, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and "interrupted" in err
     assert not any(_alive(pid) for pid in decoders)
     assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -1,7 +1,33 @@
-"""``python -m toonvec``."""
+"""``python -m toonvec``, and the ``toonvec`` command (its entry point is :func:`run`)."""
 
+from __future__ import annotations
+
+import os
+import signal
 import sys
+from typing import Any, NoReturn
 
-from .cli import main
+#: The signals that stop a run, and the exit codes toonvec documents for them (``toonvec.cli``).
+_STOPS = {"SIGINT": 130, "SIGTERM": 143, "SIGHUP": 129}
 
-sys.exit(main())
+
+def _stop_early(number: int, frame: Any) -> None:
+    """A signal before the command's own handling is in place: nothing was begun, so say so and end."""
+    print("toonvec: interrupted; no partial output was left", file=sys.stderr, flush=True)
+    os._exit(128 + number)
+
+
+def run() -> NoReturn:
+    """The command, with a quiet stop for a signal in its first tenth of a second (the imports),
+    before :func:`toonvec.cli.main` takes over the signals."""
+    for name in _STOPS:
+        number = getattr(signal, name, None)
+        if number is not None and signal.getsignal(number) is not signal.SIG_IGN:
+            signal.signal(number, _stop_early)
+    from .cli import entry
+
+    entry()
+
+
+if __name__ == "__main__":
+    run()

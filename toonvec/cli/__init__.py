@@ -9,12 +9,14 @@ shown only with ``--verbose``. The library names options as Python does
 from __future__ import annotations
 
 import argparse
+import atexit
+import os
 import signal
 import sys
 import threading
 import traceback
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NoReturn
 
 from .. import __version__
 from ..errors import (
@@ -195,21 +197,48 @@ def main(argv: Sequence[str] | None = None) -> int:
                 build_parser().print_help(sys.stderr)
                 return UsageError.exit_code
             return int(args.run(args))
-        except ToonvecError as exc:
+        except BaseException as exc:
+            # Once a signal was received, whatever ends the run is that interruption: the
+            # KeyboardInterrupt itself, or what a library made of it where it landed (numpy's
+            # import turns it into an ImportError, a decoder's read into a ClipError).
+            if signals.received is not None or isinstance(exc, KeyboardInterrupt):
+                if verbose:
+                    traceback.print_exc()
+                say("", "interrupted; no partial output was left")
+                return signals.exit_code
+            if isinstance(exc, BrokenPipeError):
+                return 1
+            if not isinstance(exc, ToonvecError):
+                raise
             if verbose:
                 traceback.print_exc()
             if isinstance(exc, OptionError):
                 exc.option = flag(exc.option)
             say("error: ", str(exc))
             return exc.exit_code
-        except KeyboardInterrupt:
-            if verbose:
-                traceback.print_exc()
-            say("", "interrupted; no partial output was left")
-            return signals.exit_code
-        except BrokenPipeError:
-            return 1
+
+
+def entry() -> NoReturn:
+    """The ``toonvec`` command and ``python -m toonvec``: :func:`main`, then the process's end.
+
+    A run stopped by a signal ends here with its code (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP) after
+    the interpreter's exit handlers, without its final teardown. CPython (3.8 on) kills itself by
+    SIGINT as it exits once a KeyboardInterrupt has left code that exec compiled from a string (the
+    methods of a dataclass, made as its module is imported), caught or not: a Ctrl-C landing in an
+    import would end the process by SIGINT instead of with the code toonvec documents.
+    """
+    code = main()
+    stopped = {Interrupted.exit_code} | {128 + getattr(signal, name) for name in _Signals.NAMES if hasattr(signal, name)}
+    if code in stopped:
+        atexit._run_exitfuncs()
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass  # a closed or broken stream: nothing more can be said on it
+        os._exit(code)
+    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()
