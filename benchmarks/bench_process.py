@@ -40,6 +40,11 @@ sys.path.insert(0, str(ROOT))
 
 CLIP = ROOT.parent / "shared" / "data" / "obama2s.mp4"
 ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+#: Each process keeps its compiled modules in a cache of the run's own (``PYTHONPYCACHEPREFIX``), as an
+#: installed package has them (pip compiles them at install): a machine that sets
+#: PYTHONDONTWRITEBYTECODE (the machine this was measured on does) would otherwise compile toonvec's 100-odd modules
+#: in every timed process, 0.1-0.2 s that no user pays; the warm-up run fills the cache.
+ENV.pop("PYTHONDONTWRITEBYTECODE", None)
 DECODE_ONLY = """
 import sys, cv2
 capture = cv2.VideoCapture(sys.argv[1])
@@ -193,6 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{CLIP} is absent: nothing to measure")
         return 1
     with tempfile.TemporaryDirectory() as tmp:
+        ENV["PYTHONPYCACHEPREFIX"] = os.path.join(tmp, "bytecode")
         if not args.skip_speed:
             speed(Path(tmp), args.repeat)
         if not args.skip_memory:
