@@ -8,6 +8,7 @@ vertex, so the topology must be the same in every frame.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 
 import numpy as np
 
@@ -42,14 +43,8 @@ def through_bezier(points: Sequence[Point], *, closed: bool = False) -> list[Seg
             before = (3 * x0 - 3 * x1 + x2, 3 * y0 - 3 * y1 + y2)
             after = (3 * xa - 3 * xb + xc, 3 * ya - 3 * yb + yc)
         ext = [before, *p, after]
-    segments: list[Segment] = []
-    for i in range(n if closed else n - 1):
-        (ax, ay), q1, q2, (dx, dy) = ext[i : i + 4]
-        (bx, by), (cx, cy) = q1, q2
-        c1 = (bx + (cx - ax) / 6.0, by + (cy - ay) / 6.0)
-        c2 = (cx - (dx - bx) / 6.0, cy - (dy - by) / 6.0)
-        segments.append((q1, c1, c2, q2))
-    return segments
+    return [((bx, by), (bx + (cx - ax) / 6.0, by + (cy - ay) / 6.0), (cx - (dx - bx) / 6.0, cy - (dy - by) / 6.0),
+             (cx, cy)) for (ax, ay), (bx, by), (cx, cy), (dx, dy) in zip(ext, ext[1:], ext[2:], ext[3:])]
 
 
 def corner_cut(points: Sequence[Point], passes: int, *, closed: bool = False) -> list[Point]:
@@ -82,6 +77,25 @@ def cubic_point(seg: Segment, t: np.ndarray | float) -> np.ndarray:
 
 
 def flatten_cubic(seg: Segment, steps: int) -> np.ndarray:
-    """``steps`` points along the cubic, excluding its start (so contours chain without repeats)."""
-    return cubic_point(seg, np.linspace(0.0, 1.0, steps + 1)[1:])
+    """``steps`` points along the cubic, excluding its start (so contours chain without repeats).
 
+    :func:`cubic_point`'s sum, term for term, with its Bernstein weights made once per ``steps``
+    (:func:`bernstein`): the same numbers, without remaking ``linspace`` and the powers at every call.
+    """
+    b0, b1, b2, b3 = bernstein(steps)
+    p0, c1, c2, p1 = (np.asarray(v, dtype=float) for v in seg)
+    if p0.ndim > 1:
+        p0, c1, c2, p1 = (v[:, None, :] for v in (p0, c1, c2, p1))
+    return b0 * p0 + b1 * c1 + b2 * c2 + b3 * p1
+
+
+@cache
+def bernstein(steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The four cubic weights (each (steps, 1), read-only) at ``steps`` parameters past 0, up to 1,
+    computed as :func:`cubic_point` computes them (so its products come out the same)."""
+    t = np.linspace(0.0, 1.0, steps + 1)[1:][..., None]
+    u = 1.0 - t
+    weights = (u**3, 3 * u * u * t, 3 * u * t * t, t**3)
+    for w in weights:
+        w.flags.writeable = False
+    return weights

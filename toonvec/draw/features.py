@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
 from functools import partial
 
@@ -22,10 +23,10 @@ import numpy as np
 
 from ..contracts import Point
 from ..model.facemodel import FaceModel
-from .curves import corner_cut, flatten_cubic, through_bezier
+from .curves import Segment, corner_cut, flatten_cubic, through_bezier
 from .painter import Painter
 from .pens import Pen
-from .strokes import circle_segments, clamped, draw_segments, tapered
+from .strokes import circle_segments, draw_segments, tapered
 
 #: Chaikin passes for eyebrows: fixed, so the vertex count never varies.
 BROW_PASSES = 2
@@ -49,9 +50,10 @@ GLINT_OFFSET = (-0.38, -0.42)
 def arcs(pen: Pen, chain: Sequence[Sequence[Point]], *, closed: bool) -> None:
     """Chain arcs that share end points into one contour of cubics."""
     pen.move_to(chain[0][0])
+    curve_to = pen.curve_to
     for arc in chain:
         for _, c1, c2, p in through_bezier(arc):
-            pen.curve_to(c1, c2, p)
+            curve_to(c1, c2, p)
     if closed:
         pen.close_path()
 
@@ -59,8 +61,9 @@ def arcs(pen: Pen, chain: Sequence[Sequence[Point]], *, closed: bool) -> None:
 def polyline(pen: Pen, points: Sequence[Point], *, closed: bool) -> None:
     """A polygon or polyline; a closed one ends with an explicit segment back to its start."""
     pen.move_to(points[0])
+    line_to = pen.line_to
     for p in points[1:]:
-        pen.line_to(p)
+        line_to(p)
     if closed:
         pen.line_to(points[0])
         pen.close_path()
@@ -69,9 +72,14 @@ def polyline(pen: Pen, points: Sequence[Point], *, closed: bool) -> None:
 def line(painter: Painter, part: str, name: str, style_key: str, points: Sequence[Point], *,
          start: float = 0.0, end: float = 0.0, weight: float = TAPER_WEIGHT) -> None:
     """A tapered line through ``points``."""
+    stroke(painter, part, name, style_key, through_bezier(points), start=start, end=end, weight=weight)
+
+
+def stroke(painter: Painter, part: str, name: str, style_key: str, segments: Sequence[Segment], *,
+           start: float = 0.0, end: float = 0.0, weight: float = TAPER_WEIGHT) -> None:
+    """A tapered line along ``segments`` (an arc the caller has already made for another shape)."""
     width = painter.width(style_key) * weight
-    painter.add_line(part, name, style_key,
-                     partial(tapered, segments=through_bezier(points), width=width, start=start, end=end))
+    painter.add_line(part, name, style_key, partial(tapered, segments=segments, width=width, start=start, end=end))
 
 
 def nose(painter: Painter, pts: Mapping[str, Point], mid_y: float) -> None:
@@ -101,55 +109,77 @@ def eyebrows(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> No
 
 
 def eyes(painter: Painter, model: FaceModel, pts: Mapping[str, Point]) -> None:
+    """Each eye's white, discs, outline and lid. A lid's arc is made once for the shapes that follow it
+    (the white and the outline are one contour through both lids, as ``arcs`` would chain them), and
+    both eyes' discs are clamped inside their lids together (:class:`LidBounds`)."""
     iris_r, pupil_r = model.parameters.iris_radius, model.parameters.pupil_radius
+    sides = []
     for part, (outer, upper, inner, lower, pupil) in (
         ("right-eye", ("3.8", "3.2", "3.12", "3.4", "3.6")),
         ("left-eye", ("3.7", "3.1", "3.11", "3.3", "3.5")),
     ):
-        top = [pts[outer], pts[upper], pts[inner]]
-        bottom = [pts[inner], pts[lower], pts[outer]]
-        lids = LidBounds(top, bottom)
+        top = through_bezier([pts[outer], pts[upper], pts[inner]])
+        bottom = through_bezier([pts[inner], pts[lower], pts[outer]])
         (px, py), (gx, gy) = pts[pupil], GLINT_OFFSET
-        outline = partial(arcs, chain=[top, bottom], closed=True)
-        painter.add(part, f"{part}-white", "eye", outline, stroke=False)
-        for name, style_key, centre, radius in (
+        discs = [(name, style_key, circle_segments(centre, radius)) for name, style_key, centre, radius in (
             ("iris", "iris", (px, py), iris_r),
             ("pupil", "pupil", (px, py), pupil_r),
             ("catchlight", "catchlight", (px + gx * iris_r, py + gy * iris_r), GLINT_RADIUS * iris_r),
-        ):
-            if painter.has(style_key):
-                disc = clamped(circle_segments(centre, radius), lids.clamp)
-                painter.add(part, f"{part}-{name}", style_key, partial(draw_segments, segments=disc, closed=True),
-                            stroke=False)
+        ) if painter.has(style_key)]
+        sides.append((part, top, bottom, discs))
+    # Every end point and handle of a disc pulled inside the lids (a curve stays in the hull of its
+    # points); a style without discs has none to pull.
+    corners = [[p for _, _, circle in discs for seg in circle for p in seg] for *_, discs in sides]
+    inside = LidBounds([(top, bottom) for _, top, bottom, _ in sides]).clamp(corners) if corners[0] else corners
+    for (part, top, bottom, discs), points in zip(sides, inside):
+        outline = partial(draw_segments, segments=top + bottom, closed=True)
+        painter.add(part, f"{part}-white", "eye", outline, stroke=False)
+        start = 0
+        for name, style_key, circle in discs:
+            disc = [tuple(points[i : i + 4]) for i in range(start, start + 4 * len(circle), 4)]
+            start += 4 * len(circle)
+            painter.add(part, f"{part}-{name}", style_key, partial(draw_segments, segments=disc, closed=True),
+                        stroke=False)
         painter.add(part, f"{part}-outline", "eye", outline, fill=False)
-        line(painter, part, f"{part}-lid", "eye", top, start=TIP, end=TIP, weight=LID_WEIGHT)
+        stroke(painter, part, f"{part}-lid", "eye", top, start=TIP, end=TIP, weight=LID_WEIGHT)
 
 
 class LidBounds:
-    """The eye opening as two functions of x: the upper and the lower lid."""
+    """Eye openings, each as two functions of x: its upper and its lower lid (each given as its arc's
+    cubics, every lid with as many).
 
-    def __init__(self, top: Sequence[Point], bottom: Sequence[Point]) -> None:
-        self._upper = self._sampled(top)
-        self._lower = self._sampled(bottom)
-        xs = np.concatenate([self._upper[0], self._lower[0]])
-        self._x_range = (float(xs.min()), float(xs.max()))
+    The eyes are sampled and clamped together, as numpy's per-call cost is most of the work; every
+    number is still computed point by point from its own eye's lids, as for one eye alone.
+    """
 
-    @staticmethod
-    def _sampled(arc: Sequence[Point]) -> tuple[np.ndarray, np.ndarray]:
-        segs = np.asarray(through_bezier(arc))  # (segment, p0/c1/c2/p1, xy): every segment sampled at once
-        pts = np.vstack([segs[0, 0][None], flatten_cubic(tuple(segs.transpose(1, 0, 2)), LID_SAMPLES).reshape(-1, 2)])
-        order = np.argsort(pts[:, 0], kind="stable")
-        return pts[order, 0], pts[order, 1]
+    def __init__(self, eyes: Sequence[tuple[Sequence[Segment], Sequence[Segment]]]) -> None:
+        lids = [lid for eye in eyes for lid in eye]
+        if len({len(lid) for lid in lids}) != 1:
+            raise ValueError("every lid must have as many segments")
+        # (lid, segment, p0/c1/c2/p1, xy), read as a stream of numbers (numpy reads nested tuples slowly)
+        segs = np.fromiter(itertools.chain.from_iterable(itertools.chain.from_iterable(
+            itertools.chain.from_iterable(lids))), dtype=float)
+        segs = segs.reshape(len(lids), len(lids[0]), 4, 2)
+        samples = flatten_cubic(tuple(segs.reshape(-1, 4, 2).transpose(1, 0, 2)), LID_SAMPLES)
+        # Each lid's start, then its samples segment after segment, ordered by x.
+        pts = np.concatenate([segs[:, 0, :1], samples.reshape(len(lids), -1, 2)], axis=1)
+        rows, order = np.arange(len(lids))[:, None], np.argsort(pts[..., 0], axis=1, kind="stable")
+        self._x, self._y = pts[rows, order, 0], pts[rows, order, 1]
+        both = self._x.reshape(len(eyes), -1)  # an eye's upper lid's x, then its lower lid's
+        self._lo = np.array([float(row.min()) for row in both])
+        self._hi = np.array([float(row.max()) for row in both])
 
-    def clamp(self, points: Sequence[Point]) -> list[Point]:
-        """``points`` pulled inside the lids."""
-        lo, hi = self._x_range
-        p = np.asarray(points, dtype=float)
-        x = np.minimum(np.maximum(p[:, 0], lo), hi)
-        y_up = np.interp(x, *self._upper)
-        y_down = np.interp(x, *self._lower)
-        y = np.minimum(np.maximum(p[:, 1], np.minimum(y_up, y_down)), np.maximum(y_up, y_down))
-        return list(zip(x.tolist(), y.tolist()))
+    def clamp(self, points: Sequence[Sequence[Point]]) -> list[list[Point]]:
+        """Each eye's ``points`` pulled inside its lids (as many points for every eye)."""
+        p = np.fromiter(itertools.chain.from_iterable(itertools.chain.from_iterable(points)), dtype=float)
+        p = p.reshape(len(points), -1, 2)  # (eye, point, xy)
+        x = np.minimum(np.maximum(p[..., 0], self._lo[:, None]), self._hi[:, None])
+        y_up, y_down = np.empty_like(x), np.empty_like(x)
+        for eye, row in enumerate(x):  # one eye's points against one lid at a time, as np.interp takes them
+            y_up[eye] = np.interp(row, self._x[2 * eye], self._y[2 * eye])
+            y_down[eye] = np.interp(row, self._x[2 * eye + 1], self._y[2 * eye + 1])
+        y = np.minimum(np.maximum(p[..., 1], np.minimum(y_up, y_down)), np.maximum(y_up, y_down))
+        return [list(zip(xs, ys)) for xs, ys in zip(x.tolist(), y.tolist())]
 
 
 def teeth_depth(pts: Mapping[str, Point]) -> float:
@@ -162,16 +192,17 @@ def teeth_depth(pts: Mapping[str, Point]) -> float:
 
 
 def mouth(painter: Painter, pts: Mapping[str, Point]) -> None:
+    """Inside, teeth and lips; each lip line's arc is made once for the shapes that share it."""
     p = pts
-    outer_upper = [[p["8.4"], p["8.9"], p["8.1"]], [p["8.1"], p["8.10"], p["8.3"]]]
-    inner_upper = [p["8.3"], p["2.2"], p["8.4"]]
-    inner_lower = [p["8.4"], p["2.3"], p["8.3"]]
-    outer_lower = [p["8.3"], p["8.2"], p["8.4"]]
-    painter.add("mouth", "mouth-inside", "mouth", partial(arcs, chain=[inner_upper, inner_lower], closed=True),
-                stroke=False)
+    outer_upper = through_bezier([p["8.4"], p["8.9"], p["8.1"]]) + through_bezier([p["8.1"], p["8.10"], p["8.3"]])
+    inner_upper = through_bezier([p["8.3"], p["2.2"], p["8.4"]])
+    inner_lower = through_bezier([p["8.4"], p["2.3"], p["8.3"]])
+    outer_lower = through_bezier([p["8.3"], p["8.2"], p["8.4"]])
+    painter.add("mouth", "mouth-inside", "mouth", partial(draw_segments, segments=inner_upper + inner_lower,
+                                                          closed=True), stroke=False)
     if painter.has("teeth"):  # always drawn, flat while the mouth is nearly closed: topology stays constant
         edge = (p["2.2"][0], p["2.2"][1] + teeth_depth(p))
-        painter.add("mouth", "teeth", "teeth", partial(arcs, chain=[inner_upper, [p["8.4"], edge, p["8.3"]]],
-                                                        closed=True), stroke=False)
-    painter.add("mouth", "lower-lip", "lips", partial(arcs, chain=[inner_lower, outer_lower], closed=True))
-    painter.add("mouth", "upper-lip", "lips", partial(arcs, chain=[*outer_upper, inner_upper], closed=True))
+        painter.add("mouth", "teeth", "teeth", partial(draw_segments, segments=inner_upper + through_bezier(
+            [p["8.4"], edge, p["8.3"]]), closed=True), stroke=False)
+    painter.add("mouth", "lower-lip", "lips", partial(draw_segments, segments=inner_lower + outer_lower, closed=True))
+    painter.add("mouth", "upper-lip", "lips", partial(draw_segments, segments=outer_upper + inner_upper, closed=True))

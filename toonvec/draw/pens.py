@@ -32,7 +32,14 @@ class Pen(Protocol):
 
 class RecordingPen:
     """Records pen calls as plain data, each point mapped through ``transform`` first if given
-    (what a :class:`TransformPen` in front would do, without a second call per point)."""
+    (what a :class:`TransformPen` in front would do, without a second call per point).
+
+    A frame makes several hundred of these calls, so each is written out: the mapping inline, the
+    operation named through the class (an enum member looked up on ``Op`` costs a quarter of a
+    microsecond), and the :class:`PathOp` made by :func:`_well_formed`.
+    """
+
+    _MOVE, _LINE, _CURVE, _CLOSE = Op.MOVE_TO, Op.LINE_TO, Op.CURVE_TO, Op.CLOSE_PATH
 
     def __init__(self, transform: Affine | None = None) -> None:
         self._ops: list[PathOp] = []
@@ -47,26 +54,46 @@ class RecordingPen:
         return (float(a * x + c * y + e), float(b * x + d * y + f))
 
     def move_to(self, p: Point) -> None:
-        self._ops.append(PathOp(Op.MOVE_TO, (self._pt(p),)))
+        self._ops.append(_well_formed(self._MOVE, (self._pt(p),)))
 
     def line_to(self, p: Point) -> None:
-        self._ops.append(PathOp(Op.LINE_TO, (self._pt(p),)))
+        if self._m is None:  # points kept as given (a -0.0 or an inf too), as floats
+            self._ops.append(_well_formed(self._LINE, ((float(p[0]), float(p[1])),)))
+            return
+        a, b, c, d, e, f = self._m
+        x, y = p
+        self._ops.append(_well_formed(self._LINE, ((float(a * x + c * y + e), float(b * x + d * y + f)),)))
 
     def curve_to(self, c1: Point, c2: Point, p: Point) -> None:
         if self._m is None:
-            self._ops.append(PathOp(Op.CURVE_TO, (self._pt(c1), self._pt(c2), self._pt(p))))
+            self._ops.append(_well_formed(self._CURVE, (self._pt(c1), self._pt(c2), self._pt(p))))
             return
-        a, b, c, d, e, f = self._m  # _pt written out: the drawer's busiest call
+        a, b, c, d, e, f = self._m
         (x1, y1), (x2, y2), (x, y) = c1, c2, p
-        self._ops.append(PathOp(Op.CURVE_TO, ((float(a * x1 + c * y1 + e), float(b * x1 + d * y1 + f)),
-                                              (float(a * x2 + c * y2 + e), float(b * x2 + d * y2 + f)),
-                                              (float(a * x + c * y + e), float(b * x + d * y + f)))))
+        self._ops.append(_well_formed(self._CURVE, ((float(a * x1 + c * y1 + e), float(b * x1 + d * y1 + f)),
+                                                    (float(a * x2 + c * y2 + e), float(b * x2 + d * y2 + f)),
+                                                    (float(a * x + c * y + e), float(b * x + d * y + f)))))
 
     def close_path(self) -> None:
-        self._ops.append(PathOp(Op.CLOSE_PATH))
+        self._ops.append(_well_formed(self._CLOSE, ()))
 
     def recording(self) -> Recording:
         return tuple(self._ops)
+
+
+#: The setters of a :class:`PathOp`'s two slots (what its frozen constructor sets them with).
+_SET_OP, _SET_POINTS = PathOp.op.__set__, PathOp.points.__set__  # type: ignore[attr-defined]
+
+
+def _well_formed(op: Op, points: tuple[Point, ...]) -> PathOp:
+    """The :class:`PathOp` of an operation and its own number of points, as its constructor makes it
+    but without the constructor's checks of the two: :class:`RecordingPen`'s methods pass each
+    operation its arity by construction, and checking and setting through the frozen dataclass's
+    ``__init__`` was most of the cost of a pen call. ``tests/test_draw_speed.py`` holds the two equal."""
+    made = object.__new__(PathOp)
+    _SET_OP(made, op)
+    _SET_POINTS(made, points)
+    return made
 
 
 class TransformPen:

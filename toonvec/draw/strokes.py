@@ -10,7 +10,8 @@ pixels wide), so the outline has as many segments in every frame as the line.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from functools import cache
 
 from ..contracts import Point
 from .curves import Segment
@@ -34,27 +35,21 @@ def circle_segments(centre: Point, radius: float) -> list[Segment]:
     ]
 
 
-def clamped(segments: Sequence[Segment], clamp: Callable[[Sequence[Point]], list[Point]]) -> list[Segment]:
-    """Every end point and handle passed through ``clamp`` (a curve stays in the hull of its points).
-
-    ``clamp`` takes all the points at once (one vectorised call instead of one per point).
-    """
-    flat = clamp([p for seg in segments for p in seg])
-    return [tuple(flat[i : i + 4]) for i in range(0, len(flat), 4)]  # type: ignore[misc]
-
-
 def draw_segments(pen: Pen, segments: Sequence[Segment], *, closed: bool) -> None:
     pen.move_to(segments[0][0])
+    curve_to = pen.curve_to
     for _, c1, c2, p in segments:
-        pen.curve_to(c1, c2, p)
+        curve_to(c1, c2, p)
     if closed:
         pen.close_path()
 
 
-def taper_profile(count: int, *, start: float = 0.0, end: float = 0.0) -> list[float]:
+@cache
+def taper_profile(count: int, *, start: float = 0.0, end: float = 0.0) -> tuple[float, ...]:
     """Width shares at the ``count + 1`` joints of a line: thin ends, full in the middle.
 
-    ``start`` and ``end`` are the shares left at the two tips (0 draws a point).
+    ``start`` and ``end`` are the shares left at the two tips (0 draws a point). Kept once made:
+    every frame draws the same few lines (a face's lines have fixed segment counts and tips).
     """
     out = []
     for i in range(count + 1):
@@ -62,26 +57,31 @@ def taper_profile(count: int, *, start: float = 0.0, end: float = 0.0) -> list[f
         body = math.sin(math.pi * s) ** 0.6
         tip = start * (1.0 - s) + end * s
         out.append(max(body, tip))
-    return out
+    return tuple(out)
 
 
 def tapered(pen: Pen, segments: Sequence[Segment], width: float, *, start: float = 0.0, end: float = 0.0) -> None:
-    """The filled outline of the line ``segments``, ``width`` wide at its widest."""
+    """The filled outline of the line ``segments``, ``width`` wide at its widest.
+
+    Down the left side (each point moved along its end's normal by the half width), straight
+    across the tip, back up the right side (moved the other way). Only the points the pen is given
+    are made, each as ``point + normal * distance``.
+    """
     shares = taper_profile(len(segments), start=start, end=end)
     half = [0.5 * width * s for s in shares]
-    left: list[Segment] = []
-    right: list[Segment] = []
-    for i, (p0, c1, c2, p1) in enumerate(segments):
-        n0, n1 = _normal(p0, c1, c2, p1, 0), _normal(p0, c1, c2, p1, 1)
+    normals = [(_normal(p0, c1, c2, p1, 0), _normal(p0, c1, c2, p1, 1)) for p0, c1, c2, p1 in segments]
+    curve_to = pen.curve_to
+    (x, y), ((nx, ny), _) = segments[0][0], normals[0]
+    pen.move_to((x + nx * half[0], y + ny * half[0]))
+    for i, ((_, (x1, y1), (x2, y2), (x, y)), ((ax, ay), (bx, by))) in enumerate(zip(segments, normals)):
         h0, h1 = half[i], half[i + 1]
-        left.append((_off(p0, n0, h0), _off(c1, n0, h0), _off(c2, n1, h1), _off(p1, n1, h1)))
-        right.append((_off(p1, n1, -h1), _off(c2, n1, -h1), _off(c1, n0, -h0), _off(p0, n0, -h0)))
-    pen.move_to(left[0][0])
-    for _, c1, c2, p in left:
-        pen.curve_to(c1, c2, p)
-    pen.line_to(right[-1][0])  # across the tip (no length when it tapers to a point)
-    for _, c1, c2, p in reversed(right):
-        pen.curve_to(c1, c2, p)
+        curve_to((x1 + ax * h0, y1 + ay * h0), (x2 + bx * h1, y2 + by * h1), (x + bx * h1, y + by * h1))
+    h = -half[-1]
+    pen.line_to((x + bx * h, y + by * h))  # across the tip (no length when it tapers to a point)
+    for i in range(len(segments) - 1, -1, -1):
+        ((x0, y0), (x1, y1), (x2, y2), _), ((ax, ay), (bx, by)) = segments[i], normals[i]
+        h0, h1 = -half[i], -half[i + 1]
+        curve_to((x2 + bx * h1, y2 + by * h1), (x1 + ax * h0, y1 + ay * h0), (x0 + ax * h0, y0 + ay * h0))
     pen.close_path()
 
 
@@ -89,13 +89,10 @@ def _normal(p0: Point, c1: Point, c2: Point, p1: Point, end: int) -> Point:
     """Unit normal (left of the direction of travel) at one end of a cubic."""
     a, b = (p0, c1) if end == 0 else (c2, p1)
     dx, dy = b[0] - a[0], b[1] - a[1]
-    if math.hypot(dx, dy) < 1e-9:  # a handle on its end point: use the chord
-        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
     length = math.hypot(dx, dy)
+    if length < 1e-9:  # a handle on its end point: use the chord
+        dx, dy = p1[0] - p0[0], p1[1] - p0[1]
+        length = math.hypot(dx, dy)
     if length < 1e-9:
         return (0.0, 0.0)
     return (-dy / length, dx / length)
-
-
-def _off(p: Point, normal: Point, distance: float) -> Point:
-    return (p[0] + normal[0] * distance, p[1] + normal[1] * distance)

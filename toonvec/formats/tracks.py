@@ -238,37 +238,44 @@ class _Reading:
         self.animation = animation
         self.reference, self.signature = first, _signature(first)
         self.layouts, self.gather, bounds = _layouts(first)
+        #: How many numbers a frame's operation points are.
+        self.size = 2 * sum(len(op.points) for shape in first.shapes for op in shape.path)
         #: Where each shape's control points are among a frame's gathered points.
         self.spans = list(zip([0, *bounds], bounds))
 
     def piece(self, start: int, stop: int, drawings: Iterator[Drawing],
               progress: ProgressCallback | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Frames ``start``..``stop - 1`` from ``drawings`` (checked, each counted by ``progress``):
-        their control points (frames, points, 2), opacities (frames, shapes) and roll angles (frames)."""
+        their control points (frames, points, 2), opacities (frames, shapes) and roll angles (frames).
+
+        A frame's operation points are kept as drawn (as :data:`DTYPE`), one row of numbers each, and
+        the piece's control points gathered from them at once at the end: the same numbers, with one
+        numpy call a piece instead of one a frame."""
         count = stop - start
-        points = np.empty((count, len(self.gather), 2), dtype=DTYPE)
+        drawn = np.empty((count, self.size), dtype=DTYPE)
         alpha = np.empty((count, len(self.reference.shapes)))
         angles = np.empty(count)
         done = 0
         for done, drawing in enumerate(islice(drawings, count), start=1):
             index = start + done - 1
-            self.check(index, drawing)
-            ops = [op.points for shape in drawing.shapes for op in shape.path]
-            flat = np.fromiter(chain.from_iterable(chain.from_iterable(ops)), dtype=float).reshape(-1, 2)
-            points[done - 1] = flat[self.gather]
+            ops = [op for shape in drawing.shapes for op in shape.path]
+            self.check(index, drawing, ops)
+            drawn[done - 1] = np.fromiter(chain.from_iterable(chain.from_iterable([op.points for op in ops])),
+                                          dtype=float)
             alpha[done - 1] = [shape.opacity for shape in drawing.shapes]
             angles[done - 1] = drawing.rotation
             if progress is not None:
                 progress(1)
         if done != count:
             raise ExportError(f"the animation promised {self.animation.frame_count} frames but gave {start + done}")
-        return points, alpha, angles
+        return drawn.reshape(count, -1, 2)[:, self.gather], alpha, angles
 
-    def check(self, index: int, drawing: Drawing) -> None:
-        """Frame ``index`` against the first: the same operations, styles, pivot and canvas."""
+    def check(self, index: int, drawing: Drawing, ops: Sequence[PathOp] | None = None) -> None:
+        """Frame ``index`` against the first: the same operations, styles, pivot and canvas
+        (``ops``: the drawing's operations, shape after shape, when the caller has them listed)."""
         reference, animation = self.reference, self.animation
         if index > 0:
-            if _signature(drawing) != self.signature:
+            if _signature(drawing, ops) != self.signature:
                 check_topology(reference, drawing, frame=index)
                 raise TopologyError("the pen operations differ from the first frame's", frame=index)
             _check_style(reference, drawing, index)
@@ -311,10 +318,13 @@ def gather_index(recording: Recording) -> tuple[tuple[ContourLayout, ...], np.nd
     return layout, positions[:, 0].astype(np.intp)
 
 
-def _signature(drawing: Drawing) -> tuple[list[tuple[str, str, int]], list[Op]]:
+def _signature(drawing: Drawing,
+               ops: Sequence[PathOp] | None = None) -> tuple[list[tuple[str, str, int]], list[Op]]:
     """What :func:`check_topology` compares, made cheaply (it explains a difference when there is one):
-    each shape's part, name and operation count, and all the operations in order."""
-    return [(s.part, s.name, len(s.path)) for s in drawing.shapes], [op.op for s in drawing.shapes for op in s.path]
+    each shape's part, name and operation count, and all the operations in order (those of ``ops``,
+    the drawing's listed already, if given)."""
+    listed = [op for s in drawing.shapes for op in s.path] if ops is None else ops
+    return [(s.part, s.name, len(s.path)) for s in drawing.shapes], [op.op for op in listed]
 
 
 def _check_style(reference: Drawing, drawing: Drawing, index: int) -> None:
