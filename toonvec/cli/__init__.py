@@ -219,25 +219,27 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def entry() -> NoReturn:
-    """The ``toonvec`` command and ``python -m toonvec``: :func:`main`, then the process's end.
+    """The ``toonvec`` command and ``python -m toonvec``: :func:`main`, then the process's end, after
+    the interpreter's exit handlers but without its teardown.
 
-    A run stopped by a signal ends here with its code (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP) after
-    the interpreter's exit handlers, without its final teardown. CPython (3.8 on) kills itself by
-    SIGINT as it exits once a KeyboardInterrupt has left code that exec compiled from a string (the
-    methods of a dataclass, made as its module is imported), caught or not: a Ctrl-C landing in an
-    import would end the process by SIGINT instead of with the code toonvec documents.
+    Why: everything the run wrote is closed and in place when :func:`main` returns, and freeing
+    its objects one by one (the model's arrays, a clip's track and drawings) took 0.1-0.4 s the
+    user waited for. And a run stopped by a signal ends with its documented code (130 Ctrl-C, 143
+    SIGTERM, 129 SIGHUP): CPython (3.8 on) kills itself by SIGINT in that teardown once a
+    KeyboardInterrupt has left code that exec compiled from a string (the methods of a dataclass,
+    made as its module is imported), caught or not, so a Ctrl-C landing in an import ended the
+    process by SIGINT instead.
     """
     code = main()
-    stopped = {Interrupted.exit_code} | {128 + getattr(signal, name) for name in _Signals.NAMES if hasattr(signal, name)}
-    if code in stopped:
-        atexit._run_exitfuncs()
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                stream.flush()
-            except (OSError, ValueError):
-                pass  # a closed or broken stream: nothing more can be said on it
-        os._exit(code)
-    sys.exit(code)
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        sys.exit(code)  # a thread still working (a library's pool) ends as the interpreter lets it
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            code = code or 1  # output that could not be written (a closed pipe) is a failed run
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
