@@ -132,3 +132,20 @@ def frame_progress(frames: Sequence[int], easing: Sequence[int], f: np.ndarray, 
     out = tau.copy()
     out[inside] = np.concatenate(tables)[first[span] + np.minimum(np.maximum(at - keys[span], 0), last[span])]
     return out
+
+
+def span_of(keys: Sequence[int], f: np.ndarray) -> np.ndarray:
+    """The span (from ``keys[j]`` to ``keys[j + 1]``) each frame ``f`` is drawn in: the first
+    before the first key, the last after the last (np.clip's answer, for less)."""
+    return np.minimum(np.maximum(np.searchsorted(keys, f, side="right") - 1, 0), len(keys) - 2)
+
+
+def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0, easing: Sequence[int] = ()) -> np.ndarray:
+    """What a player shows at frames ``start``..``count``-1, from keyframes ``frames`` and the spans' ``easing``."""
+    if len(frames) == 1:
+        return np.broadcast_to(values[0], (count - start, *values.shape[1:]))
+    keys = np.asarray(frames)
+    f = np.arange(start, count)
+    j = span_of(keys, f)
+    t = frame_progress(frames, easing, f, j)[:, None, None]
+    return values[j] * (1.0 - t) + values[j + 1] * t

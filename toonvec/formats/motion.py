@@ -25,7 +25,6 @@ from .reduction import (
     MAX_PLACES,
     Keys,
     Spans,
-    as_points,
     fit_keys,
     hold_repeats,
     interpolate,
@@ -78,6 +77,14 @@ class Motion:
     def repeat_cost(self) -> int:
         """Rough gzipped bytes of the same keyframes written a second time (a back-reference each)."""
         return len(self.frames) * REPEAT_BYTES
+
+
+def as_points(series: np.ndarray) -> np.ndarray:
+    """A (frames, 1 or 2) series as (frames, 1, 2) points, a lone column paired with zeros, so one
+    reduction serves positions, angles and scales."""
+    if series.shape[1] == 1:
+        series = np.concatenate([series, np.zeros_like(series)], axis=1)
+    return series[:, None, :]
 
 
 def path_cost(keys: Keys) -> int:

@@ -39,11 +39,10 @@ from ..errors import ExportError
 from ..forked import cores, forked_map
 from ..geometry import rotate_points
 from .easing import ALL, LINEAR_ONLY
-from .motion import Motion, follow, path_cost, plan_motion, shown
+from .motion import Motion, as_points, follow, path_cost, plan_motion, shown
 from .reduction import (
     CHUNK,
     Keys,
-    as_points,
     deviation,
     fit_keys,
     interpolate,

@@ -11,12 +11,11 @@ the frames' own samples, wherever that is measured within the budget.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .easing import LINEAR_ONLY, frame_progress, inner_progress, span_progress
+from .easing import LINEAR_ONLY, frame_progress, inner_progress, interpolate, span_of, span_progress
 
 #: Most decimal places written, whatever the tolerance.
 MAX_PLACES = 4
@@ -75,10 +74,8 @@ def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...]
     far as it will go (galloping, then bisecting), with the first of ``easings``
     (indices into :data:`.easing.EASINGS`, linear first) that fits. Every
     accepted span is checked on every frame inside it, so the bound holds even
-    where the search misses a longer span. ``spans`` are the series' :class:`Spans`, when
-    kept (a series reduced at several budgets). With ``most``, None as soon as more than
-    ``most`` keyframes are sure to be needed (a candidate already too big to matter need not be
-    sized to the end).
+    where the search misses a longer span. ``spans``: the series' :class:`Spans`, if kept. With
+    ``most``, None once more than ``most`` keyframes are sure (a candidate too big to matter).
     """
     count = len(points)
     if count == 1 or all(deviation(points[a : a + CHUNK] - points[0]) <= budget for a in range(0, count, CHUNK)):
@@ -88,10 +85,9 @@ def reduce_keyframes(points: np.ndarray, budget: float, easings: tuple[int, ...]
 
 @dataclass(frozen=True, slots=True)
 class Spans:
-    """A series of points (frames, n, 2) and what the searches through it have measured, kept
-    because a series is reduced at several budgets (each share of a motion, each widening of a
-    fit) whose searches check many of the same spans: its :func:`span_errors`, and the squared
-    worst error per easing of each short span checked (:meth:`fits`)."""
+    """A series of points (frames, n, 2) with what searches through it measured: its
+    :func:`span_errors`, and each short span's squared worst error per easing once checked
+    (:meth:`fits`), as a series is reduced at several budgets (shares, widenings)."""
 
     points: np.ndarray
     easings: tuple[int, ...]
@@ -344,14 +340,6 @@ def _middle(points: np.ndarray) -> np.ndarray:
     return (low + high) / 2.0
 
 
-def as_points(series: np.ndarray) -> np.ndarray:
-    """A (frames, 1 or 2) series as (frames, 1, 2) points, a lone column paired with zeros, so one
-    reduction serves positions, angles and scales."""
-    if series.shape[1] == 1:
-        series = np.concatenate([series, np.zeros_like(series)], axis=1)
-    return series[:, None, :]
-
-
 #: Keyframes refitted together, and the reweighting passes that push the fit from least
 #: squares toward the smallest worst error (Lawson's iteration).
 REFIT_WINDOW = 32
@@ -370,7 +358,7 @@ def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], b
     flat = span.reshape(len(span), -1).astype(float)
     values = flat[np.asarray(keys) - first].copy()
     f = np.arange(first, keys[-1] + 1)
-    j = _span_of(keys, f)
+    j = span_of(keys, f)
     t = frame_progress(keys, curves, f, j)
     rest = 1.0 - t
     starts = np.asarray(keys[:-1]) - first  # each span's first frame (the last frame closes the last span)
@@ -386,28 +374,14 @@ def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], b
             rhs[1:] += np.add.reduceat(hi[:, None] * flat, starts)
             rhs[1] -= off[0] * values[0]
             rhs[-2] -= off[-1] * values[-1]
-            values[1:-1] = np.linalg.solve(_tridiagonal(diag[1:-1] + 1e-9, off[1:-1]), rhs[1:-1])
+            inner = count - 2
+            normal = np.diag(diag[1:-1] + 1e-9) + np.diag(off[1:-1], 1) + np.diag(off[1:-1], -1) if inner > 1 else diag[1:-1, None] + 1e-9
+            values[1:-1] = np.linalg.solve(normal, rhs[1:-1])
             error = _frame_errors(values, j, t, rest, flat)
             weight = weight * (error / max(float(error.max()), 1e-12)) + 1e-3
     if error is None:  # else measured already, at the values of the last pass
         error = _frame_errors(values, j, t, rest, flat)
     return values.reshape(count, *points.shape[1:]) if float(error.max()) <= budget else None
-
-
-def _tridiagonal(diag: np.ndarray, off: np.ndarray) -> np.ndarray:
-    """The symmetric matrix with ``diag`` on its diagonal and ``off`` beside it."""
-    size = len(diag)
-    normal = np.zeros((size, size))
-    normal.flat[:: size + 1] = diag
-    normal.flat[1 :: size + 1] = off
-    normal.flat[size :: size + 1] = off
-    return normal
-
-
-def _span_of(keys: Sequence[int], f: np.ndarray) -> np.ndarray:
-    """The span (from ``keys[j]`` to ``keys[j + 1]``) each frame ``f`` is drawn in: the first
-    before the first key, the last after the last (np.clip's answer, for less)."""
-    return np.minimum(np.maximum(np.searchsorted(keys, f, side="right") - 1, 0), len(keys) - 2)
 
 
 def _frame_errors(values: np.ndarray, j: np.ndarray, t: np.ndarray, rest: np.ndarray, flat: np.ndarray) -> np.ndarray:
@@ -423,14 +397,3 @@ def deviation(diff: np.ndarray) -> float:
     if diff.size == 0:
         return 0.0
     return math.sqrt(float((diff**2).sum(axis=-1).max()))  # the root of the largest: the same, fewer roots
-
-
-def interpolate(frames: Sequence[int], values: np.ndarray, count: int, start: int = 0, easing: Sequence[int] = ()) -> np.ndarray:
-    """What a player shows at frames ``start``..``count``-1, from keyframes ``frames`` and the spans' ``easing``."""
-    if len(frames) == 1:
-        return np.broadcast_to(values[0], (count - start, *values.shape[1:]))
-    keys = np.asarray(frames)
-    f = np.arange(start, count)
-    j = _span_of(keys, f)
-    t = frame_progress(frames, easing, f, j)[:, None, None]
-    return values[j] * (1.0 - t) + values[j + 1] * t
