@@ -231,8 +231,11 @@ def entry() -> NoReturn:
     process by SIGINT instead.
     """
     code = main()
-    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
-        sys.exit(code)  # a thread still working (a library's pool) ends as the interpreter lets it
+    if sys.getprofile() is not None or sys.gettrace() is not None or any(
+            t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        # A profiler or tracer writes its report after this returns; a thread still working (a
+        # library's pool) ends as the interpreter lets it.
+        sys.exit(code)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
