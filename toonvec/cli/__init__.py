@@ -234,8 +234,14 @@ def entry() -> NoReturn:
     if sys.getprofile() is not None or sys.gettrace() is not None or any(
             t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
         # A profiler or tracer writes its report after this returns; a thread still working (a
-        # library's pool) ends as the interpreter lets it.
+        # library's pool) ends as the interpreter lets it, and a signal then stops it at once.
+        for name in _Signals.NAMES:
+            if hasattr(signal, name) and signal.getsignal(getattr(signal, name)) is not signal.SIG_IGN:
+                signal.signal(getattr(signal, name), signal.SIG_DFL)
         sys.exit(code)
+    for name in _Signals.NAMES:  # the run is over: a signal now changes nothing it did
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
