@@ -7,8 +7,9 @@ import signal
 import sys
 from typing import Any, NoReturn
 
-#: The signals that stop a run, and the exit codes toonvec documents for them (``toonvec.cli``).
-_STOPS = {"SIGINT": 130, "SIGTERM": 143, "SIGHUP": 129}
+#: The signals that stop a run (``toonvec.cli._Signals.NAMES``, not imported yet here); each ends
+#: it with 128 + its number, the codes toonvec documents.
+_STOPS = ("SIGINT", "SIGTERM", "SIGHUP")
 
 
 def _stop_early(number: int, frame: Any) -> None:

@@ -157,11 +157,15 @@ class _Signals:
         self.received: int | None = None
         self._previous: dict[int, Any] = {}
 
+    @classmethod
+    def numbers(cls) -> tuple[int, ...]:
+        """The numbers of those of :attr:`NAMES` this system has."""
+        return tuple(getattr(signal, name) for name in cls.NAMES if hasattr(signal, name))
+
     def __enter__(self) -> _Signals:
-        for name in self.NAMES:
-            number = getattr(signal, name, None)
-            if number is None or threading.current_thread() is not threading.main_thread():
-                continue
+        for number in self.numbers():
+            if threading.current_thread() is not threading.main_thread():
+                break
             if signal.getsignal(number) is signal.SIG_IGN:
                 continue  # ignored by whoever started us (nohup): keep it that way
             self._previous[number] = signal.signal(number, self._handle)
@@ -235,13 +239,12 @@ def entry() -> NoReturn:
             t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
         # A profiler or tracer writes its report after this returns; a thread still working (a
         # library's pool) ends as the interpreter lets it, and a signal then stops it at once.
-        for name in _Signals.NAMES:
-            if hasattr(signal, name) and signal.getsignal(getattr(signal, name)) is not signal.SIG_IGN:
-                signal.signal(getattr(signal, name), signal.SIG_DFL)
+        for number in _Signals.numbers():
+            if signal.getsignal(number) is not signal.SIG_IGN:
+                signal.signal(number, signal.SIG_DFL)
         sys.exit(code)
-    for name in _Signals.NAMES:  # the run is over: a signal now changes nothing it did
-        if hasattr(signal, name):
-            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    for number in _Signals.numbers():  # the run is over: a signal now changes nothing it did
+        signal.signal(number, signal.SIG_IGN)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
