@@ -251,7 +251,7 @@ def test_the_model_drives_the_clip_in_every_format(built, obama_track, tmp_path)
     track = tmp_path / "obama.track.json"
     save_track(obama_track, track)
     model_file = built["astronaut"][0]
-    model = load_model(model_file)
+    load_model(model_file)  # a model the loader refuses fails here, before any export
     for exporter in exporters().values():
         if exporter.name == "m4a":
             continue  # sound only: no face in it
