@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import json
 import math
-from collections.abc import Iterator, Mapping, Sequence
+import operator
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, ClassVar
@@ -29,59 +31,16 @@ BODYMOVIN_VERSION = "5.7.0"
 #: Decimal places of colour channels: enough to give back the exact 8-bit value.
 COLOUR_PLACES = 3
 #: The one table from Python field names to Lottie's JSON keys (a name means the same in every object).
-LOTTIE_KEYS: Mapping[str, str] = MappingProxyType(
-    {
-        "anchor": "a",
-        "animated": "a",
-        "assets": "assets",
-        "auto_orient": "ao",
-        "blend_mode": "bm",
-        "cap": "lc",
-        "closed": "c",
-        "colours": "g",
-        "colour": "c",
-        "ease_in": "i",
-        "ease_out": "o",
-        "end": "e",
-        "fps": "fr",
-        "gradient_type": "t",
-        "height": "h",
-        "highlight": "h",
-        "highlight_angle": "a",
-        "in_point": "ip",
-        "in_tangents": "i",
-        "index": "ind",
-        "items": "it",
-        "join": "lj",
-        "keyframes": "k",
-        "layers": "layers",
-        "miter_limit": "ml",
-        "name": "nm",
-        "opacity": "o",
-        "out_point": "op",
-        "out_tangents": "o",
-        "position": "p",
-        "rotation": "r",
-        "rule": "r",
-        "scale": "s",
-        "shape": "ks",
-        "shapes": "shapes",
-        "start": "s",
-        "start_time": "st",
-        "stop_count": "p",
-        "stretch": "sr",
-        "tgs": "tgs",
-        "three_d": "ddd",
-        "time": "t",
-        "transform": "ks",
-        "value": "k",
-        "version": "v",
-        "vertices": "v",
-        "width": "w",
-        "x": "x",
-        "y": "y",
-    }
-)
+LOTTIE_KEYS: Mapping[str, str] = MappingProxyType({
+    "anchor": "a", "animated": "a", "assets": "assets", "auto_orient": "ao", "blend_mode": "bm", "cap": "lc",
+    "closed": "c", "colours": "g", "colour": "c", "ease_in": "i", "ease_out": "o", "end": "e", "fps": "fr",
+    "gradient_type": "t", "height": "h", "highlight": "h", "highlight_angle": "a", "in_point": "ip",
+    "in_tangents": "i", "index": "ind", "items": "it", "join": "lj", "keyframes": "k", "layers": "layers",
+    "miter_limit": "ml", "name": "nm", "opacity": "o", "out_point": "op", "out_tangents": "o", "position": "p",
+    "rotation": "r", "rule": "r", "scale": "s", "shape": "ks", "shapes": "shapes", "start": "s", "start_time": "st",
+    "stop_count": "p", "stretch": "sr", "tgs": "tgs", "three_d": "ddd", "time": "t", "transform": "ks",
+    "value": "k", "version": "v", "vertices": "v", "width": "w", "x": "x", "y": "y",
+})
 
 
 def to_json(value: Any) -> Any:
@@ -109,80 +68,121 @@ def to_json(value: Any) -> Any:
 
 
 def iter_json(value: Any) -> Iterator[str]:
-    """The compact JSON text of :func:`to_json`'s value, in pieces, without building that value:
-    a long animation's document is written as it is made (same characters as ``json.dumps``).
-    The containers (composition, layer, groups, a property's keyframes) come piece by piece;
-    each keyframe, and any other object, comes whole (:func:`_text`), as a generator per number
-    took most of the writing's time."""
-    if isinstance(value, _STREAMED):
-        sep = "{"
-        for key, item in _members(value):
-            yield sep + key
-            yield from iter_json(item)
-            sep = ","
-        yield "{}" if sep == "{" else "}"
-    elif isinstance(value, (list, tuple)) and value:
-        sep = "["
-        for item in value:
-            yield sep
-            yield from iter_json(item)
-            sep = ","
-        yield "]"
+    """The compact JSON text of :func:`to_json`'s value (same characters as ``json.dumps``), in
+    pieces, without building that value: a long animation's document is written as it is made.
+    The containers (composition, layer, groups, a property's keyframes) come piece by piece; any
+    other object comes whole, from its class's writer (:func:`_writer`, chosen once per class)."""
+    kind = type(value)
+    if kind not in _CONTAINERS or not value:
+        yield _writer(kind)(value)
+    elif kind is list or kind is tuple:
+        yield from _pieces("[", "", zip(itertools.repeat(""), value), "]")
     else:
-        yield _text(value)
+        keys, head, get = _layout(kind)
+        members = ((key, item) for key, item in zip(keys, get(value)) if item is not None)
+        yield from _pieces("{" + head, "," if head else "", members, "}")
 
 
-def _text(value: Any) -> str:
-    """The compact JSON text of :func:`to_json`'s value, whole."""
-    if type(value) is float:
-        return _numbers_text([value])[0]
-    if type(value) is int:
-        return str(value)
-    if isinstance(value, np.ndarray):
-        return _array_text(value)
-    if dataclasses.is_dataclass(value):
-        return "{" + ",".join(key + _text(item) for key, item in _members(value)) + "}"
-    if isinstance(value, (list, tuple)):
-        return "[" + ",".join(map(_text, value)) + "]"
-    return json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+def _pieces(start: str, sep: str, members: Iterable[tuple[str, Any]], end: str) -> Iterator[str]:
+    """A container's members: the containers in pieces, the others joined to the text around them,
+    up to :data:`PIECE_MEMBERS` at a time (a generator per keyframe took most of the time)."""
+    texts = [start]
+    for key, item in members:
+        if type(item) in _CONTAINERS and item:
+            yield "".join(texts) + sep + key
+            yield from iter_json(item)
+            texts = []
+        else:
+            texts.append(sep + key + _writer(type(item))(item))
+            if len(texts) >= PIECE_MEMBERS:
+                yield "".join(texts)
+                texts = []
+        sep = ","
+    yield "".join(texts) + end
 
 
-def _members(value: Any) -> Iterator[tuple[str, Any]]:
-    """A Lottie object's members as written: ``"ty":`` and its type first, then each field that
-    is set, by its key (``"k":``)."""
-    kind = getattr(value, "TYPE", None)
-    if kind is not None:
-        yield '"ty":', kind
-    for name, key in _keys(type(value)):
-        item = getattr(value, name)
-        if item is not None:
-            yield key, item
+#: How many of a container's small members (keyframes) are joined into one piece at most.
+PIECE_MEMBERS = 256
 
 
 @functools.cache
-def _keys(kind: type) -> tuple[tuple[str, str], ...]:
-    """A Lottie object's fields, each with its JSON key as written (``"k":``), in order."""
-    return tuple((f.name, json.dumps(LOTTIE_KEYS[f.name]) + ":") for f in dataclasses.fields(kind))
+def _writer(kind: type) -> Callable[[Any], str]:
+    """The function that writes ``kind``'s values whole, chosen once per class (not by a chain of tests per value)."""
+    if kind is float:
+        return _float_text
+    if kind is int:
+        return int.__repr__
+    if kind is bool:
+        return {False: "false", True: "true"}.__getitem__
+    if issubclass(kind, np.ndarray):
+        return _array_text if kind is np.ndarray else lambda value: _array_text(np.asarray(value))
+    if dataclasses.is_dataclass(kind):
+        return _object_writer(kind)
+    if issubclass(kind, (list, tuple)):
+        return lambda value: "[" + ",".join([_writer(type(item))(item) for item in value]) + "]"
+    return lambda value: json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
+
+
+@functools.cache
+def _layout(kind: type) -> tuple[tuple[str, ...], str, Callable[[Any], tuple[Any, ...]]]:
+    """A Lottie object's keys as written (``"k":``), its ``"ty":`` member (or ""), its fields' getter."""
+    names = [f.name for f in dataclasses.fields(kind)]
+    keys = tuple(json.dumps(LOTTIE_KEYS[n]) + ":" for n in names)
+    kind_value = getattr(kind, "TYPE", None)
+    get = operator.attrgetter(*names) if len(names) > 1 else lambda value: tuple(getattr(value, n) for n in names)
+    return keys, "" if kind_value is None else '"ty":' + _writer(type(kind_value))(kind_value), get
+
+
+def _object_writer(kind: type) -> Callable[[Any], str]:
+    """A Lottie object's writer: ``"ty":`` first, then each field that is set. One of ints and floats
+    (an easing handle: keyframes repeat a few curves) is looked up by value, as 1 and 1.0 are both 1."""
+    keys, head, get = _layout(kind)
+    first = [head] if head else []
+
+    def write(values: tuple[Any, ...]) -> str:
+        texts = [key + _writer(type(item))(item) for key, item in zip(keys, values) if item is not None]
+        return "{" + ",".join(first + texts) + "}"
+
+    known = functools.lru_cache(maxsize=1 << 12)(write)
+
+    def numbers(value: Any) -> str:
+        values = get(value)
+        return known(values) if set(map(type, values)) <= {int, float} else write(values)
+
+    if {f.type for f in dataclasses.fields(kind)} <= {"int", "float", int, float}:
+        return numbers
+    return lambda value: write(get(value))
+
+
+@functools.lru_cache(maxsize=1 << 14)
+def _float_text(number: float) -> str:
+    """A float as :func:`to_json` and ``json.dumps`` write it (whole numbers without ``.0``, -0 as 0;
+    NaN and infinities are not JSON), cached: 360 frames hold 117,000 numbers, 5,400 distinct."""
+    if number.is_integer():
+        return str(int(number))
+    if math.isfinite(number):
+        return repr(number)
+    raise ValueError("Out of range float values are not JSON compliant")
 
 
 def _array_text(value: np.ndarray) -> str:
-    """An array of numbers as compact JSON, nested as its shape, integers without their ``.0``
-    (as :func:`to_json`): formatted as one flat list, then grouped, which is several times quicker
-    than a ``json.dumps`` per number."""
-    if value.ndim == 0 or 0 in value.shape:
-        return json.dumps(to_json(value.tolist()), separators=(",", ":"), allow_nan=False)
-    texts = _numbers_text(np.asarray(value, dtype=np.float64).ravel().tolist())
-    for size in reversed(value.shape[1:]):
-        texts = ["[" + ",".join(texts[i : i + size]) + "]" for i in range(0, len(texts), size)]
-    return "[" + ",".join(texts) + "]"
+    """An array nested as its shape: a float array's numbers go into a template of its shape at once."""
+    template = _array_template(value.dtype.kind, value.shape)
+    if template is None:
+        plain = value.tolist()
+        return _writer(type(plain))(plain)
+    return template % tuple(map(_float_text, value.ravel().tolist()))
 
 
-def _numbers_text(numbers: list[float]) -> list[str]:
-    """Each number as :func:`to_json` and ``json.dumps`` write it: a whole number without ``.0``,
-    -0 as 0, any other as its shortest repr; NaN and infinities are not JSON."""
-    if not all(map(math.isfinite, numbers)):
-        raise ValueError("Out of range float values are not JSON compliant")
-    return [str(int(x)) if x.is_integer() else repr(x + 0.0) for x in numbers]
+@functools.lru_cache(maxsize=1 << 10)
+def _array_template(kind: str, shape: tuple[int, ...]) -> str | None:
+    """``[[%s,%s],[%s,%s]]`` for a float array of shape (2, 2); None for one not float, empty or 0-d."""
+    if kind != "f" or not shape or 0 in shape:
+        return None
+    text = "%s"
+    for size in reversed(shape):
+        text = "[" + ",".join([text] * size) + "]"
+    return text
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -351,8 +351,10 @@ class Composition:
     layers: Sequence[ShapeLayer]
 
 
-#: What :func:`iter_json` writes piece by piece: the objects that hold a long list.
-_STREAMED = (Composition, ShapeLayer, Group, ShapePath, Animated, GroupTransform, LayerTransform)
+#: What :func:`iter_json` writes piece by piece: lists, and the objects that hold a long one.
+_CONTAINERS = frozenset(
+    (list, tuple, Composition, ShapeLayer, Group, ShapePath, Animated, GroupTransform, LayerTransform)
+)
 
 
 def colour(hex_colour: str) -> Static:
