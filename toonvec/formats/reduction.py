@@ -374,8 +374,8 @@ def _refit(points: np.ndarray, keys: tuple[int, ...], curves: tuple[int, ...], b
             rhs[1:] += np.add.reduceat(hi[:, None] * flat, starts)
             rhs[1] -= off[0] * values[0]
             rhs[-2] -= off[-1] * values[-1]
-            inner = count - 2
-            normal = np.diag(diag[1:-1] + 1e-9) + np.diag(off[1:-1], 1) + np.diag(off[1:-1], -1) if inner > 1 else diag[1:-1, None] + 1e-9
+            # The inner keys' tridiagonal normal matrix (one inner key: a 1x1, the off-diagonals empty).
+            normal = np.diag(diag[1:-1] + 1e-9) + np.diag(off[1:-1], 1) + np.diag(off[1:-1], -1)
             values[1:-1] = np.linalg.solve(normal, rhs[1:-1])
             error = _frame_errors(values, j, t, rest, flat)
             weight = weight * (error / max(float(error.max()), 1e-12)) + 1e-3
