@@ -8,12 +8,23 @@ its absence is a failure, so a green CI run always means the real clip ran.
 from __future__ import annotations
 
 import os
+import signal
 from pathlib import Path
 
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SHARED_DATA = REPO_ROOT.parent / "shared" / "data"
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Let the processes the tests start take SIGINT: a shell without job control (a script's
+    ``bash scripts/test.sh &``) starts its background jobs with SIGINT ignored, every child
+    inherits that, and toonvec keeps an ignored SIGINT ignored on purpose (``nohup``), so its
+    Ctrl-C tests would see a run go on to its end. A handled signal is reset to its default in a
+    child, an ignored one is not."""
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _shared_file(name: str) -> Path:
