@@ -31,6 +31,7 @@ from ..geometry import Affine
 from ..model.facemodel import HAIR_POINTS, FaceModel
 from . import features
 from .curves import corner_cut, through_bezier
+from .extras import draw_extras
 from .features import arcs, line, polyline
 from .painter import Painter
 from .pens import Pen
@@ -78,19 +79,26 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
     to_canvas = Affine.scale(scale)
     painter = Painter(model.style, to_canvas)
     level = Affine.rotation(-pose.roll, pivot_model)  # undoes the head's roll for the body
+    extras = model.extras
+    draw_extras(painter, extras, "back", pts)
     if painter.has("neck"):
         _neck(painter, model, pts, level)
     if painter.has("clothes"):
         _clothes(painter, model, level)
-    _hair(painter, model, pts)
+    if any(e.layer == "hair" for e in extras):  # the hair's own silhouette, in place of the 23 points'
+        draw_extras(painter, extras, "hair", pts)
+    else:
+        _hair(painter, model, pts)
     _ears(painter, model, pose.points, pts, turn)
     _face(painter, pts)
     if painter.has("fringe"):
         _fringe(painter, pts, model.inter_ocular / DRAWN_AT_EYES)
+    draw_extras(painter, extras, "face", pts)
     features.nose(painter, pts, mid_y)
     features.eyebrows(painter, model, pts)
     features.eyes(painter, model, pts)
     features.mouth(painter, pts)
+    draw_extras(painter, extras, "front", pts)
     return Drawing(width, height, tuple(painter.shapes), title=model.name, rotation=pose.roll,
                    pivot=to_canvas.apply(pivot_model))
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 from ..contracts import Point
 
@@ -30,6 +31,30 @@ POINT_NAMES: tuple[str, ...] = (
 MAX_YAW = 30.0
 
 STYLE_KEYS = ("hair", "skin", "nose", "brow", "eye", "iris", "pupil", "lips", "mouth")
+
+#: The model points an extra shape can follow, by name: its vertices are bound to these by
+#: moving least squares (``toonvec.deform``), so it moves, rolls and turns with them.
+FOLLOW: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "head": tuple(f"hair.{i}" for i in range(1, 17)) + ("11.1", "11.2", "11.3", "11.2a", "11.3a", "10.9", "10.10",
+                                                         "2.13", "2.14", "2.1", "10.1", "10.2", "10.7", "10.8"),
+    "eyes": ("3.7", "3.8", "3.11", "3.12", "9.6", "9.3"),
+    "temples": ("3.7", "3.8", "9.6", "9.3", "10.1", "10.2", "10.9", "10.10"),
+    "upper-lip": ("8.1", "8.3", "8.4", "9.15", "9.4", "9.5", "10.9", "10.10"),
+    "jaw": ("2.1", "2.13", "2.14", "10.9", "10.10", "8.1", "8.2", "8.3", "8.4", "9.15", "10.7", "10.8"),
+    "chin": ("2.1", "2.13", "2.14", "8.2", "8.3", "8.4", "2.3"),
+    "cheeks": ("9.4", "9.5", "8.3", "8.4", "10.9", "10.10", "3.7", "3.8", "3.11", "3.12", "3.3", "3.4"),
+    "forehead": ("11.1", "11.2", "11.3", "11.2a", "11.3a", "4.1", "4.2", "4.3", "4.4", "4.5", "4.6"),
+})
+#: Where an extra is painted: ``back`` under the body (long hair behind the shoulders), ``hair``
+#: in place of the 23-point hair, ``face`` over the face (stubble, a beard, age marks), ``front``
+#: over everything (a moustache, glasses, a hat's brim).
+LAYERS = ("back", "hair", "face", "front")
+#: ``fill``: a closed outline, filled and stroked as its style says; ``line``: a tapered stroke
+#: through its points; ``stroke``: an open path stroked at the style's width.
+KINDS = ("fill", "line", "stroke")
+#: Parts the built-ins (and any model) can wear through a style key of the same name, drawn from
+#: their own points when the model has no extra of that part.
+WEARABLE = ("glasses", "beard", "moustache", "goatee", "stubble")
 
 
 def default_oblique_weights() -> dict[str, float]:
@@ -90,6 +115,28 @@ class ModelParameters:
 
 
 @dataclass(frozen=True, slots=True)
+class Extra:
+    """A shape beyond the 72 points (the hair's own silhouette, glasses, a beard, a fold), authored
+    in model units on the neutral face and bound to the points ``FOLLOW[follow]`` names.
+
+    ``weights`` and ``offsets`` are the binding, fixed when the model is built: a frame's vertices
+    are ``weights @ controls + offsets`` (one matrix product), so every frame has the same
+    operations and the keyframed formats morph it vertex by vertex.
+    """
+
+    part: str
+    name: str
+    style: str
+    kind: str
+    layer: str
+    follow: str
+    points: tuple[Point, ...]
+    smooth: bool = True
+    weights: Any = field(default=None, compare=False, repr=False)
+    offsets: Any = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True, slots=True)
 class FaceModel:
     """A validated face model; build it with :func:`toonvec.model.load_model`."""
 
@@ -102,6 +149,7 @@ class FaceModel:
     oblique_weights: Mapping[str, float]
     style: Mapping[str, PartStyle]
     source: str = field(default="", compare=False)
+    extras: tuple[Extra, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "points", MappingProxyType(dict(self.points)))

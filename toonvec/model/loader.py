@@ -11,12 +11,14 @@ import json
 import math
 import os
 from importlib import resources
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from ..errors import ModelError
 from ..jsonio import parse_json, read_json, validate
-from .facemodel import FaceModel, ModelParameters, PartStyle, default_oblique_weights
+from .facemodel import FOLLOW, LAYERS, WEARABLE, Extra, FaceModel, ModelParameters, PartStyle, default_oblique_weights
+from .wearables import MAKERS
 
 MAX_MODEL_BYTES = 1_000_000
 SCHEMA = "face-model.schema.json"
@@ -85,6 +87,12 @@ def model_from_dict(data: Any, *, source: str) -> FaceModel:
     weights = default_oblique_weights()
     weights.update({k: float(v) for k, v in data.get("oblique_weights", {}).items()})
     style = {key: PartStyle(s["fill"], s["stroke"], float(s["width"])) for key, s in data["style"].items()}
+    extras = tuple(_extra(i, e, points, style, width, height, source) for i, e in enumerate(data.get("extras", ())))
+    _check_layers(extras, source)
+    worn = {e.part for e in extras}
+    for key in WEARABLE:  # a style key alone dresses the model in the plain cut of the part
+        if key in style and key not in worn:
+            extras += tuple(bind_extra(e, points) for e in MAKERS[key](points))
     return FaceModel(
         name=data["name"],
         description=data.get("description", ""),
@@ -95,7 +103,60 @@ def model_from_dict(data: Any, *, source: str) -> FaceModel:
         oblique_weights=weights,
         style=style,
         source=source,
+        extras=extras,
     )
+
+
+def bind_extra(extra: Extra, points: Any) -> Extra:
+    """``extra`` with its vertices bound to the points it follows (``points``: the model's)."""
+    import numpy as np
+
+    from ..deform import mls_weights
+
+    controls = np.array([points[n] for n in FOLLOW[extra.follow]], dtype=float)
+    weights, offsets = mls_weights(np.array(extra.points, dtype=float), controls)
+    return replace(extra, weights=weights, offsets=offsets)
+
+
+#: Parts the 72-point drawing paints itself: an extra may not take their names (but ``hair``,
+#: which the hair's own silhouette replaces).
+DRAWN_PARTS = ("body", "left-ear", "right-ear", "face", "fringe", "nose", "left-eyebrow", "right-eyebrow", "left-eye",
+               "right-eye", "mouth")
+
+
+def _check_layers(extras: tuple[Extra, ...], source: str) -> None:
+    """Each part in one layer, in one run (a format makes one group of each part), named apart
+    from the drawing's own parts; the hair's own outline only in the hair's place."""
+    seen: dict[str, str] = {}
+    previous = None
+    for i, e in enumerate(sorted(extras, key=lambda e: LAYERS.index(e.layer))):
+        if e.part in DRAWN_PARTS or (e.part == "hair") != (e.layer == "hair"):
+            raise ModelError(f"field extras: part '{e.part}' cannot be an extra in layer '{e.layer}'", path=source)
+        if e.part in seen and (seen[e.part] != e.layer or previous != e.part):
+            raise ModelError(f"field extras: the shapes of part '{e.part}' must be listed together, in one layer",
+                             path=source)
+        seen[e.part], previous = e.layer, e.part
+    for e in extras:
+        if not (e.name == e.part or e.name.startswith(e.part + "-")):
+            raise ModelError(f"field extras: shape '{e.name}' must be named after its part '{e.part}'", path=source)
+    names = [e.name for e in extras]
+    if len(set(names)) != len(names):
+        raise ModelError("field extras: two shapes share a name", path=source)
+
+
+def _extra(index: int, e: Any, points: dict[str, tuple[float, float]], style: dict[str, PartStyle],
+           width: int, height: int, source: str) -> Extra:
+    where = f"extras/{index}"
+    if e["style"] not in style:
+        raise ModelError(f"field {where}/style: the style has no '{e['style']}'", path=source)
+    if e["kind"] == "fill" and len(e["points"]) < 3:
+        raise ModelError(f"field {where}/points: a filled outline needs at least 3 points", path=source)
+    for k, p in enumerate(e["points"]):
+        _check_on_canvas(f"{where}/points/{k}", p, width, height, source)
+    extra = Extra(part=e["part"], name=e["name"], style=e["style"], kind=e["kind"], layer=e["layer"],
+                  follow=e["follow"], points=tuple((float(x), float(y)) for x, y in e["points"]),
+                  smooth=bool(e.get("smooth", True)))
+    return bind_extra(extra, points)
 
 
 def model_to_dict(model: FaceModel) -> dict[str, Any]:
@@ -124,7 +185,12 @@ def model_to_dict(model: FaceModel) -> dict[str, Any]:
         },
         "oblique_weights": dict(model.oblique_weights),
         "style": {k: {"fill": s.fill, "stroke": s.stroke, "width": s.width} for k, s in model.style.items()},
-    }
+    } | ({"extras": [extra_to_dict(e) for e in model.extras]} if model.extras else {})
+
+
+def extra_to_dict(e: Extra) -> dict[str, Any]:
+    return {"part": e.part, "name": e.name, "style": e.style, "kind": e.kind, "layer": e.layer, "follow": e.follow,
+            "smooth": e.smooth, "points": [[x, y] for x, y in e.points]}
 
 
 def dump_model(model: FaceModel) -> str:

@@ -1,7 +1,7 @@
 """Drawing an artist's rig for a pose: the art, deformed by its control points.
 
 Each shape's vertices and Bezier handles carry fixed MLS weights over the
-control points of its part (:mod:`toonvec.rig.deform`), so a frame is the
+control points of its part (:mod:`toonvec.deform`), so a frame is the
 pose's points (turned like the built-in drawer's, ``draw.turn``) times the
 weights; the operations never change. Per part:
 
@@ -39,7 +39,7 @@ from ..draw.turn import turned_points
 from ..geometry import Affine
 from ..model.facemodel import CONTOUR_POINTS, HAIR_POINTS, NOSE_POINTS, FaceModel
 from .controls import BROWS, EYES, contours
-from .deform import mls_weights
+from ..deform import mls_weights
 from .parts import Member
 
 UPPER = ("8.4", "8.9", "8.1", "8.10", "8.3", "2.2")

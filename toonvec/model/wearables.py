@@ -1,0 +1,121 @@
+"""What any model can wear through a style key: glasses, a beard, a moustache, a goatee, stubble.
+
+A model that has the style key ``glasses`` (say) and no extra of that part wears these, made
+from its own points on the neutral face: the same shapes a photo model measures, in a plain
+cut, so a built-in can be given glasses or a beard by editing its style alone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..contracts import Point
+from .facemodel import Extra
+
+#: Lens half-width as a share of the eye's width, at most this share of the pupils' distance.
+LENS_WIDTH, LENS_MAX = 0.78, 0.47
+#: Lens height over its width, and how square its corners are (2 an ellipse, larger squarer).
+LENS_ASPECT, LENS_SQUARENESS = 0.72, 3.2
+#: Points on each lens outline, and on each facial-hair outline.
+LENS_POINTS = 16
+
+
+def _p(points: Mapping[str, Point], name: str) -> np.ndarray:
+    return np.asarray(points[name], dtype=float)
+
+
+def superellipse(centre: np.ndarray, half: tuple[float, float], n: int, squareness: float) -> tuple[Point, ...]:
+    """``n`` points round a superellipse, from its outermost-left point, clockwise on screen."""
+    out = []
+    for k in range(n):
+        a = math.pi + 2.0 * math.pi * k / n  # starts at the left, goes up (clockwise with y down)
+        c, s = math.cos(a), math.sin(a)
+        x = math.copysign(abs(c) ** (2.0 / squareness), c) * half[0]
+        y = math.copysign(abs(s) ** (2.0 / squareness), s) * half[1]
+        out.append((float(centre[0] + x), float(centre[1] + y)))
+    return tuple(out)
+
+
+def glasses(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    """Two lenses round the eyes, a bridge over the nose and temples to the face's sides."""
+    unit = float(np.hypot(*(_p(points, "3.5") - _p(points, "3.6"))))
+    shapes, inner, outer = [], {}, {}
+    for side, (a, b), cheek in (("right", ("3.8", "3.12"), "10.10"), ("left", ("3.11", "3.7"), "10.9")):
+        pa, pb = _p(points, a), _p(points, b)
+        centre = (pa + pb) / 2.0
+        half_w = min(LENS_WIDTH * abs(pb[0] - pa[0]), LENS_MAX * unit)
+        lens = superellipse(centre + (0.0, 0.05 * unit), (half_w, LENS_ASPECT * half_w), LENS_POINTS, LENS_SQUARENESS)
+        if side == "left":  # mirrored, so each lens starts at its outer edge
+            lens = tuple((float(2 * centre[0] - x), y) for x, y in lens)
+        shapes.append(Extra("glasses", f"glasses-{side}-lens", "glasses", "fill", "front", "eyes", lens))
+        first = np.asarray(lens[0])
+        outer[side] = (first, _p(points, cheek))
+        inner[side] = np.asarray(lens[LENS_POINTS // 2])
+    r, l = inner["right"], inner["left"]
+    arch = (r + l) / 2.0 - (0.0, 0.08 * unit)
+    shapes.append(Extra("glasses", "glasses-bridge", "glasses", "stroke", "front", "eyes",
+                        (tuple(map(float, r)), tuple(map(float, arch)), tuple(map(float, l)))))
+    for side in ("right", "left"):
+        start, cheek = outer[side]
+        end = np.array([cheek[0], start[1] - 0.05 * unit])
+        if abs(end[0] - start[0]) < 0.05 * unit:  # a lens reaching the face's side: a stub of a temple
+            end[0] = start[0] + math.copysign(0.05 * unit, end[0] - start[0] or (1.0 if side == "left" else -1.0))
+        shapes.append(Extra("glasses", f"glasses-{side}-temple", "glasses", "stroke", "front", "temples",
+                            (tuple(map(float, start)), tuple(map(float, end)))))
+    return tuple(shapes)
+
+
+def moustache(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    top, lip = _p(points, "9.15"), _p(points, "8.1")
+    c_r, c_l = _p(points, "8.4"), _p(points, "8.3")
+    mid_x = float((c_r[0] + c_l[0]) / 2.0)
+    half = float(c_l[0] - c_r[0]) / 2.0
+    y_top, y_lip = float(top[1] + 0.3 * (lip[1] - top[1])), float(lip[1] + 0.1 * (lip[1] - top[1]))
+    corner_y = float((c_r[1] + c_l[1]) / 2.0)
+    left = [(mid_x - 0.55 * half, y_top + 0.05 * (y_lip - y_top)), (mid_x - 1.02 * half, corner_y - 0.06 * half),
+            (mid_x - 1.0 * half, corner_y + 0.06 * half), (mid_x - 0.55 * half, y_lip), (mid_x - 0.1 * half, y_lip)]
+    outline = [(mid_x, y_top)] + left + [(mid_x, y_lip - 0.06 * half)]
+    outline = outline + [(2.0 * mid_x - x, y) for x, y in reversed(left)]
+    return (Extra("moustache", "moustache", "moustache", "fill", "front", "upper-lip", tuple(outline)),)
+
+
+def _chin_band(points: Mapping[str, Point], full: bool) -> list[Point]:
+    """Round the chin under the lower lip; ``full`` follows the jaw up to the ear lobes (a beard),
+    else a patch under the lip (a goatee). Clockwise on screen from the image's left."""
+    lip, chin = _p(points, "8.2"), _p(points, "2.1")
+    c_r, c_l = _p(points, "8.4"), _p(points, "8.3")
+    drop = float(chin[1] - lip[1])
+    down = np.array([0.0, 1.0])
+    if full:
+        lobe_r, lobe_l = _p(points, "10.8"), _p(points, "10.7")
+        jaw_r, jaw_l = _p(points, "2.14"), _p(points, "2.13")
+        outer = [lobe_r, (lobe_r + jaw_r) / 2.0, jaw_r + 0.08 * drop * down, (jaw_r + chin) / 2.0 + 0.12 * drop * down,
+                 chin + 0.14 * drop * down, (jaw_l + chin) / 2.0 + 0.12 * drop * down, jaw_l + 0.08 * drop * down,
+                 (lobe_l + jaw_l) / 2.0, lobe_l]
+        inner = [(lobe_l + c_l) / 2.0 + 0.1 * drop * down, c_l + (0.12 * drop, 0.15 * drop), lip + 0.15 * drop * down,
+                 c_r + (-0.12 * drop, 0.15 * drop), (lobe_r + c_r) / 2.0 + 0.1 * drop * down]
+        return [(float(x), float(y)) for x, y in outer + inner]
+    mid_x = float((c_r[0] + c_l[0]) / 2.0)
+    quarter = 0.55 * float(mid_x - c_r[0])
+    top, middle, bottom = float(lip[1] + 0.12 * drop), float(lip[1] + 0.55 * drop), float(chin[1])
+    return [(mid_x - quarter, top), (mid_x - 1.1 * quarter, middle), (mid_x - 0.6 * quarter, bottom + 0.05 * drop),
+            (mid_x, bottom + 0.12 * drop), (mid_x + 0.6 * quarter, bottom + 0.05 * drop),
+            (mid_x + 1.1 * quarter, middle), (mid_x + quarter, top), (mid_x, top + 0.08 * drop)]
+
+
+def beard(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    return (Extra("beard", "beard", "beard", "fill", "face", "jaw", tuple(_chin_band(points, True))),)
+
+
+def goatee(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    return (Extra("goatee", "goatee", "goatee", "fill", "face", "chin", tuple(_chin_band(points, False))),)
+
+
+def stubble(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    return (Extra("stubble", "stubble", "stubble", "fill", "face", "jaw", tuple(_chin_band(points, True))),)
+
+
+MAKERS = {"glasses": glasses, "beard": beard, "moustache": moustache, "goatee": goatee, "stubble": stubble}
