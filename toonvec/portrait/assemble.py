@@ -28,9 +28,11 @@ from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
 from .colours import build_style, sample_palette
+from .extras import carried, hair_extras
 from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
+from .silhouette import trace_hair
 
 #: Nearest a point may come to the canvas edge, as a share of the canvas.
 MARGIN = 0.02
@@ -106,14 +108,22 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points.update({name: canvas(p) for name, p in outline.hairline.items()})
     points.update({name: canvas(p) for name, p in outline.ears.items()})
     points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
+    shape = None if outline.uncertain else trace_hair(regions, bald=outline.bald)
+    extras = hair_extras(shape, canvas) if shape is not None else []
+    measured = dict(points)
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
     if exaggerate != 1.0:
         points = _caricature(points, float(exaggerate))
     points.update(inner_hair(points))
-    fit = _fit(points, base_model, base_mid)
-    points = {n: _clamped((float(base_mid[0] + (x - base_mid[0]) * fit), float(base_mid[1] + (y - base_mid[1]) * fit)),
-                          base_model) for n, (x, y) in points.items()}
+    extras = carried(extras, measured, points)
+    fit = _fit(points, base_model, base_mid, extras)
+
+    def shrunk(p: Point) -> Point:
+        return (float(base_mid[0] + (p[0] - base_mid[0]) * fit), float(base_mid[1] + (p[1] - base_mid[1]) * fit))
+
+    points = {n: _clamped(shrunk(p), base_model) for n, p in points.items()}
+    extras = [e | {"points": [list(_on_canvas(shrunk(p), base_model)) for p in e["points"]]} for e in extras]
     k = scale * fit
     palette = sample_palette(regions, outline.hairline, bald=outline.bald)
     brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
@@ -124,6 +134,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     data["parameters"] = _parameters(data["parameters"], points, brows, outline.ear_offset * scale,
                                      base_model, base_unit, fit)
     data["style"] = build_style(palette, data["style"], grey=sitting.grey, bald=outline.bald)
+    if extras:
+        data["extras"] = extras
     model = model_from_dict(data, source="")
     linear = k * regions.matrix[:, :2]
     shift = base_mid + k * (regions.matrix[:, 2] - work_mid)
@@ -216,13 +228,16 @@ def _nose_bones(points: Mapping[str, Point], base: Mapping[str, Point]) -> dict[
     return {n: tuple(float(v) for v in np.array([*base[n], 1.0]) @ coef) for n in ("9.6", "9.13", "9.14")}
 
 
-def _fit(points: Mapping[str, Point], base: FaceModel, centre: np.ndarray) -> float:
-    """The shrink (about the eyes' midpoint) that keeps the head on the canvas, at most to MIN_FIT."""
-    xs = np.array([p[0] for p in points.values()])
+def _fit(points: Mapping[str, Point], base: FaceModel, centre: np.ndarray, extras: list[dict[str, Any]]) -> float:
+    """The shrink (about the eyes' midpoint) that keeps the head on the canvas, at most to MIN_FIT;
+    the extras' points above the chin count (hair below it may be cut at the canvas's edge)."""
+    chin = points["2.1"][1]
+    above = [(x, y) for e in extras for x, y in e["points"] if y <= chin]
+    xs = np.array([p[0] for p in points.values()] + [x for x, _ in above])
     lo_x, hi_x = MARGIN * base.width, (1 - MARGIN) * base.width
     lo_y, hi_y = MARGIN * base.height, (1 - MARGIN) * base.height
     head = [n for n in points if not n.startswith("hair.") or n in (f"hair.{i}" for i in range(3, 15))]
-    hy = np.array([points[n][1] for n in head])
+    hy = np.array([points[n][1] for n in head] + [y for _, y in above])
     limits = [1.0]
     for values, lo, hi, c in ((xs, lo_x, hi_x, centre[0]), (hy, lo_y, hi_y, centre[1])):
         if values.min() < lo:
@@ -230,6 +245,11 @@ def _fit(points: Mapping[str, Point], base: FaceModel, centre: np.ndarray) -> fl
         if values.max() > hi:
             limits.append((hi - c) / (values.max() - c))
     return max(min(limits), MIN_FIT)
+
+
+def _on_canvas(p: Point, base: FaceModel) -> tuple[float, float]:
+    """An extra's point, rounded, within the canvas (long hair past its edge is cut there)."""
+    return (round(min(max(p[0], 0.0), float(base.width)), 2), round(min(max(p[1], 0.0), float(base.height)), 2))
 
 
 def _clamped(p: Point, base: FaceModel) -> Point:

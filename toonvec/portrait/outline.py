@@ -63,6 +63,8 @@ class Outline:
     ear_offset: float
     bald: bool
     notes: tuple[str, ...]
+    #: The head could not be told from the background: the hair is the base model's, fitted.
+    uncertain: bool = False
 
 
 def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) -> Outline:
@@ -90,7 +92,7 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     ears, offset, hidden = _ears(regions, mid, base, base_unit)
     if hidden:
         notes.append("ears hidden (drawn as the base model's)")
-    return Outline(hairline, hair, ears, offset, bald, tuple(notes))
+    return Outline(hairline, hair, ears, offset, bald, tuple(notes), not certain)
 
 
 def _inside(mask: np.ndarray, p: np.ndarray) -> bool:

@@ -1,0 +1,169 @@
+"""Extras: shapes beyond the 72 points, bound to the points they follow, in every frame and format.
+
+A built-in wears glasses, a beard, a moustache, a goatee or stubble through a style key; a model
+file lists its own extras (a photo model's traced hair). Each is checked where it must sit: on the
+eyes, riding the upper lip, stretching with the chin, turning with the head, with the same path
+operations in every frame; and through the Lottie and animated SVG writers into real players.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from players import MIN_IOU, agreement, only_part, rlottie_frame, schema_errors
+
+from toonvec.contracts import Animation, Pose
+from toonvec.draw import draw_face
+from toonvec.draw.face import neutral_pose
+from toonvec.errors import ModelError
+from toonvec.formats.lottie import lottie_bytes
+from toonvec.formats.plan import plan_keyframes
+from toonvec.formats.raster import render_rgba
+from toonvec.formats.tracks import read_tracks
+from toonvec.model import load_model, model_from_dict, model_to_dict
+
+WORN = {"glasses": (None, "#202020"), "beard": ("#3a2a1e", "#1e140c"), "moustache": ("#3a2a1e", "#1e140c")}
+
+
+def _wearing(base: str = "male", parts=WORN):
+    data = model_to_dict(load_model(base))
+    for key, (fill, stroke) in parts.items():
+        data["style"][key] = {"fill": fill, "stroke": stroke, "width": 3.0}
+    return model_from_dict(data, source="test")
+
+
+def _shape(drawing, name):
+    return next(s for s in drawing.shapes if s.name == name)
+
+
+def _vertices(shape) -> np.ndarray:
+    return np.array([op.points[-1] for op in shape.path if op.points])
+
+
+def _moved(model, **moves) -> Pose:
+    pts = dict(model.points)
+    for name, (dx, dy) in moves.items():
+        pts[name.replace("_", ".")] = (pts[name.replace("_", ".")][0] + dx, pts[name.replace("_", ".")][1] + dy)
+    return Pose(pts)
+
+
+def test_a_style_key_dresses_a_builtin_and_nothing_else_changes():
+    plain, worn = load_model("male"), _wearing()
+    assert plain.extras == ()
+    parts = draw_face(worn).parts
+    for part in ("glasses", "beard", "moustache"):
+        assert part in parts
+    # paint order: the beard over the face and under the mouth; glasses and moustache on top
+    assert parts.index("face") < parts.index("beard") < parts.index("mouth") < parts.index("glasses")
+    plain_shapes = draw_face(plain).shapes
+    assert tuple(s for s in draw_face(worn).shapes if s.part not in WORN) == plain_shapes
+
+
+def test_glasses_sit_on_the_eyes_and_keep_still_when_the_mouth_opens():
+    model = _wearing()
+    lens = _vertices(_shape(draw_face(model), "glasses-right-lens"))
+    (x8, y8), (x12, y12) = model.points["3.8"], model.points["3.12"]
+    assert lens[:, 0].min() < x8 and lens[:, 0].max() > x12  # round the whole eye
+    assert lens[:, 1].min() < y8 < lens[:, 1].max()
+    opened = draw_face(model, _moved(model, **{"2_3": (0, 30), "8_2": (0, 30), "2_1": (0, 20)}))
+    assert np.allclose(_vertices(_shape(opened, "glasses-right-lens")), lens)
+
+
+def test_the_moustache_rides_the_upper_lip_and_the_beard_stretches_with_the_chin():
+    model = _wearing()
+    neutral = draw_face(model)
+    lifted = draw_face(model, _moved(model, **{"8_1": (0, -8), "8_3": (0, -8), "8_4": (0, -8)}))
+    shift = _vertices(_shape(lifted, "moustache")) - _vertices(_shape(neutral, "moustache"))
+    assert np.median(shift[:, 1]) < -4.0  # follows the lip up
+    beard = _vertices(_shape(neutral, "beard"))
+    dropped = _vertices(_shape(draw_face(model, _moved(model, **{"2_1": (0, 24), "8_2": (0, 24)})), "beard"))
+    low = beard[:, 1] > np.percentile(beard[:, 1], 80)  # the chin's part of the beard
+    assert np.mean(dropped[low, 1] - beard[low, 1]) > 12.0
+    top = beard[:, 1] < np.percentile(beard[:, 1], 20)  # beside the ears: barely moves
+    assert np.abs(dropped[top, 1] - beard[top, 1]).max() < 6.0
+
+
+def test_extras_turn_with_the_head_with_the_same_operations_in_every_frame():
+    model = _wearing()
+    limit = model.parameters.max_turn
+    drawings = [draw_face(model, neutral_pose(model, turn=t)) for t in (-limit, -0.4 * limit, 0.0, limit)]
+    assert len({d.signature() for d in drawings}) == 1
+    a, b = (_vertices(_shape(d, "glasses-left-lens")) for d in (drawings[2], drawings[3]))
+    assert np.mean(b[:, 0] - a[:, 0]) < -0.3 * model.inter_ocular * 0.5  # moved with the turn
+
+
+def _extra(**over):
+    e = {"part": "glasses", "name": "glasses-x", "style": "glasses", "kind": "fill", "layer": "front",
+         "follow": "eyes", "points": [[200, 230], [230, 220], [230, 250]]}
+    return e | over
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"style": "nope"}, "style has no 'nope'"),
+    ({"part": "face", "name": "face-x"}, "cannot be an extra"),
+    ({"part": "hair", "name": "hair-x"}, "cannot be an extra"),
+    ({"name": "beard-x"}, "named after its part"),
+    ({"points": [[1e6, 0], [1, 1], [2, 2]]}, "far outside"),
+    ({"points": [[1, 1], [2, 2]]}, "at least 3 points"),
+    ({"follow": "elbow"}, "follow"),
+])
+def test_bad_extras_are_refused_naming_the_field(change, message):
+    data = model_to_dict(load_model("male"))
+    data["style"]["glasses"] = {"fill": None, "stroke": "#000000", "width": 2.0}
+    data["extras"] = [_extra(**change)]
+    with pytest.raises(ModelError, match=message):
+        model_from_dict(data, source="bad.json")
+
+
+def test_the_shapes_of_one_part_go_together():
+    data = model_to_dict(load_model("male"))
+    data["style"]["glasses"] = {"fill": None, "stroke": "#000000", "width": 2.0}
+    data["style"]["moustache"] = {"fill": "#000000", "stroke": "#000000", "width": 2.0}
+    data["extras"] = [_extra(), _extra(part="moustache", name="moustache", style="moustache", follow="upper-lip"),
+                      _extra(name="glasses-y")]
+    with pytest.raises(ModelError, match="listed together"):
+        model_from_dict(data, source="bad.json")
+    data["extras"] = [data["extras"][0], data["extras"][2], data["extras"][1]]
+    model = model_from_dict(data, source="ok.json")
+    assert [e.name for e in model.extras] == ["glasses-x", "glasses-y", "moustache"]
+
+
+def test_a_model_file_round_trips_its_extras():
+    model = _wearing()
+    again = model_from_dict(json.loads(json.dumps(model_to_dict(model))), source="again")
+    assert again.extras == model.extras
+    assert draw_face(again).shapes == draw_face(model).shapes
+
+
+def _animation(model, frames: int = 30) -> Animation:
+    limit = model.parameters.max_turn
+
+    def pose(k: int) -> Pose:
+        phase = k / (frames - 1)
+        base = _moved(model, **{"2_1": (0, 18 * np.sin(np.pi * phase)), "8_2": (0, 18 * np.sin(np.pi * phase))})
+        return Pose(base.points, turn=limit * np.sin(2 * np.pi * phase), roll=6.0 * np.sin(2 * np.pi * phase))
+
+    def make():
+        for k in range(frames):
+            yield draw_face(model, pose(k), size=512)
+
+    first = draw_face(model, pose(0), size=512)
+    return Animation(first.width, first.height, 30.0, frames, make, title="worn")
+
+
+def test_extras_play_in_rlottie_as_drawn():
+    model = _wearing()
+    animation = _animation(model)
+    tracks = read_tracks(animation)
+    doc = json.loads(lottie_bytes(plan_keyframes(tracks, 0.5, motion=True, easing=True)))
+    tight = json.loads(lottie_bytes(plan_keyframes(tracks, 0.02, motion=True, easing=True)))
+    assert schema_errors(doc) == []
+    frames = list(animation.frames())
+    for k in (0, 9, 17, 29):
+        reference = render_rgba(frames[k])
+        assert agreement(rlottie_frame(doc, k, 512, 512), reference) >= MIN_IOU, k
+        for part in WORN:  # each worn part on its own (thin rims: as exported at 0.02 px)
+            shown = rlottie_frame(only_part(tight, part), k, 512, 512)
+            assert agreement(shown, render_rgba(frames[k].only(part))) >= MIN_IOU, (k, part)

@@ -1,0 +1,139 @@
+"""The hair's own outline, traced from the person's silhouette: volume, spikes, curls, a bun,
+long hair on the shoulders, a bald crown.
+
+The 23 hair points of the model are a template's: an outline over the skull that every head
+shares. Here the hair is what the photo shows, in the work frame:
+
+* the **head** is the person above the ear lobes (hair, skin, a hat), with the hair region
+  wherever it reaches below them (long hair beside the neck and on the shoulders), joined to
+  the face (which is painted over the hair, so the outline's lower edge hides under it);
+* its boundary is traced, smoothed a little (a pixel's noise is not a curl) and resampled by
+  arc length, a point every :data:`SPACING` eye distances: as many points as the shape needs;
+* on a **bald** head the crown is skin: the head's outline is the scalp, painted in the skin's
+  colour, and only the hair the photo shows at the sides is hair.
+
+Everything returned is in work pixels; ``portrait.extras`` takes it to the model's canvas.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from ..contracts import Point
+from .segment import WORK_EYES, Regions
+
+#: Distance between outline points, in eye distances.
+SPACING = 0.09
+#: Fewest and most points an outline gets.
+FEWEST, MOST = 24, 160
+#: Gaussian smoothing along the traced boundary, in eye distances.
+SMOOTH = 0.035
+#: Smallest patch of side hair (on a bald head) that is drawn, in squared eye distances.
+SIDE_HAIR = 0.06
+#: Half the neck's width under the chin (eye distances), where hair never is.
+NECK = 0.45
+#: How far the face is shrunk before it is joined to the head (eye distances), so the hair's
+#: lower edge stays under the painted face.
+UNDER_FACE = 0.1
+
+
+@dataclass(frozen=True, slots=True)
+class HairShape:
+    """The traced head: its outline and, on a bald head, the side hair's outlines (work pixels)."""
+
+    outline: tuple[Point, ...]
+    sides: tuple[tuple[Point, ...], ...]
+    bald: bool
+
+
+def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
+    """The head's outline (and side hair when ``bald``), or None when nothing usable was found."""
+    pts, u = regions.points, WORK_EYES
+    height, width = regions.person.shape
+    lobes = max(pts["9.15"][1], min(pts["2.14"][1], pts["2.13"][1]) - 0.1 * u)
+    head = regions.person.copy()
+    head[round(lobes):, :] = 0
+    hair = regions.hair.copy()
+    hair[: round(pts["3.8"][1]), :] = 0  # above the eyes the person is the head already
+    # under the chin is the neck, which shows between long hair's two sides
+    chin_x, chin_y = pts["2.1"]
+    hair[round(chin_y):, max(0, round(chin_x - NECK * u)):max(0, round(chin_x + NECK * u))] = 0
+    inner = cv2.erode(regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(UNDER_FACE * u)))
+    joined = (head | hair | inner) & regions.valid | inner
+    joined = _clean(joined, round(0.06 * u))
+    outline = _outline(joined, _seed(pts))
+    if outline is None:
+        return None
+    sides: list[tuple[Point, ...]] = []
+    if bald:
+        side_hair = _clean(regions.hair & (1 - cv2.dilate(inner, np.ones((3, 3), np.uint8))), round(0.04 * u))
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(side_hair, connectivity=8)
+        for k in np.argsort(-stats[1:, cv2.CC_STAT_AREA])[:2] + 1:
+            if stats[k, cv2.CC_STAT_AREA] < SIDE_HAIR * u * u:
+                continue
+            # joined to the face, so the patch's inner edge hides under it like the outline's
+            patch = _clean(((labels == k).astype(np.uint8) | inner), round(0.03 * u))
+            traced = _outline(patch, _seed(pts))
+            if traced is not None:
+                sides.append(traced)
+        sides.sort(key=lambda o: float(np.mean([x for x, _ in o])))
+    return HairShape(outline, tuple(sides), bald)
+
+
+def _seed(pts: dict[str, Point]) -> tuple[int, int]:
+    """A pixel surely inside the head: the nose's bridge."""
+    return round(pts["9.3"][0]), round(pts["9.3"][1])
+
+
+def _clean(mask: np.ndarray, radius: int) -> np.ndarray:
+    """Closed and opened by a disc, then the threshold of a blur: round curls stay, pixel noise goes."""
+    size = 2 * max(1, radius) + 1
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+    out = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, disc)
+    out = cv2.morphologyEx(out, cv2.MORPH_OPEN, disc)
+    blurred = cv2.GaussianBlur(out.astype(np.float32), (0, 0), max(1.0, radius / 2.0))
+    return (blurred > 0.5).astype(np.uint8)
+
+
+def _outline(mask: np.ndarray, seed: tuple[int, int]) -> tuple[Point, ...] | None:
+    """The outer boundary of the component at ``seed`` (holes filled), resampled by arc length,
+    clockwise on screen from its lowest point on the image's left."""
+    count, labels = cv2.connectedComponents(mask, connectivity=8)
+    x, y = seed
+    if not (0 <= y < mask.shape[0] and 0 <= x < mask.shape[1]) or labels[y, x] == 0:
+        return None
+    part = (labels == labels[y, x]).astype(np.uint8)
+    contours, _ = cv2.findContours(part, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    c = max(contours, key=cv2.contourArea).reshape(-1, 2).astype(float)
+    if len(c) < 8:
+        return None
+    c = _smoothed(c, SMOOTH * WORK_EYES)
+    step = np.hypot(*np.diff(np.vstack([c, c[:1]]), axis=0).T)
+    perimeter = float(step.sum())
+    n = int(min(max(round(perimeter / (SPACING * WORK_EYES)), FEWEST), MOST))
+    along = np.concatenate([[0.0], np.cumsum(step)])
+    closed = np.vstack([c, c[:1]])
+    at = np.linspace(0.0, perimeter, n, endpoint=False)
+    xs, ys = np.interp(at, along, closed[:, 0]), np.interp(at, along, closed[:, 1])
+    ring = np.stack([xs, ys], axis=1)
+    # a clockwise ring on screen (y down) has a positive shoelace sum
+    area = 0.5 * float(np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1]))
+    if area < 0:
+        ring = ring[::-1]
+    start = int(np.argmax(ring[:, 1] - 0.5 * ring[:, 0]))  # low on the image's left
+    ring = np.roll(ring, -start, axis=0)
+    return tuple((float(px), float(py)) for px, py in ring)
+
+
+def _smoothed(c: np.ndarray, sigma: float) -> np.ndarray:
+    """A closed pixel chain convolved with a Gaussian along its length (``sigma`` in pixels)."""
+    radius = max(1, round(3 * sigma))
+    k = np.exp(-0.5 * (np.arange(-radius, radius + 1) / max(sigma, 1e-6)) ** 2)
+    k /= k.sum()
+    padded = np.vstack([c[-radius:], c, c[:radius]])
+    return np.stack([np.convolve(padded[:, i], k, mode="valid") for i in range(2)], axis=1)
