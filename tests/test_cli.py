@@ -159,3 +159,61 @@ def test_whatever_a_signal_turns_into_where_it_lands_is_an_interruption() -> Non
     done = _command(script)
     assert done.returncode == 143, done.stderr
     assert done.stderr.strip() == "toonvec: interrupted; no partial output was left"
+
+
+@pytest.fixture(scope="module")
+def face_photo(obama_clip: Path, tmp_path_factory) -> Path:
+    """A frame of the shared clip with the face in it, as a small PNG: a photo, a still clip."""
+    import corpus
+    import cv2
+
+    path = tmp_path_factory.mktemp("flags") / "face.png"
+    cv2.imwrite(str(path), corpus.face_frames(obama_clip, 1)[0])
+    return path
+
+
+#: Each subcommand: a run that succeeds (OUT is its output) and one that fails.
+FLAG_RUNS = {
+    "draw": (["draw", "--model", "male", "-o", "OUT.svg"], ["draw", "--model", "martian", "-o", "x.svg"]),
+    "track": (["track", "PHOTO", "-o", "OUT.json"], ["track", "absent.png", "-o", "x.json"]),
+    "export": (["export", "PHOTO", "-o", "OUT.json"], ["export", "absent.png", "-o", "x.json"]),
+    "model": (["model", "PHOTO", "-o", "OUT.json"], ["model", "absent.png", "-o", "x.json"]),
+    "models": (["models"], ["models", "extra"]),
+}
+
+
+@pytest.mark.parametrize("command", sorted(FLAG_RUNS))
+def test_every_subcommand_takes_quiet_verbose_and_force(command: str, face_photo: Path, tmp_path: Path) -> None:
+    """One grammar: -q/--quiet, -v/--verbose and -f/--force on every subcommand (after it, before it,
+    grouped), each doing what it says: quiet prints nothing on success, force replaces an output,
+    verbose adds the traceback to a failure's line."""
+    succeed, fail = FLAG_RUNS[command]
+    out = next((tmp_path / ("out" + word[3:]) for word in succeed if word.startswith("OUT")), None)
+    args = [str(out) if word.startswith("OUT") else str(face_photo) if word == "PHOTO" else word for word in succeed]
+
+    def toonvec(*words: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "toonvec", *words], capture_output=True, text=True,
+                              timeout=300, cwd=tmp_path, check=False)
+
+    loud = toonvec(*args)
+    assert loud.returncode == 0, loud.stderr
+    if out is not None:
+        assert out.stat().st_size > 0 and loud.stderr.strip()  # a summary line without -q
+        out.write_bytes(b"mine")
+        refused = toonvec(*args)  # no --force: the output is kept
+        assert refused.returncode == UsageError.exit_code and "--force" in refused.stderr
+        assert out.read_bytes() == b"mine"
+    for placed in (args + ["-q", "-f"], ["--quiet", "--force"] + args, args + ["-qf"]):
+        if out is not None:
+            out.write_bytes(b"mine")
+        quiet = toonvec(*placed)
+        assert quiet.returncode == 0 and quiet.stderr == "", (placed, quiet.stderr)
+        assert quiet.stdout == loud.stdout  # what a command prints on stdout (the models list) stays
+        if out is not None:
+            assert out.read_bytes() != b"mine" and out.stat().st_size > 0, placed
+    plain = toonvec(*fail)
+    assert plain.returncode != 0 and len(plain.stderr.strip().splitlines()) == 1 and "Traceback" not in plain.stderr
+    for placed in (fail + ["-v"], ["--verbose"] + fail, fail + ["-qv"]):
+        verbose = toonvec(*placed)
+        assert verbose.returncode == plain.returncode and "Traceback" in verbose.stderr, placed
+        assert verbose.stderr.strip().splitlines()[-1] == plain.stderr.strip(), placed

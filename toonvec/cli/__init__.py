@@ -55,6 +55,45 @@ def flag(option: str) -> str:
     return "--" + option.replace("_", "-")
 
 
+#: The flags every subcommand takes, and what each means: one grammar for the whole command line.
+SHARED_FLAGS = (
+    ("-q", "--quiet", "print nothing on stderr but an error (no progress bar, warnings or summary)"),
+    ("-v", "--verbose", "show a traceback with an error"),
+    ("-f", "--force", "replace outputs that exist (never an input)"),
+)
+
+
+def shared_flags() -> argparse.ArgumentParser:
+    """The parent parser of :data:`SHARED_FLAGS`, given to the command and to every subcommand, so
+    ``toonvec -q draw`` and ``toonvec draw -q`` mean the same. Their default is left out
+    (SUPPRESS): a subcommand's default would otherwise overwrite a flag given before it."""
+    common = _Parser(add_help=False)
+    for short, long, text in SHARED_FLAGS:
+        common.add_argument(short, long, action="store_true", default=argparse.SUPPRESS, help=text)
+    return common
+
+
+def _shared_defaults(args: argparse.Namespace) -> argparse.Namespace:
+    for _, long, _ in SHARED_FLAGS:
+        name = long[2:]
+        if not hasattr(args, name):
+            setattr(args, name, False)
+    return args
+
+
+def _verbose_in(argv: Sequence[str]) -> bool:
+    """Whether ``argv`` asks for tracebacks, read before (or without) parsing it: ``-v``,
+    ``--verbose`` or ``-v`` among grouped short flags (``-qv``), up to a ``--``."""
+    letters = {short[1] for short, _, _ in SHARED_FLAGS}
+    for word in argv:
+        if word == "--":
+            return False
+        if word == "--verbose" or (word.startswith("-") and not word.startswith("--") and len(word) > 1
+                                   and "v" in word[1:] and set(word[1:]) <= letters):
+            return True
+    return False
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The whole command line; with ``command``, only that subcommand's arguments are built (the
     others are listed): export's format list imports every format, which ``track`` never needs."""
@@ -63,9 +102,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     from .model import add_model_arguments, run_model
     from .track import add_track_arguments, run_track
 
-    common = _Parser(add_help=False)
-    common.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
-                        help="show a traceback on errors")
+    common = shared_flags()
     parser = _Parser(
         prog="toonvec",
         description="Turn a video of a talking face into a vector cartoon animation.",
@@ -193,10 +230,11 @@ class _Signals:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``toonvec`` command; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    verbose = "-v" in argv or "--verbose" in argv
+    verbose = _verbose_in(argv)
     with _Signals() as signals:
         try:
-            args = build_parser(_command_in(argv)).parse_args(argv)
+            args = _shared_defaults(build_parser(_command_in(argv)).parse_args(argv))
+            verbose = args.verbose
             if not getattr(args, "run", None):
                 build_parser().print_help(sys.stderr)
                 return UsageError.exit_code

@@ -11,7 +11,6 @@ def add_draw_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", type=int, default=None, help="canvas width in pixels (default: the model's)")
     parser.add_argument("--background", default=None, help="PNG background colour #rrggbb (default: transparent)")
     parser.add_argument("-o", "--output", required=True, help="OUT.svg or OUT.png")
-    parser.add_argument("-f", "--force", action="store_true", help="overwrite OUT if it exists")
 
 
 def run_models(args: argparse.Namespace) -> int:
@@ -23,8 +22,18 @@ def run_models(args: argparse.Namespace) -> int:
 
 
 def run_draw(args: argparse.Namespace) -> int:
+    """Draw the model; what an SVG drawing's rig could not use is warned about, as an export does."""
     from ..api import draw_model
+    from ..model import load_model
+    from . import say
 
-    draw_model(args.output, model=args.model, turn=args.turn, size=args.size, background=args.background,
-               force=args.force)
+    model = load_model(args.model)
+    path = draw_model(args.output, model=model, turn=args.turn, size=args.size, background=args.background,
+                      force=args.force)
+    if not args.quiet:
+        for message in getattr(model, "warnings", ()):
+            say("warning: ", message)
+        width = model.width if args.size is None else args.size
+        height = round(model.height * width / model.width)
+        say("", f"wrote {path} ({path.suffix[1:].lower()}, {width}x{height} px)")
     return 0

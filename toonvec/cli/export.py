@@ -48,8 +48,6 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         help="lottie-html: where the page loads lottie-web's player from (toonvec never fetches it)")
     parser.add_argument("--partial", action="store_true",
                         help="use the frames decoded before a broken clip's break (with a warning) instead of failing")
-    parser.add_argument("-f", "--force", action="store_true", help="overwrite the output if it exists")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar, warnings or summary on stderr")
 
 
 def run_export(args: argparse.Namespace) -> int:

@@ -20,8 +20,6 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
                         help="refuse a photo that draws warnings (not neutral, turned, glasses, hair uncertain)")
     parser.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
                         help="a caricature: each point's offset from the average face times K (default 1)")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-    parser.add_argument("-f", "--force", action="store_true", help="overwrite the outputs if they exist")
 
 
 def run_model(args: argparse.Namespace) -> int:

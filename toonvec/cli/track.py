@@ -31,7 +31,6 @@ def add_track_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("clip", metavar="CLIP", help="a video (mp4, mov, avi, mkv, webm ...), an image sequence "
                         "pattern such as frames/%%04d.png, or a still image")
     parser.add_argument("-o", "--output", default=None, help="track file to write (default: CLIP.track.json)")
-    parser.add_argument("-f", "--force", action="store_true", help="overwrite the output if it exists")
     parser.add_argument("--face", type=int, default=0, metavar="N",
                         help="which face to follow: 0 = the largest at the first detection (default), 1 = the next ...")
     parser.add_argument("--start", type=float, default=None, metavar="SECONDS", help="track from this time on")
@@ -42,7 +41,6 @@ def add_track_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--smoothing", action="append", type=_smoothing_pair, default=[], metavar="KEY=VALUE",
                         help="One Euro setting, e.g. eyes.min_cutoff=1.0 or mouth.beta=20 (groups: points, eyes, "
                         "mouth, head, pose; parameters: min_cutoff, beta, d_cutoff); repeatable")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no summary on stderr")
 
 
 def default_output(clip: str) -> Path:
