@@ -167,3 +167,26 @@ def test_extras_play_in_rlottie_as_drawn():
         for part in WORN:  # each worn part on its own (thin rims: as exported at 0.02 px)
             shown = rlottie_frame(only_part(tight, part), k, 512, 512)
             assert agreement(shown, render_rgba(frames[k].only(part))) >= MIN_IOU, (k, part)
+
+
+def test_worn_parts_are_labelled_layers_an_svg_rig_drives(tmp_path):
+    """``toonvec draw`` writes each extra's part as a layer; loaded back as a rig, the layers are
+    recognised and follow the same points (the glasses turn with the eyes, not left behind)."""
+    import subprocess
+    import sys
+
+    model_file, svg = tmp_path / "worn.json", tmp_path / "worn.svg"
+    model_file.write_text(json.dumps(model_to_dict(_wearing())))
+    done = subprocess.run([sys.executable, "-m", "toonvec", "draw", "--model", str(model_file), "-o", str(svg)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    rig = load_model(svg)
+    assert rig.warnings == ()
+    neutral, turned = draw_face(rig), draw_face(rig, neutral_pose(rig, turn=rig.parameters.max_turn))
+    for part in WORN:
+        assert part in neutral.parts
+    lens = [np.array([op.points[-1] for s in d.shapes if s.part == "glasses" for op in s.path if op.points])
+            for d in (neutral, turned)]
+    eyes = [np.mean([d for s in dd.shapes if s.part == "left-eye" for op in s.path if op.points
+                     for d in [op.points[-1]]], axis=0) for dd in (neutral, turned)]
+    assert abs((lens[1].mean(0) - lens[0].mean(0))[0] - (eyes[1] - eyes[0])[0]) < 0.1 * rig.inter_ocular

@@ -37,9 +37,9 @@ import numpy as np
 from ..contracts import Drawing, Gradient, Op, PathOp, Point, Pose, Recording, Shape
 from ..draw.turn import turned_points
 from ..geometry import Affine
-from ..model.facemodel import CONTOUR_POINTS, HAIR_POINTS, NOSE_POINTS, FaceModel
-from .controls import BROWS, EYES, contours
 from ..deform import mls_weights
+from ..model.facemodel import CONTOUR_POINTS, FOLLOW, HAIR_POINTS, NOSE_POINTS, FaceModel
+from .controls import BROWS, EYES, contours
 from .parts import Member
 
 UPPER = ("8.4", "8.9", "8.1", "8.10", "8.3", "2.2")
@@ -53,8 +53,12 @@ TEETH_FROM = 0.08
 TEETH_MAX = 0.14
 #: An eye whose lid gap is below this share of its neutral gap is shut (its blink layer shows).
 SHUT = 0.25
+#: The parts a photo model's extras become (``toonvec draw`` writes them as layers), and the
+#: points each follows, as the built-in drawer binds them.
+WORN = {"glasses": FOLLOW["eyes"], "beard": FOLLOW["jaw"], "moustache": FOLLOW["upper-lip"], "goatee": FOLLOW["chin"],
+        "stubble": FOLLOW["jaw"], "hat": FOLLOW["head"], "marks": FOLLOW["cheeks"]}
 FIXED = {"hair": HAIR_POINTS, "face": CONTOUR_POINTS, "nose": NOSE_POINTS,
-         "left-ear": ("10.1", "10.7"), "right-ear": ("10.2", "10.8"), **BROWS}
+         "left-ear": ("10.1", "10.7"), "right-ear": ("10.2", "10.8"), **BROWS, **WORN}
 
 
 @dataclass(frozen=True, slots=True)
