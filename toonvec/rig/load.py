@@ -25,7 +25,7 @@ from .model import RigModel
 from .paint import IDENTITY, flat_colour
 from .paint import Gradient as ArtGradient
 from .parse import read_art
-from .parts import EXPECTED, PARTS, Member, classify, looked_for, normalise, present
+from .parts import EXPECTED, PARTS, Member, classify, looked_for, named_parts, normalise, present
 
 #: The output group of shapes that belong to no part (they stay put).
 STATIC_PART = "art"
@@ -34,15 +34,26 @@ CANVAS_MARGIN = 0.25
 #: How far outside the canvas any art (a vertex, a gradient's point) may lie, in canvases: art
 #: may bleed past the edge, but coordinates like 1e300 overflow the writers' arithmetic.
 ART_MARGIN = 100.0
+#: The canvas a rig may have, a side in pixels: a face model file's bounds.
+MIN_CANVAS, MAX_CANVAS = 16, 4096
 
 
 def load_rig(path: str | os.PathLike[str], *, reference: FaceModel) -> RigModel:
     """The rig of the SVG at ``path``; ``reference`` supplies the points of parts not drawn."""
     source = os.fspath(path)
     art = read_art(source)
+    if not all(MIN_CANVAS <= side <= MAX_CANVAS for side in (art.width, art.height)):
+        raise ModelError(f"the canvas is {art.width:.6g}x{art.height:.6g} px (as a browser shows it); a face "
+                         f"model's is {MIN_CANVAS} to {MAX_CANVAS} px a side (set the SVG's width and height)",
+                         path=source)
     members = [m for m in (classify(s) for s in art.shapes) if not m.shape.hidden or _swapped(m)]
     found = present(members)
     if not found:
+        named = named_parts(art.names)
+        if named:
+            more = f" and {len(named) - 5} more" if len(named) > 5 else ""
+            raise ModelError(f"the face parts it names ({', '.join(named[:5])}{more}) hold nothing drawn "
+                             "(empty, hidden, of no size, or under a scale of 0)", path=source)
         raise ModelError(f"no face part is named in the SVG; toonvec looks for {looked_for()}", path=source)
     warnings = list(art.warnings)
     missing = [p for p in EXPECTED if p not in found]
@@ -86,6 +97,9 @@ def _shape(member: Member, source: str, canvas: tuple[float, float]) -> Shape:
     """The contracts' shape of one art element: its paint, in the part it animates with."""
     s, paint = member.shape, member.shape.paint
     width = paint.width * s.ctm.mean_scale
+    if not width <= max(canvas):  # a stroke wider than the canvas (1e308): the writers' numbers overflow
+        raise ModelError(f"{s.key}: its stroke width ({width:.6g} px) is wider than the "
+                         f"{canvas[0]:g}x{canvas[1]:g} canvas", path=source)
     stroke = paint.stroke if paint.stroke and width > 0 else None
     fill = paint.fill
     opacity = paint.opacity * (paint.fill_opacity if fill else paint.stroke_opacity)

@@ -39,6 +39,10 @@ ENTITIES = ("the SVG declares entities, which toonvec does not read (from Illust
             "use File > Export > Export As... SVG)")
 MAX_SVG_BYTES = 5_000_000
 MAX_ELEMENTS = 20_000
+#: Numbers in all path data and point lists: every vertex is weighed at load and moved each frame
+#: (the test characters have under 2 000; a path of a million numbers took 30 s to load).
+MAX_NUMBERS = 200_000
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 #: Affinity Designer keeps layer names in ``serif:id``.
@@ -75,6 +79,8 @@ class Art:
     height: float
     shapes: tuple[ArtShape, ...]
     warnings: tuple[str, ...]
+    #: The names of every element walked, drawn or not (an empty layer's too).
+    names: tuple[str, ...] = ()
 
 
 def read_art(path: str | os.PathLike[str]) -> Art:
@@ -101,6 +107,8 @@ def parse_art(data: bytes, *, source: str) -> Art:
     try:
         root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as exc:
+        if "Excessive depth" in str(exc):  # libxml2's bound, which toonvec keeps (no huge_tree)
+            raise ModelError("its elements are nested more than 256 deep", path=source) from None
         raise ModelError(f"not well-formed XML: {' '.join(str(exc).split())}", path=source) from None
     dtd = root.getroottree().docinfo.internalDTD  # the byte check misses UTF-16 and other encodings
     if dtd is not None and next(iter(dtd.iterentities()), None) is not None:
@@ -110,6 +118,11 @@ def parse_art(data: bytes, *, source: str) -> Art:
     count = sum(1 for _ in root.iter())
     if count > MAX_ELEMENTS:
         raise ModelError(f"the SVG has {count} elements, more than the {MAX_ELEMENTS} toonvec reads", path=source)
+    numbers_given = sum(sum(1 for _ in _NUMBER.finditer(e.get(k) or "")) for e in root.iter()
+                        if isinstance(e.tag, str) for k in ("d", "points"))
+    if numbers_given > MAX_NUMBERS:
+        raise ModelError(f"the SVG's paths hold {numbers_given} numbers, more than the {MAX_NUMBERS} toonvec "
+                         "reads (simplify the paths)", path=source)
     width, height, canvas = _canvas(root, source)
     rules, css_warnings = read_rules(root)
     walker = _Walker(source, _gradients(root), rules)
@@ -118,7 +131,7 @@ def parse_art(data: bytes, *, source: str) -> Art:
         walker.walk(root, canvas, Paint(), ())
     except PathSyntaxError as exc:
         raise ModelError(f"{walker.where}: {exc}", path=source) from None
-    return Art(width, height, tuple(walker.shapes), tuple(walker.warnings))
+    return Art(width, height, tuple(walker.shapes), tuple(walker.warnings), tuple(walker.names))
 
 
 def _local(tag: object) -> str:
@@ -203,6 +216,7 @@ class _Walker:
         self.shapes: list[ArtShape] = []
         self.warnings: list[str] = []
         self.where = "<svg>"
+        self.names: list[str] = []
         self._keys: set[str] = set()
 
     def walk(self, element, transform: Affine, paint: Paint, names: tuple[tuple[str, ...], ...],
@@ -215,6 +229,7 @@ class _Walker:
                 continue
             label = _describe(child)
             self.where = label
+            self.names.extend(_names(child))
             if tag not in DRAWN and tag not in ("g", "svg", "a", "switch"):
                 self.warnings.append(f"{label} is not drawn (toonvec draws paths and basic shapes)")
                 continue
@@ -229,6 +244,11 @@ class _Walker:
             if tag == "svg":
                 own = _nested_viewport(child).then(own)
             here = own.then(transform)
+            if not here.a * here.d - here.b * here.c:  # SVG renders nothing under a singular transform
+                self.warnings.append(f"{label} is not drawn: its transform is singular (a scale of 0)")
+                self.names.extend(n for inner in child.iterdescendants() if isinstance(inner.tag, str)
+                                  for n in _names(inner))
+                continue
             here_paint = inherited_paint(paint, style, self.gradients, here)
             here_names = (_names(child), *names)
             if tag in ("g", "svg", "a", "switch"):

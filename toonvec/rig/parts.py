@@ -99,5 +99,10 @@ def looked_for() -> str:
     return f"toonvec's part names ({toonvec}) or Character Animator's ({animator})"
 
 
+def named_parts(names: Iterable[str]) -> list[str]:
+    """The names among ``names`` that name a face part (each once, as written)."""
+    return list(dict.fromkeys(n for n in names if _lookup(normalise(n)) is not None))
+
+
 def present(members: Iterable[Member]) -> set[str]:
     return {m.part for m in members if m.part is not None}
