@@ -25,6 +25,11 @@ def run() -> NoReturn:
         number = getattr(signal, name, None)
         if number is not None and signal.getsignal(number) is not signal.SIG_IGN:
             signal.signal(number, _stop_early)
+    from .native import MAX_PIXELS
+
+    # OpenCV reads its decoding bound once, as it loads: set here, before anything imports it, a
+    # picture over it (a 100-megapixel PNG of a few kB) is refused from its header, not decoded.
+    os.environ.setdefault("OPENCV_IO_MAX_IMAGE_PIXELS", str(MAX_PIXELS))
     from .cli import entry
 
     entry()
