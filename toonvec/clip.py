@@ -21,6 +21,13 @@ Choices worth knowing:
   video is then decoded by an ffmpeg process (:mod:`toonvec.decoder`), on another core and
   without colour conversion; OpenCV still reads its header (size, rate, frame count), so what
   it refuses is refused the same way. Image sequences and stills are read by OpenCV, then greyed.
+* No read waits without end: OpenCV's calls run on a helper thread of the clip's and ffmpeg's pipe
+  is read in steps (:mod:`toonvec.waits`), so a signal lands at once and a clip whose frames stop
+  coming (a playlist naming a pipe nobody writes to) fails after the stall bound
+  (``TOONVEC_STALL_SECONDS``, 30 s) naming the last frame read. A FIFO or device is refused without
+  opening it for long (and an image sequence's file that is one, when its turn comes).
+* A picture that changes size or shape part-way is fitted into the first frame's geometry by the
+  ffmpeg decoder (:mod:`toonvec.letterbox`); :attr:`Clip.warnings` says at which frame.
 """
 
 from __future__ import annotations
@@ -36,6 +43,7 @@ from types import TracebackType
 import cv2
 import numpy as np
 
+from toonvec.clip_checks import check_path, no_stream
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.decoder import GreyDecoder, ffmpeg_executable
 from toonvec.errors import ClipError
@@ -46,6 +54,7 @@ from toonvec.native import (
     quiet_opencv,
     quiet_stderr,
 )
+from toonvec.waits import Helper, Stalled, stall_seconds
 
 #: How many frames short of the announced count a clip may end before it counts as broken.
 #: Containers without an exact frame index (mkv, webm, avi without index) estimate the count
@@ -60,25 +69,6 @@ SEQUENCE_FPS = 30.0
 _ANIMATED_SUFFIXES = frozenset({".gif", ".webp", ".apng"})
 
 
-
-
-def _check_path(path: Path) -> None:
-    """Refuse what is plainly not a clip before OpenCV prints its own puzzled messages."""
-    if not path.exists():
-        raise ClipError("no such file", path=path)
-    if path.is_dir():
-        raise ClipError("is a directory, not a clip (for an image sequence give a pattern such as dir/%04d.png)", path=path)
-    if not path.is_file():
-        raise ClipError("is not a regular file", path=path)
-    try:
-        with path.open("rb") as handle:
-            first = handle.read(1)
-    except PermissionError as exc:
-        raise ClipError("permission denied", path=path) from exc
-    except OSError as exc:
-        raise ClipError(f"cannot be read ({exc.strerror or exc})", path=path) from exc
-    if not first:
-        raise ClipError("is empty (0 bytes)", path=path)
 
 
 def is_sequence_pattern(text: str) -> bool:
@@ -122,7 +112,8 @@ class Clip:
 
     def __init__(self, path: str, info: ClipInfo, *, partial: bool, capture: cv2.VideoCapture | None,
                  first: np.ndarray | None, first_time: float | None, sequence: bool = False,
-                 resources: ExitStack | None = None, grey: bool = False, decoder: GreyDecoder | None = None) -> None:
+                 resources: ExitStack | None = None, grey: bool = False, decoder: GreyDecoder | None = None,
+                 helper: Helper | None = None, stall: float = 0.0, start: int = 0) -> None:
         self.path = path
         self.info = info
         self.partial = partial
@@ -136,6 +127,11 @@ class Clip:
         self._resources = resources  # e.g. the safe link OpenCV reads a non-UTF-8 path through
         self._convert = _as_grey if grey else _as_bgr
         self._decoder = decoder  # an ffmpeg process giving grey frames, in place of ``capture``
+        self._helper = helper  # the thread that makes ``capture``'s calls, each within ``stall`` s
+        self._stall = stall
+        self._start = start  # an image sequence's first file number
+        self._halted = False
+        self._changes = decoder.changes if decoder is not None else []
 
     def __enter__(self) -> Clip:
         return self
@@ -144,11 +140,37 @@ class Clip:
                  tb: TracebackType | None) -> None:
         self.close()
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """What a run says of the clip: where its picture changed, and the break a partial read kept."""
+        said = []
+        if self._changes:
+            change, size = self._changes[0], f"{self.info.width}x{self.info.height}"
+            more = f" (it changes {len(self._changes)} times, the last at frame {self._changes[-1].frame})" \
+                if len(self._changes) > 1 else ""
+            said.append(str(ClipError(
+                f"the picture changes from {change.before} to {change.after}{more}; frames of another size are "
+                f"scaled into the first frame's {size}, letterboxed where their shape differs",
+                path=self.path, frame=change.frame)))
+        if self.error is not None:
+            said.append(str(self.error))
+        return tuple(said)
+
+    def interrupt(self) -> None:
+        """End the iteration from another thread (its reader is gone): the decoder stops at once."""
+        self._halted = True
+        if self._decoder is not None:
+            self._decoder.interrupt()
+
     def close(self) -> None:
         """Release the decoder; safe to call twice."""
-        if self._capture is not None:
+        if self._helper is not None:
+            # after the call in progress, if one is stuck: OpenCV's capture is never released under a read
+            self._helper.close(self._capture.release if self._capture is not None else None)
+            self._helper = None
+        elif self._capture is not None:
             self._capture.release()
-            self._capture = None
+        self._capture = None
         if self._decoder is not None:
             self._decoder.close()
             self._decoder = None
@@ -192,11 +214,16 @@ class Clip:
         index = 1
         # A sequence reader warns on stderr when it runs past the last file: stop at the count.
         last = self.info.frame_count - 1 if self._sequence and self.info.frame_count > 0 else None
-        while last is None or index <= last:
+        while (last is None or index <= last) and not self._halted:
+            if self._sequence:
+                no_stream(self.path % (self._start + index), index)
             try:
-                ok, image = capture.read()
+                ok, image = self._call(capture.read)
             except cv2.error as exc:  # OpenCV raises on some corrupt streams
                 self._broken(index, f"decoding failed ({exc})")
+                return
+            except Stalled as exc:
+                self._broken(index, _stalled(exc.seconds, index), frame=index - 1)
                 return
             if not ok or image is None:
                 break
@@ -206,6 +233,10 @@ class Clip:
             index += 1
         self._check_count(index)
 
+    def _call(self, function):  # type: ignore[no-untyped-def]
+        """``function()`` through the helper thread within the stall bound (directly without one)."""
+        return function() if self._helper is None else self._helper.call(function, self._stall)
+
     def _decoded(self, decoder: GreyDecoder) -> Iterator[Frame]:
         """The frames of the ffmpeg process; its failure is a break like OpenCV's."""
         index, time = 0, None
@@ -213,6 +244,13 @@ class Clip:
             time = self._time_of(index, container_ms, time)
             yield Frame(index, time, image)
             index += 1
+        if self._halted:
+            return
+        if decoder.stalled is not None:
+            if index == 0:
+                raise ClipError(_stalled(decoder.stalled, 0), path=self.path, frame=0)
+            self._broken(index, _stalled(decoder.stalled, index), frame=index - 1)
+            return
         if index == 0:
             why = f": {decoder.failure}" if decoder.failure else ""
             raise ClipError(f"no frame could be decoded (empty, truncated or corrupt clip){why}", path=self.path,
@@ -229,13 +267,20 @@ class Clip:
         if expected > 0 and decoded < expected - slack:
             self._broken(decoded, f"decoding stopped after {decoded} of {expected} frames (truncated or corrupt clip)")
 
-    def _broken(self, index: int, message: str) -> None:
+    def _broken(self, index: int, message: str, frame: int | None = None) -> None:
         """Raise for a mid-clip break, or record and warn when partial results were asked for."""
-        error = ClipError(message, path=self.path, frame=index)
+        error = ClipError(message, path=self.path, frame=index if frame is None else frame)
         if not self.partial:
             raise error
         self.error = error
         warnings.warn(f"{error}; keeping the {index} frames decoded before the break", stacklevel=3)
+
+
+def _stalled(seconds: float, decoded: int) -> str:
+    """A stall's message: the frame it names is the last one read (or the first, never read)."""
+    if decoded == 0:
+        return f"decoding stalled: no frame came in {seconds:g} s (a stream that stopped, such as a pipe nobody writes to)"
+    return f"decoding stalled after this frame, the last one read: no frame came for {seconds:g} s"
 
 
 def _open_still(path: Path, grey: bool) -> Clip | None:
@@ -283,59 +328,64 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         first_path = Path(text % 0)
         if not first_path.exists():
             first_path = Path(text % 1)
-        _check_path(first_path)
+        check_path(first_path)
     else:
-        _check_path(Path(text))
+        check_path(Path(text))
         still = _open_still(Path(text), grey)
         if still is not None:
             return still
+    stall = stall_seconds()
     resources = ExitStack()
+    helper = Helper()  # OpenCV's calls, each waited for within the stall bound (a signal lands meanwhile)
+    capture: cv2.VideoCapture | None = None
+
+    def refused(message: str, frame: int | None = None) -> ClipError:
+        helper.close(capture.release if capture is not None else None)
+        resources.close()
+        return ClipError(message, path=text, frame=frame)
+
     executable = ffmpeg_executable() if grey and not sequence else None
     spelled = resources.enter_context(native_path(text, folder_only=sequence))
     try:
-        capture = cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY)
+        capture = helper.call(lambda: cv2.VideoCapture(spelled, cv2.CAP_IMAGES if sequence else cv2.CAP_ANY), stall)
+        opened = helper.call(capture.isOpened, stall)
     except cv2.error as exc:
-        resources.close()
-        raise ClipError(f"OpenCV cannot open it ({exc})", path=text) from exc
-    if not capture.isOpened():
-        capture.release()
-        resources.close()
-        raise ClipError("is not a video or image OpenCV can read (unknown format, or truncated/corrupt)", path=text)
+        raise refused(f"OpenCV cannot open it ({exc})") from exc
+    except Stalled:
+        raise refused(f"opening it stalled: OpenCV gave no answer for {stall:g} s (a stream that stopped, such as a "
+                      "playlist naming a pipe nobody writes to)") from None
+    if not opened:
+        raise refused("is not a video or image OpenCV can read (unknown format, or truncated/corrupt)")
     image = None
     if executable is not None:  # the header suffices: ffmpeg decodes every frame (and bounds each one's size)
         width, height = (max(int(capture.get(p)), 0) for p in (cv2.CAP_PROP_FRAME_WIDTH, cv2.CAP_PROP_FRAME_HEIGHT))
     else:
         try:
-            ok, image = capture.read()
+            ok, image = helper.call(capture.read, stall)
         except cv2.error:
             ok, image = False, None
+        except Stalled:
+            raise refused(_stalled(stall, 0), frame=0) from None
         if not ok or image is None:
-            capture.release()
-            resources.close()
-            raise ClipError("no frame could be decoded (empty, truncated or corrupt clip)", path=text, frame=0)
+            raise refused("no frame could be decoded (empty, truncated or corrupt clip)", frame=0)
         image = _as_bgr(image)
         height, width = image.shape[:2]
     if width * height > MAX_PIXELS:
-        capture.release()
-        resources.close()
-        raise ClipError(f"frames are {width}x{height}; toonvec reads at most {MAX_PIXELS // 1_000_000} megapixels",
-                        path=text)
+        raise refused(f"frames are {width}x{height}; toonvec reads at most {MAX_PIXELS // 1_000_000} megapixels")
     rate = capture.get(cv2.CAP_PROP_FPS)
     rate = float(rate) if math.isfinite(rate) and 0 < rate < 10_000 else 0.0
     count = capture.get(cv2.CAP_PROP_FRAME_COUNT)
     count = int(count) if math.isfinite(count) and 0 < count < 2**40 else 0
     if sequence:
         if fps is not None and not (math.isfinite(fps) and fps > 0):
-            capture.release()
-            resources.close()
-            raise ClipError(f"the frame rate must be a positive number, not {fps}", path=text)
+            raise refused(f"the frame rate must be a positive number, not {fps}")
         rate = float(fps) if fps is not None else SEQUENCE_FPS
     info = ClipInfo(path=text, width=width, height=height, fps=rate, frame_count=count)
     if executable is not None:  # OpenCV said what the clip is; ffmpeg decodes it
-        capture.release()
+        helper.close(capture.release)
         try:
             decoder = resources.enter_context(closing(GreyDecoder(text, executable=executable, max_pixels=MAX_PIXELS,
-                                                                  frame_pixels=width * height)))
+                                                                  frame_pixels=width * height, stall=stall)))
         except OSError as exc:
             resources.close()
             raise ClipError(f"the ffmpeg decoder cannot be run ({exc.strerror or exc})", path=text) from None
@@ -343,4 +393,5 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
                     grey=True, decoder=decoder)
     return Clip(text, info, partial=partial, capture=capture, first=_as_grey(image) if grey else image,
                 first_time=None if sequence else capture.get(cv2.CAP_PROP_POS_MSEC), sequence=sequence,
-                resources=resources, grey=grey)
+                resources=resources, grey=grey, helper=helper, stall=stall,
+                start=int(first_path.name != Path(text % 0).name) if sequence else 0)

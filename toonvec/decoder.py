@@ -21,6 +21,19 @@ on stderr, in the order the frames are written. A reader thread turns those line
 the same frame (both subtract the start of the file). Every decoded frame is written once
 (``-fps_mode passthrough``), so a variable frame rate keeps its timing.
 
+A picture that changes size, pixel shape or format part-way (clips joined from pieces) is written
+by ffmpeg as it is decoded (``-noautoscale``: ffmpeg would otherwise stretch it to the first
+frame's size while its log still gave the new one, and the reader, sizing frames by the log, fell
+out of step with the pipe and waited forever). Each frame's bytes are read by the size its
+``showinfo`` line gives, then fitted into the first frame's geometry here (:mod:`toonvec.letterbox`);
+:attr:`GreyDecoder.changes` says where the picture changed. A frame's range is the output
+stream's, unless its own ``color_range`` differs from the first frame's.
+
+No wait is unbounded: every read of the pipe and of the frame log waits in steps of
+:data:`toonvec.waits.STEP`, so :meth:`GreyDecoder.interrupt` (from another thread) ends the
+iteration at once, and a decoder that gives no frame for the stall bound is stopped and said to
+have stalled (:attr:`GreyDecoder.stalled`).
+
 The process runs in a session of its own, so a Ctrl-C reaches toonvec only, which stops ffmpeg
 on its way out (:meth:`GreyDecoder.close`); if toonvec dies outright, ffmpeg's next write fails
 on the closed pipe and it ends.
@@ -31,16 +44,21 @@ from __future__ import annotations
 import io
 import os
 import queue
-import re
+import select
 import signal
 import subprocess
 import threading
-from collections import deque
+import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from toonvec.framelog import FrameLog, Shown
+from toonvec.letterbox import fit
+from toonvec.waits import DEFAULT_STALL_SECONDS, STEP
 
 #: The pipe's buffer is raised to this (Linux allows it unprivileged), so ffmpeg writes a frame
 #: in a few large steps instead of sixteen-odd 64 KB ones.
@@ -59,16 +77,13 @@ _STEP = 1
 #: core): 128 frames of 1080p is 256 MB, held only until the tracker catches up.
 _AHEAD_FRAMES = (4, 128)
 _AHEAD_BYTES = 256 << 20
-_PREFIX = rb"^\[Parsed_showinfo_\d+ @ [^\]]*\] "
-_CONFIG = re.compile(_PREFIX + rb"config in time_base: (\d+)/(\d+)")
-_FRAME = re.compile(_PREFIX + rb"n:\s*\d+ pts:\s*(-?\d+|NOPTS) .*? s:(\d+)x(\d+) ")
-_SHOWINFO = re.compile(_PREFIX)
-#: The output's stream in ffmpeg's log, after its ``Output #0`` line: its plane is full range
-#: when it says ``gray(pc``.
-_OUTPUT = re.compile(rb"^Output #0")
-_OUTPUT_VIDEO = re.compile(rb"^\s+Stream #\d+:\d+.*?: Video: rawvideo\b.*?, gray(\(pc\b)?")
-#: How long the first frame waits for that line (it comes with the header, before any frame's bytes).
+#: How long the first frame waits for that line (it comes with the header, before any frame's bytes),
+#: and a frame for its own range line (showinfo prints it before the frame goes on to the pipe).
 _RANGE_WAIT = 10.0
+#: How a change of range is named.
+_RANGES = {"pc": " at full range", "tv": " at video range"}
+#: How long ffmpeg may take to exit once its log has ended (or it was killed).
+_EXIT_WAIT = 5.0
 
 
 def ffmpeg_executable() -> str | None:
@@ -101,17 +116,6 @@ def to_grey(luma: np.ndarray, full_range: bool) -> np.ndarray:
     return cv2.min(luma, 255 - _STEP, dst=luma)
 
 
-def _fill(stream: io.RawIOBase, view: memoryview) -> bool:
-    """Fill ``view`` from the pipe; False when the pipe ends first."""
-    got = 0
-    while got < len(view):
-        count = stream.readinto(view[got:])
-        if not count:
-            return False
-        got += count
-    return True
-
-
 def _threads() -> int:
     """Decoding threads: the cores the tracker, busy beside it, leaves (one on two cores: a second
     thread there only adds the cost of sharing frames between threads)."""
@@ -122,119 +126,189 @@ def _threads() -> int:
     return max(1, cores - 1)
 
 
+class _Stalled(Exception):
+    """No frame came within the stall bound."""
+
+
+class _Halted(Exception):
+    """:meth:`GreyDecoder.interrupt` was called: the reader is gone."""
+
+
+@dataclass(frozen=True)
+class Change:
+    """The picture changed between frame ``frame - 1`` and ``frame``, from ``before`` to ``after``."""
+
+    frame: int
+    before: str
+    after: str
+
+
 class GreyDecoder:
     """One pass of a video's frames as (grey HxW uint8 array, container time in ms or None).
 
     After the frames run out, :attr:`failure` says why ffmpeg stopped when it did not finish
-    cleanly (its exit code or signal and its last line), else it is None. ``max_pixels`` bounds a
+    cleanly (its exit code or signal and its last line), else it is None; :attr:`stalled` is the
+    bound in seconds when the reason is that no frame came for that long. ``max_pixels`` bounds a
     frame's size, checked before its bytes are read; ``frame_pixels`` (the header's frame size, when
-    known) sizes the decode-ahead queue.
+    known) sizes the decode-ahead queue; ``stall`` is how long a frame may take to come. Every frame
+    has the first one's size (later ones fitted into it); :attr:`changes` lists where the picture changed.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, executable: str, max_pixels: int,
-                 frame_pixels: int = 0) -> None:
+                 frame_pixels: int = 0, stall: float = DEFAULT_STALL_SECONDS) -> None:
         self.path = os.fspath(path)
         self.max_pixels = max_pixels
+        self.stall = stall
         self.failure: str | None = None
+        self.stalled: float | None = None
+        self.changes: list[Change] = []
+        self._said = ""  # the last frame's geometry and format, as a change names them
         ahead = max(_AHEAD_FRAMES[0], min(_AHEAD_FRAMES[1], _AHEAD_BYTES // max(frame_pixels, 1)))
         command = [executable, "-hide_banner", "-nostdin", "-nostats", "-loglevel", "info",
                    "-threads", str(_threads()), "-i", "file:" + os.fspath(Path(path).absolute()),
-                   "-map", "0:v:0", "-an", "-sn", "-dn",
+                   "-map", "0:v:0", "-an", "-sn", "-dn", "-noautoscale",
                    "-fps_mode", "passthrough", "-vf", _FILTERS, "-c:v", "rawvideo", "-pix_fmt", "gray",
                    "-f", "fifo", "-fifo_format", "rawvideo", "-queue_size", str(ahead), "pipe:1"]
         self._process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                          stderr=subprocess.PIPE, bufsize=0, start_new_session=True)
         self._stopped = False
-        #: The plane's range, as ffmpeg's log says of its output (set once that line is read).
-        self.full_range: bool | None = None
-        self._range_said = threading.Event()
+        self._halted = threading.Event()
         try:
             import fcntl
 
             fcntl.fcntl(self._process.stdout.fileno(), fcntl.F_SETPIPE_SZ, _PIPE_BYTES)  # type: ignore[union-attr, attr-defined]
         except (ImportError, AttributeError, OSError):
             pass  # another system, or a lower limit: the default buffer works, in smaller steps
-        self._frames: queue.Queue[tuple[float | None, int, int] | None] = queue.Queue()
-        self._last_lines: deque[str] = deque(maxlen=3)
-        self._reader = threading.Thread(target=self._read_log, name="toonvec-ffmpeg-log", daemon=True)
-        self._reader.start()
+        self._poll = select.poll()
+        self._poll.register(self._process.stdout.fileno(), select.POLLIN)  # type: ignore[union-attr]
+        self._log = FrameLog(self._process.stderr.fileno())  # type: ignore[union-attr]
 
     @property
     def pid(self) -> int:
         """The ffmpeg process's id."""
         return self._process.pid
 
-    def _read_log(self) -> None:
-        """Turn ffmpeg's stderr into frame records; keep its last other lines for an error message."""
-        assert self._process.stderr is not None
-        # Buffered: the pipe itself is unbuffered (for the frames' reads), and line by line it
-        # would be read a byte per system call.
-        stream = io.open(self._process.stderr.fileno(), "rb", closefd=False)
-        numerator, denominator = 0, 1
-        output = False
-        try:
-            for line in stream:
-                frame = _FRAME.match(line)
-                if frame is not None:
-                    pts, width, height = frame.groups()
-                    ms = None if pts == b"NOPTS" or numerator == 0 else int(pts) * (numerator / denominator) * 1000
-                    self._frames.put((ms, int(width), int(height)))
-                    continue
-                config = _CONFIG.match(line)
-                if config is not None:
-                    numerator, denominator = int(config[1]), max(int(config[2]), 1)
-                elif output and not self._range_said.is_set() and (video := _OUTPUT_VIDEO.match(line)) is not None:
-                    self.full_range = video[1] is not None
-                    self._range_said.set()
-                elif _OUTPUT.match(line):
-                    output = True
-                elif not _SHOWINFO.match(line) and line.strip():
-                    self._last_lines.append(line.decode("utf-8", "replace").strip()[:300])
-        except (OSError, ValueError):
-            pass  # the pipe was closed under us: close() is ending the run
-        finally:
-            self._range_said.set()  # or never will be: ffmpeg's log has ended
-            self._frames.put(None)
+    def _wait(self, event: threading.Event, deadline: float) -> bool:
+        """Wait for ``event`` until ``deadline`` in short steps; False when it is not set by then."""
+        while not event.wait(min(STEP, max(deadline - time.monotonic(), 0.0))):
+            if self._halted.is_set():
+                raise _Halted
+            if time.monotonic() >= deadline:
+                return False
+        return True
+
+    def _record(self, deadline: float) -> Shown | None:
+        """The next frame's record (None when the log has ended); :class:`_Stalled` after ``deadline``."""
+        while True:
+            if self._halted.is_set():
+                raise _Halted
+            try:
+                return self._log.frames.get(timeout=min(STEP, max(deadline - time.monotonic(), 0.001)))
+            except queue.Empty:
+                if time.monotonic() >= deadline:
+                    raise _Stalled from None
+
+    def _readable(self, deadline: float) -> None:
+        """Return once the pipe has bytes (or has ended); :class:`_Stalled` after ``deadline``."""
+        while not self._poll.poll(int(min(STEP, max(deadline - time.monotonic(), 0.0)) * 1000) + 1):
+            if self._halted.is_set():
+                raise _Halted
+            if time.monotonic() >= deadline:
+                raise _Stalled
+
+    def _fill(self, stream: io.RawIOBase, view: memoryview, deadline: float) -> bool:
+        """Fill ``view`` from the pipe; False when the pipe ends first."""
+        got = 0
+        while got < len(view):
+            self._readable(deadline)
+            count = stream.readinto(view[got:])
+            if not count:
+                return False
+            got += count
+        return True
 
     def __iter__(self) -> Iterator[tuple[np.ndarray, float | None]]:
         stream = self._process.stdout
         assert stream is not None
-        full_range: bool | None = None
-        while True:
-            record = self._frames.get()
-            if record is None:
-                if stream.read(1):  # frames its log never announced: an ffmpeg whose log reads otherwise
-                    self._not_understood()
-                break
-            ms, width, height = record
-            if width * height > self.max_pixels:
-                self.failure = f"a frame of {width}x{height} is over {self.max_pixels // 1_000_000} megapixels"
-                return
-            image = np.empty((height, width), np.uint8)
-            if not _fill(stream, memoryview(image).cast("B")):
-                break  # ffmpeg stopped mid-frame: its exit says why
-            if full_range is None:
+        first: Shown | None = None
+        index = 0
+        try:
+            while True:
+                deadline = time.monotonic() + self.stall
+                shown = self._record(deadline)
+                if shown is None:
+                    self._readable(deadline)
+                    if stream.read(1):  # frames its log never announced: an ffmpeg whose log reads otherwise
+                        self._not_understood()
+                    break
+                width, height = shown.geometry.width, shown.geometry.height
+                if width * height > self.max_pixels:
+                    self.failure = f"a frame of {width}x{height} is over {self.max_pixels // 1_000_000} megapixels"
+                    return
+                image = np.empty((height, width), np.uint8)
+                if not self._fill(stream, memoryview(image).cast("B"), deadline):
+                    break  # ffmpeg stopped mid-frame: its exit says why
                 # ffmpeg says its output's range as it writes the header, before the first frame's
                 # bytes: the line is at most a moment behind them, unless its log reads otherwise.
-                if not self._range_said.wait(_RANGE_WAIT) or self.full_range is None:
+                if first is None and (not self._wait(self._log.range_said, time.monotonic() + _RANGE_WAIT)
+                                      or self._log.full_range is None):
                     self._not_understood()
                     break
-                full_range = self.full_range
-            to_grey(image, full_range)
-            yield image, ms
+                if not shown.settled.is_set():
+                    self._wait(shown.settled, time.monotonic() + _RANGE_WAIT)
+                first = first or shown
+                to_grey(image, self._full_range(shown, first))
+                yield self._fitted(image, index, shown, first), shown.ms
+                index += 1
+        except _Stalled:
+            self.stalled = self.stall
+            self.failure = f"no frame came for {self.stall:g} s"
+            self._stop()
+        except _Halted:
+            return
         self._finish()
 
-    def _not_understood(self) -> None:
-        """Fail the run as one whose log this toonvec cannot read, and stop ffmpeg."""
-        self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
+    def _full_range(self, shown: Shown, first: Shown) -> bool:
+        """A frame is at the output's range unless its own range line says another than the first frame's."""
+        assert self._log.full_range is not None
+        if shown.colour == first.colour or shown.colour not in ("pc", "tv"):
+            return self._log.full_range
+        return shown.colour == "pc"
+
+    def _fitted(self, image: np.ndarray, index: int, shown: Shown, first: Shown) -> np.ndarray:
+        """``image`` in the first frame's geometry; a change from the frame before is noted."""
+        said = f"{shown.geometry}, {shown.format}{_RANGES.get(shown.colour or '', '')}"
+        if index > 0 and said != self._said:
+            self.changes.append(Change(index, self._said, said))
+        self._said = said
+        if shown.geometry == first.geometry:
+            return image
+        return fit(image, shown.geometry, first.geometry)
+
+    def interrupt(self) -> None:
+        """End the iteration (in whichever thread it runs) and stop ffmpeg; for a reader that is gone."""
+        self._halted.set()
+        self._stop()
+
+    def _stop(self) -> None:
+        """Kill ffmpeg if it still runs, as this toonvec's choice (no failure of its own)."""
         if self._process.poll() is None:
             self._stopped = True
             self._process.kill()
 
+    def _not_understood(self) -> None:
+        """Fail the run as one whose log this toonvec cannot read, and stop ffmpeg."""
+        self.failure = "ffmpeg's frame log was not understood (an ffmpeg this toonvec does not know)"
+        self._stop()
+
     def _finish(self) -> None:
-        """Wait for ffmpeg's exit and record why it failed, if it did."""
-        code = self._process.wait()
-        self._reader.join()
+        """Wait (a bounded while) for ffmpeg's exit and record why it failed, if it did."""
+        code = self._exit()
+        if code is None:
+            self._stop()
+            code = self._exit()
+            self.failure = self.failure or f"ffmpeg did not exit within {_EXIT_WAIT:g} s of its last frame"
+        self._log.join(_EXIT_WAIT)
         if code == 0 or self._stopped or self.failure is not None:
             return
         if code < 0:
@@ -244,16 +318,21 @@ class GreyDecoder:
                 how = f"stopped by signal {-code}"
         else:
             how = f"exit code {code}"
-        said = f": {self._last_lines[-1]}" if self._last_lines else ""
+        said = f": {self._log.last_lines[-1]}" if self._log.last_lines else ""
         self.failure = f"the ffmpeg decoder failed ({how}){said}"
+
+    def _exit(self) -> int | None:
+        """ffmpeg's exit status, waited for a bounded while (None if it has not exited by then)."""
+        try:
+            return self._process.wait(_EXIT_WAIT)
+        except subprocess.TimeoutExpired:
+            return None
 
     def close(self) -> None:
         """Stop ffmpeg if it still runs and release its pipes; safe to call twice."""
-        if self._process.poll() is None:
-            self._stopped = True
-            self._process.kill()
-        self._process.wait()
-        self._reader.join()  # ffmpeg's end closed its stderr: the reader is done
+        self._stop()
+        self._exit()  # killed: at once, unless the kernel holds it in a read
+        self._log.join(_EXIT_WAIT)  # ffmpeg's end closed its stderr: the reader is done
         for stream in (self._process.stdout, self._process.stderr):
-            if stream is not None:
+            if stream is not None and not (stream is self._process.stderr and self._log.is_alive()):
                 stream.close()

@@ -161,6 +161,9 @@ def _prefetched(frames: Iterable[Frame], depth: int = _PREFETCH) -> Generator[Fr
                 return
     finally:
         stop.set()
+        interrupt = getattr(frames, "interrupt", None)
+        if interrupt is not None and worker.is_alive():
+            interrupt()  # a decoder waiting on a stream that stalls lets go now, not at the stall bound
         while worker.is_alive():
             try:
                 slots.get_nowait()
@@ -226,11 +229,11 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
                     pending.clear()
                 raw.append(observe(frame.index, frame.time, frame.image, fix))
         frames.close()  # stop the decoder thread before the clip is released
-        warnings = (str(clip.error),) if clip.error is not None else ()
+        warnings, broken = clip.warnings, clip.error  # where its picture changed; the break a partial read kept
     where = "" if start is None and end is None else f" between {start or 0:g} s and {'the end' if end is None else f'{end:g} s'}"
     if not any(o.found for o in raw):
         which = "" if face == 0 else f" (face {face} was asked for)"
-        broke = f"; decoding stopped early: {warnings[0]}" if warnings else ""
+        broke = f"; decoding stopped early: {broken}" if broken is not None else ""
         raise NoFaceError(f"no face found in {len(raw)} frames{where}{which}{broke}", path=path)
     # A clip read to its end reports the frames it really had, not the container's estimate.
     clip_info = replace(info, frame_count=decoded) if reached_end else info
