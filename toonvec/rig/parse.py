@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass
 
 from ..contracts import Recording
@@ -87,7 +88,10 @@ def read_art(path: str | os.PathLike[str]) -> Art:
     """Read and flatten an SVG file (errors are :class:`ModelError` naming the file)."""
     source = os.fspath(path)
     try:
-        with open(source, "rb") as handle:
+        # Opened without blocking and checked on the descriptor: a FIFO's open would block forever.
+        with os.fdopen(os.open(source, os.O_RDONLY | os.O_NONBLOCK), "rb") as handle:
+            if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+                raise ModelError("is not a regular file, so not an SVG drawing", path=source)
             data = handle.read(MAX_SVG_BYTES + 1)
     except OSError as exc:
         raise ModelError(f"cannot read the SVG: {exc.strerror or exc}", path=source) from None
