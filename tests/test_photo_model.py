@@ -134,20 +134,22 @@ def test_skin_and_hair_colours_are_the_photos(built, photos):
 
 
 def _hair_mask(model) -> np.ndarray:
-    return render_rgba(draw_face(model).only("hair"))[..., 3] > 0
+    """The hair as it shows: its part, less what the face and ears are painted over."""
+    drawing = draw_face(model)
+    covered = render_rgba(drawing.only("face", "left-ear", "right-ear"))[..., 3] > 0
+    return (render_rgba(drawing.only("hair"))[..., 3] > 0) & ~covered
 
 
 def test_hair_outlines_differ_as_the_photos_do(built):
     """Collins' full, rounded hair stands out past her face at the temples; Obama's is cropped close
-    to the skull. Checked on the drawn hair, the traced silhouette. (Grace Hopper's navy cap is
-    traced as the head's outline too, as tall as Collins' hair: hats are not told from hair yet.)"""
+    to the skull; Grace Hopper's cap is tall and flat at the sides. Checked on the hair as it shows
+    (the traced silhouette runs on under the face). Measured: 0.30, 0.46 and 0.59 overlap."""
     masks = {name: _hair_mask(model) for name, (_, model, _, _) in built.items()}
     names = sorted(masks)
     for i, a in enumerate(names):
         for b in names[i + 1:]:
             union = (masks[a] | masks[b]).sum()
-            if {a, b} != {"astronaut", "hopper"}:
-                assert (masks[a] & masks[b]).sum() / union < 0.8, (a, b)
+            assert (masks[a] & masks[b]).sum() / union < 0.7, (a, b)
 
     def width_at_brows(name: str) -> float:
         model = built[name][1]

@@ -27,7 +27,7 @@ from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
-from .colours import build_style, sample_palette
+from .colours import build_style, darker, sample_palette
 from .extras import carried, hair_extras
 from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
@@ -45,6 +45,8 @@ MEAN_FACE = ("male", "female")
 #: The hair's inner edge lies this share of the way from the forehead's outline to the face's middle,
 #: and beside the neck this many eye distances from the chin's middle.
 SHRINK, NECK = 0.25, 0.45
+#: Hair strands: their colour (the hair's, darker by this factor) and width for a 96-unit eye distance.
+STRAND_SHADE, STRAND_WIDTH = 0.62, 2.2
 #: The caricature factors accepted (beyond them the face leaves its canvas or folds over).
 EXAGGERATE = (0.5, 2.0)
 
@@ -134,6 +136,9 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     data["parameters"] = _parameters(data["parameters"], points, brows, outline.ear_offset * scale,
                                      base_model, base_unit, fit)
     data["style"] = build_style(palette, data["style"], grey=sitting.grey, bald=outline.bald)
+    if any(e["style"] == "strands" for e in extras):  # the strands: the hair's own colour, darker
+        data["style"]["strands"] = {"fill": None, "stroke": darker(data["style"]["hair"]["fill"] or "#000000", STRAND_SHADE),
+                                    "width": STRAND_WIDTH * base_unit / 96.0}
     if extras:
         data["extras"] = extras
     model = model_from_dict(data, source="")

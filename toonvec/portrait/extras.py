@@ -35,6 +35,8 @@ def hair_extras(shape: HairShape, canvas: Canvas) -> list[dict[str, Any]]:
     outline = [canvas(p) for p in shape.outline]
     if not shape.bald:
         out = [extra("hair", "hair-silhouette", "hair", "fill", "hair", "head", outline)]
+        out += [extra("hair", f"hair-strand-{i + 1}", "strands", "line", "hair", "head", [canvas(p) for p in strand])
+                for i, strand in enumerate(shape.strands)]
     else:
         out = [extra("hair", "hair-scalp", "skin", "fill", "hair", "head", outline)]
         out += [extra("hair", f"hair-side-{i + 1}", "hair", "fill", "hair", "head", [canvas(p) for p in side])

@@ -40,13 +40,22 @@ NECK = 0.45
 UNDER_FACE = 0.1
 
 
+#: Strands: how many are sought, their step and most steps (eye distances), the points each is
+#: drawn through, and the least coherence of the hair's texture (0 none, 1 parallel lines) and
+#: length (eye distances) a strand must have to be drawn.
+STRANDS, STRAND_STEP, STRAND_STEPS, STRAND_POINTS = 7, 0.07, 12, 5
+COHERENT, STRAND_LENGTH = 0.25, 0.45
+
+
 @dataclass(frozen=True, slots=True)
 class HairShape:
-    """The traced head: its outline and, on a bald head, the side hair's outlines (work pixels)."""
+    """The traced head: its outline, on a bald head the side hair's outlines, and a few strands
+    that follow the hair's direction (work pixels)."""
 
     outline: tuple[Point, ...]
     sides: tuple[tuple[Point, ...], ...]
     bald: bool
+    strands: tuple[tuple[Point, ...], ...] = ()
 
 
 def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
@@ -80,7 +89,89 @@ def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
             if traced is not None:
                 sides.append(traced)
         sides.sort(key=lambda o: float(np.mean([x for x, _ in o])))
-    return HairShape(outline, tuple(sides), bald)
+    bare = cv2.dilate(regions.skin | regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.06 * u)))
+    strands = () if bald else hair_strands(regions, joined & (1 - bare))
+    return HairShape(outline, tuple(sides), bald, strands)
+
+
+def hair_strands(regions: Regions, hair: np.ndarray) -> tuple[tuple[Point, ...], ...]:
+    """Lines along the hair's own direction (a fringe's fall, a sweep, a parting's spread), traced
+    through the texture's orientation (the structure tensor: strands run across the grey level's
+    gradient) from seeds spread over the crown, inside ``hair``; only where the texture is
+    coherent enough to show a direction."""
+    u = WORK_EYES
+    grey = cv2.cvtColor(regions.image, cv2.COLOR_BGR2GRAY).astype(np.float32)
+    gx, gy = cv2.Sobel(grey, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(grey, cv2.CV_32F, 0, 1, ksize=3)
+    sigma = 0.06 * u
+    jxx, jyy, jxy = (cv2.GaussianBlur(a, (0, 0), sigma) for a in (gx * gx, gy * gy, gx * gy))
+    # the strand's direction: the tensor's eigenvector of the smaller eigenvalue
+    angle = 0.5 * np.arctan2(2 * jxy, jxx - jyy) + np.pi / 2
+    root = np.sqrt((jxx - jyy) ** 2 + 4 * jxy ** 2)
+    coherence = root / np.maximum(jxx + jyy, 1e-6)
+    inside = cv2.erode(hair, np.ones((3, 3), np.uint8), iterations=max(1, round(0.08 * u)))
+    pts = regions.points
+    mid = np.mean([pts[n] for n in ("3.8", "3.12", "3.7", "3.11")], axis=0)
+    centre = mid + (0.0, 0.4 * u)  # strands fall away from the crown, towards the face
+    out = []
+    for k in range(STRANDS):
+        a = np.pi + np.pi * (k + 1) / (STRANDS + 1)
+        seed = _deepest(inside, mid, np.array([np.cos(a), np.sin(a)]))
+        if seed is None or coherence[round(seed[1]), round(seed[0])] < COHERENT:
+            continue
+        line = _follow(seed, angle, coherence, inside, centre, STRAND_STEP * u)
+        if line is not None and _length(line) >= STRAND_LENGTH * u:
+            out.append(_resampled(line, STRAND_POINTS))
+    return tuple(out)
+
+
+def _deepest(mask: np.ndarray, start: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
+    """The point a third of the way into the mask's stretch along a ray from ``start``: within the
+    hair, near its outer edge, where a strand starts."""
+    hits = []
+    for step in range(1, round(3.0 * WORK_EYES)):
+        p = start + direction * step
+        x, y = round(p[0]), round(p[1])
+        if not (0 <= y < mask.shape[0] and 0 <= x < mask.shape[1]):
+            break
+        if mask[y, x]:
+            hits.append(step)
+    if len(hits) < 0.2 * WORK_EYES:
+        return None
+    return start + direction * (hits[0] + (hits[-1] - hits[0]) / 4.0)
+
+
+def _follow(seed: np.ndarray, angle: np.ndarray, coherence: np.ndarray, inside: np.ndarray, centre: np.ndarray,
+            step: float) -> list[np.ndarray] | None:
+    """Steps along the orientation field from ``seed``, heading away from the crown (towards
+    ``centre``'s side), while the texture stays coherent and the line inside the hair."""
+    line = [seed]
+    heading = None
+    for _ in range(STRAND_STEPS):
+        x, y = round(line[-1][0]), round(line[-1][1])
+        d = np.array([np.cos(angle[y, x]), np.sin(angle[y, x])])
+        want = (centre - line[-1]) if heading is None else heading
+        if float(d @ want) < 0:
+            d = -d
+        nxt = line[-1] + d * step
+        nx, ny = round(nxt[0]), round(nxt[1])
+        if not (0 <= ny < inside.shape[0] and 0 <= nx < inside.shape[1]) or not inside[ny, nx]:
+            break
+        if coherence[ny, nx] < COHERENT:
+            break
+        heading = d
+        line.append(nxt)
+    return line if len(line) >= 3 else None
+
+
+def _length(line: list[np.ndarray]) -> float:
+    return float(sum(np.hypot(*(b - a)) for a, b in zip(line, line[1:])))
+
+
+def _resampled(line: list[np.ndarray], n: int) -> tuple[Point, ...]:
+    arr = np.array(line)
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(arr, axis=0).T))])
+    at = np.linspace(0.0, along[-1], n)
+    return tuple((float(np.interp(t, along, arr[:, 0])), float(np.interp(t, along, arr[:, 1]))) for t in at)
 
 
 def _seed(pts: dict[str, Point]) -> tuple[int, int]:
