@@ -45,8 +45,12 @@ BEARD_SHARE, CHEEKS_SHARE, GOATEE_SHARE, MOUSTACHE_SHARE, LONE_MOUSTACHE = 0.35,
 STUBBLE_RED, STUBBLE_DARK = 6.0, 8.0
 #: Sideburns: share of hair in the band before each ear.
 SIDEBURN_SHARE = 0.45
-#: How far below the chin a beard is followed, in eye distances.
-BELOW_CHIN = 0.7
+#: A hair region grows into pixels with this share of the texture and darkness (its thinner edge).
+WEAK = 0.6
+#: How far below the chin a beard is followed, in eye distances, while its colour stays within
+#: SAME_HAIR of the hair's inside the face (Lab distance of a and b alone: a beard is much darker
+#: where it hangs in its own shade, a grey shirt or the neck's skin has another hue).
+BELOW_CHIN, SAME_HAIR = 1.0, 10.0
 #: An outline's points: one per this many eye distances of its length, within OUTLINE_POINTS.
 OUTLINE_STEP, OUTLINE_POINTS = 0.12, (12, 32)
 
@@ -66,8 +70,9 @@ def polygon_mask(shape: tuple[int, ...], points: Sequence[Point]) -> np.ndarray:
     return mask
 
 
-def _lerp(a: Point, b: Point, t: float) -> Point:
-    return (a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t)
+def _lerp(a: Point, b: Point, t: float, down: float = 0.0) -> Point:
+    """The point ``t`` of the way from ``a`` to ``b``, moved ``down`` pixels."""
+    return (a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t + down)
 
 
 def texture(lightness: np.ndarray, sigma: float = 1.2) -> np.ndarray:
@@ -120,21 +125,24 @@ def _zones(regions: Regions) -> dict[str, np.ndarray]:
     out = 0.1 * u
     zones["reach"] = polygon_mask(shape, [
         (p["8.4"][0], nose[1]), _lerp(p["10.10"], p["2.14"], 0.2), (p["2.14"][0] - out, p["2.14"][1]),
-        (p["2.14"][0] - out, p["2.14"][1] + 0.3 * u), (chin[0] - 0.5 * width, chin[1] + BELOW_CHIN * u),
-        (chin[0] + 0.5 * width, chin[1] + BELOW_CHIN * u), (p["2.13"][0] + out, p["2.13"][1] + 0.3 * u),
+        (p["2.14"][0] - out, p["2.14"][1] + 0.3 * u), _lerp(chin, p["2.14"], 0.7, BELOW_CHIN * u),
+        _lerp(chin, p["2.13"], 0.7, BELOW_CHIN * u), (p["2.13"][0] + out, p["2.13"][1] + 0.3 * u),
         (p["2.13"][0] + out, p["2.13"][1]), _lerp(p["10.9"], p["2.13"], 0.2), (p["8.3"][0], nose[1])])
     keep = (1 - lips) & regions.valid
     return {k: m & keep for k, m in zones.items()}
 
 
-def _hair_mask(regions: Regions, lab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Hair pixels (texture and darkness), and each pixel's darkness against its cheek."""
+def _hair_mask(regions: Regions, lab: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hair pixels (texture and darkness), weaker ones that may border them, and each pixel's
+    darkness against its cheek."""
     light = lab[..., 0]
     tex = texture(light)
     patches = cheek_patches(regions.points)
     reference = max(min(float(np.median(patch_pixels(tex[..., None], [c]))) for c in patches), TEXTURE_FLOOR)
     dark = cheek_reference(regions, lab) - cv2.GaussianBlur(light, (0, 0), 1.0)
-    return ((tex > HAIR_TEXTURE * reference) & (dark > HAIR_DARK)).astype(np.uint8), dark
+    strong = (tex > HAIR_TEXTURE * reference) & (dark > HAIR_DARK)
+    weak = (tex > WEAK * HAIR_TEXTURE * reference) & (dark > WEAK * HAIR_DARK)
+    return strong.astype(np.uint8), weak.astype(np.uint8), dark
 
 
 def _share(mask: np.ndarray, zone: np.ndarray) -> float:
@@ -146,14 +154,12 @@ def detect_facial_hair(regions: Regions) -> FacialHair:
     """The facial hair the photo shows (``parts`` empty on a bare face)."""
     lab = cv2.cvtColor(regions.image, cv2.COLOR_BGR2LAB).astype(np.float32)
     zones = _zones(regions)
-    hair, dark = _hair_mask(regions, lab)
+    hair, weak, dark = _hair_mask(regions, lab)
     shares = {k: _share(hair, zones[k]) for k in ("moustache", "goatee", "right", "left")}
     p = regions.points
     found: dict[str, np.ndarray] = {}
     density: dict[str, float] = {}
-    size = 2 * round(0.06 * WORK_EYES) + 1  # hairs a few pixels apart make one region
-    closed = cv2.morphologyEx(hair, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
-    closed &= regions.person
+    closed = _region(hair, weak, regions, zones)
     lower = zones["right"] | zones["left"] | zones["goatee"] | zones["reach"]
     beard = (shares["right"] + shares["left"]) / 2.0 >= CHEEKS_SHARE and shares["goatee"] >= BEARD_SHARE
     if beard:
@@ -190,9 +196,26 @@ def detect_facial_hair(regions: Regions) -> FacialHair:
                       MappingProxyType({k: round(min(max(density[k], 0.0), 1.0), 3) for k in parts}))
 
 
+def _region(hair: np.ndarray, weak: np.ndarray, regions: Regions, zones: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Hair as regions: hairs a few pixels apart joined, grown into the weaker hair connected to
+    them, and below the face only where the colour is the hair's own (not a shirt or the neck's shade)."""
+    size = 2 * round(0.06 * WORK_EYES) + 1
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+    joined = cv2.morphologyEx(hair | (weak & cv2.dilate(hair, disc)), cv2.MORPH_CLOSE, disc) & regions.valid
+    face = cv2.dilate(regions.face, np.ones((3, 3), np.uint8), iterations=2)
+    inside = joined & face & hair
+    if inside.sum() > 20:
+        lab = cv2.cvtColor(regions.image, cv2.COLOR_BGR2LAB).astype(np.float32)
+        own = np.median(lab[inside > 0], axis=0)
+        diff = (cv2.GaussianBlur(lab, (0, 0), 1.5) - own) * np.array([0.0, 1.0, 1.0], np.float32)
+        near = (np.linalg.norm(diff, axis=2) < SAME_HAIR).astype(np.uint8)
+        joined &= face | near
+    return cv2.morphologyEx(joined, cv2.MORPH_OPEN, disc)
+
+
 def _grown(mask: np.ndarray, seed: np.ndarray) -> np.ndarray:
     """The hair connected to the kind's own zone, holes filled (the mouth inside a beard)."""
-    count, labels = cv2.connectedComponents(mask, connectivity=8)
+    _count, labels = cv2.connectedComponents(mask, connectivity=8)
     keep = np.unique(labels[(seed > 0) & (mask > 0)])
     out = np.isin(labels, keep[keep > 0]).astype(np.uint8)
     contours, _ = cv2.findContours(out, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -242,7 +265,7 @@ def _sideburns(regions: Regions, hair: np.ndarray) -> tuple[np.ndarray, float] |
 def outline(mask: np.ndarray) -> tuple[Point, ...]:
     """A mask's largest region as a smooth closed outline (12-32 points), clockwise on screen
     from the point nearest the image's left; empty when the region is too small to draw."""
-    soft = cv2.GaussianBlur(mask.astype(np.float32), (0, 0), 1.0)
+    soft = cv2.GaussianBlur(mask.astype(np.float32), (0, 0), 0.04 * WORK_EYES)
     contours, _ = cv2.findContours((soft > 0.5).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return ()
