@@ -218,10 +218,13 @@ def write_png(path: Path, image: np.ndarray) -> None:
 
 def score(answer: str, count: int, seed: int) -> None:
     truth = key(count, seed)
-    given = {int(a): b.strip().upper() for a, b in (pair.split("=") for pair in answer.replace(",", " ").split())}
+    try:
+        given = {int(a): b.strip().upper() for a, b in (pair.split("=") for pair in answer.replace(",", " ").split())}
+    except ValueError:
+        raise SystemExit(f'bench_likeness.py: --match wants pairs like "1=C 2=A", not {answer!r}') from None
     right = sorted(n for n, letter in given.items() if truth.get(n) == letter)
     wrong = sorted(n for n in given if n not in right)
-    print(f"{len(right)} of {count} matched (chance: 1); right: {right or '-'}; wrong: "
+    print(f"{len(right)} of {count} matched (1 expected by chance); right: {right or '-'}; wrong: "
           + (", ".join(f"{n} said {given[n]} was {truth.get(n, '?')}" for n in wrong) or "-"))
 
 
