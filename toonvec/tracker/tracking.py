@@ -228,6 +228,18 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
                         raw[position] = observe(old.index, old.time, old.image, back)
                     pending.clear()
                 raw.append(observe(frame.index, frame.time, frame.image, fix))
+            search = getattr(tracker, "search", None)
+            if pending and search is not None:
+                # The frames ended between two searches: the last one is searched too, so a face seen
+                # only there is not missed (and is followed back through the frames before it).
+                position, last = pending.pop()
+                found = search(last.image)
+                if found is not None:
+                    raw[position] = observe(last.index, last.time, last.image, found)
+                    earlier = list(reversed(pending))
+                    for (older, old), back in zip(earlier, tracker.track_back([f.image for _, f in earlier])):
+                        raw[older] = observe(old.index, old.time, old.image, back)
+                pending.clear()
         frames.close()  # stop the decoder thread before the clip is released
         warnings, broken = clip.warnings, clip.error  # where its picture changed; the break a partial read kept
     where = "" if start is None and end is None else f" between {start or 0:g} s and {'the end' if end is None else f'{end:g} s'}"

@@ -186,6 +186,14 @@ class DlibTracker:
         self._state.since_search = 0
         return self._search(image)
 
+    def search(self, image: np.ndarray) -> FaceFix | None:
+        """A thorough search of this frame now, whatever the schedule: for the clip's last frame,
+        which no later search would see (a face only there was missed between two searches)."""
+        self._load()
+        self._state.since_search = 0
+        self._state.fruitless_searches = self.small_face_every - 1  # this one goes to twice the width too
+        return self._search(image)
+
     def track_back(self, images: list[np.ndarray]) -> list[FaceFix]:
         """Follow the face just found backwards through ``images`` (newest first).
 
