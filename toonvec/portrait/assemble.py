@@ -28,7 +28,8 @@ from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
 from .colours import build_style, darker, sample_palette
-from .extras import carried, hair_extras
+from .extras import carried, facial_hair_extras, facial_hair_style, hair_extras
+from .facial_hair import detect_facial_hair
 from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
@@ -112,6 +113,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
     shape = None if outline.uncertain else trace_hair(regions, bald=outline.bald)
     extras = hair_extras(shape, canvas) if shape is not None else []
+    facial = detect_facial_hair(regions)
+    extras += facial_hair_extras(facial.parts, canvas)
     measured = dict(points)
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
@@ -139,6 +142,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     if any(e["style"] == "strands" for e in extras):  # the strands: the hair's own colour, darker
         data["style"]["strands"] = {"fill": None, "stroke": darker(data["style"]["hair"]["fill"] or "#000000", STRAND_SHADE),
                                     "width": STRAND_WIDTH * base_unit / 96.0}
+    data["style"].update(facial_hair_style(facial, data["style"]))
     if extras:
         data["extras"] = extras
     model = model_from_dict(data, source="")

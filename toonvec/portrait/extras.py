@@ -18,6 +18,8 @@ import numpy as np
 from ..contracts import Point
 from ..deform import mls_weights
 from ..model.facemodel import FOLLOW
+from .colours import darker
+from .facial_hair import FacialHair
 from .silhouette import HairShape
 
 Canvas = Callable[[Point], Point]
@@ -42,6 +44,46 @@ def hair_extras(shape: HairShape, canvas: Canvas) -> list[dict[str, Any]]:
         out += [extra("hair", f"hair-side-{i + 1}", "hair", "fill", "hair", "head", [canvas(p) for p in side])
                 for i, side in enumerate(shape.sides)]
     return out
+
+
+#: Stubble's fill: the skin this share of the way to the hair's colour, plus this times its density.
+STUBBLE_MIX = (0.22, 0.3)
+#: Each kind of facial hair: its part (and style key), layer and the points it follows. A beard
+#: and stubble lie over the face under the mouth; a moustache over the upper lip, on top.
+FACIAL = {"stubble": ("stubble", "face", "jaw"), "beard": ("beard", "face", "jaw"), "sideburns": ("beard", "face", "head"),
+          "goatee": ("goatee", "face", "chin"), "moustache": ("moustache", "front", "upper-lip")}
+
+
+def facial_hair_extras(parts: Mapping[str, tuple[Point, ...]], canvas: Canvas) -> list[dict[str, Any]]:
+    """The facial hair's outlines as extras, each part's shapes together, in painting order."""
+    out = []
+    for kind, (part, layer, follow) in FACIAL.items():
+        if kind in parts:
+            name = part if kind == part else f"{part}-{kind}"
+            out.append(extra(part, name, part, "fill", layer, follow, [canvas(p) for p in parts[kind]]))
+    return out
+
+
+def facial_hair_style(found: FacialHair, style: Mapping[str, Any]) -> dict[str, Any]:
+    """The style keys of the facial hair found: its own colour, outlined darker; stubble is the
+    skin shaded towards that colour by its density (a shadow of hair, not a mat)."""
+    out: dict[str, Any] = {}
+    width = style["hair"]["width"]
+    for kind in found.parts:
+        part = FACIAL[kind][0]
+        if part == "stubble":
+            share = STUBBLE_MIX[0] + STUBBLE_MIX[1] * found.density.get("stubble", 0.0)
+            fill = _mixed(style["skin"]["fill"] or found.colour, found.colour, share)
+            out[part] = {"fill": fill, "stroke": None, "width": 0.0}
+        else:
+            out[part] = {"fill": found.colour, "stroke": darker(found.colour, 0.6), "width": 0.6 * width}
+    return out
+
+
+def _mixed(a: str, b: str, share: float) -> str:
+    """``share`` of the way from colour ``a`` to ``b``."""
+    rgb = [(1 - share) * int(a[i:i + 2], 16) + share * int(b[i:i + 2], 16) for i in (1, 3, 5)]
+    return "#" + "".join(f"{round(v):02x}" for v in rgb)
 
 
 def carried(extras: list[dict[str, Any]], before: Mapping[str, Point], after: Mapping[str, Point]

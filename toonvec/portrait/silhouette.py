@@ -33,6 +33,8 @@ FEWEST, MOST = 24, 160
 SMOOTH = 0.035
 #: Smallest patch of side hair (on a bald head) that is drawn, in squared eye distances.
 SIDE_HAIR = 0.06
+#: The envelope hair is looked for in: half its width and its height over the eyes (eye distances).
+REACH, CROWN = 1.75, 2.4
 #: Half the neck's width under the chin (eye distances), where hair never is.
 NECK = 0.45
 #: How far the face is shrunk before it is joined to the head (eye distances), so the hair's
@@ -71,7 +73,7 @@ def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
     chin_x, chin_y = pts["2.1"]
     hair[round(chin_y):, max(0, round(chin_x - NECK * u)):max(0, round(chin_x + NECK * u))] = 0
     inner = cv2.erode(regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(UNDER_FACE * u)))
-    joined = (head | hair | inner) & regions.valid | inner
+    joined = ((head | hair) & _envelope(pts, head.shape) | inner) & regions.valid | inner
     joined = _clean(joined, round(0.06 * u))
     outline = _outline(joined, _seed(pts))
     if outline is None:
@@ -172,6 +174,20 @@ def _resampled(line: list[np.ndarray], n: int) -> tuple[Point, ...]:
     along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(arr, axis=0).T))])
     at = np.linspace(0.0, along[-1], n)
     return tuple((float(np.interp(t, along, arr[:, 0])), float(np.interp(t, along, arr[:, 1]))) for t in at)
+
+
+def _envelope(pts: dict[str, Point], shape: tuple[int, ...]) -> np.ndarray:
+    """Where a head's hair can be: an ellipse over the skull (:data:`REACH` eye distances each side
+    of the face's middle, :data:`CROWN` above the eyes) and, below the eyes, a band as wide that long
+    hair may fall in. A hand, a neighbour's hair or the background GrabCut took for the person
+    lies outside it."""
+    u = WORK_EYES
+    mid_x = (pts["10.10"][0] + pts["10.9"][0]) / 2.0
+    eye_y = (pts["3.8"][1] + pts["3.7"][1]) / 2.0
+    rows, cols = np.mgrid[0:shape[0], 0:shape[1]].astype(float)
+    skull = ((cols - mid_x) / (REACH * u)) ** 2 + ((rows - eye_y) / (CROWN * u)) ** 2 <= 1.0
+    band = (rows >= eye_y) & (np.abs(cols - mid_x) <= REACH * u)
+    return (skull | band).astype(np.uint8)
 
 
 def _seed(pts: dict[str, Point]) -> tuple[int, int]:
