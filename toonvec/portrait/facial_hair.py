@@ -29,6 +29,7 @@ import numpy as np
 
 from ..contracts import Point
 from .checks import mouth_gap, smile_lift
+from .colours import hex_colour
 from .segment import WORK_EYES, Regions, cheek_patches, patch_pixels
 
 KINDS = ("beard", "moustache", "goatee", "stubble", "sideburns")
@@ -191,7 +192,7 @@ def detect_facial_hair(regions: Regions) -> FacialHair:
         own |= found[k] if k == "stubble" else found[k] & hair
     chosen = own > 0
     light = lab[..., 0][chosen]
-    colour = _hex(np.median(regions.image[chosen][light <= np.median(light)], axis=0)) if light.size else "#000000"
+    colour = hex_colour(np.median(regions.image[chosen][light <= np.median(light)], axis=0)) if light.size else "#000000"
     return FacialHair(MappingProxyType(parts), colour,
                       MappingProxyType({k: round(min(max(density[k], 0.0), 1.0), 3) for k in parts}))
 
@@ -286,7 +287,3 @@ def outline(mask: np.ndarray) -> tuple[Point, ...]:
     points = np.roll(points, -int(np.argmin(points[:, 0])), axis=0)
     return tuple((round(float(a), 2), round(float(b), 2)) for a, b in points)
 
-
-def _hex(bgr: np.ndarray) -> str:
-    b, g, r = (int(round(float(min(max(v, 0.0), 255.0)))) for v in bgr)
-    return f"#{r:02x}{g:02x}{b:02x}"
