@@ -189,3 +189,19 @@ def test_one_euro_output_stays_within_what_it_saw(values, steps, min_cutoff, bet
         low, high = min(low, value), max(high, value)
         out = f(np.array([[value]]), time)[0, 0]
         assert low - 1e-6 <= out <= high + 1e-6
+
+
+def test_packed_and_plain_observations_smooth_to_the_same_numbers() -> None:
+    """The tracker hands the smoother packed points (issue 26): the result is the same doubles."""
+    from dataclasses import replace
+
+    from toonvec.tracker.packed import POINT_OFFSETS, NamedPoints, PackedPoints
+
+    frames = _noisy_still(40, 0.8, seed=7, blink_at=20, depth=4.0)
+    packed = [replace(o, points=NamedPoints.of(POINT_OFFSETS, o.points), landmarks=PackedPoints.of(o.landmarks),
+                      rigid=PackedPoints.of(o.rigid)) for o in frames]
+    plain_smoother, packed_smoother = TrackSmoother(Smoothing()), TrackSmoother(Smoothing())
+    for a, b in zip(frames, packed):
+        left, right = plain_smoother(a), packed_smoother(b)
+        assert dict(left.points) == dict(right.points) and isinstance(right.points, NamedPoints)
+        assert (left.yaw, left.pitch, left.roll) == (right.yaw, right.pitch, right.roll)

@@ -19,7 +19,7 @@ from toonvec.jsonio import load_schema
 from toonvec.quickschema import Unsupported, compile_schema
 from toonvec.tracker import load_track
 from toonvec.tracker.names import POINT_NAMES
-from toonvec.tracker.packed import PackedPoints
+from toonvec.tracker.packed import POINT_OFFSETS, NamedPoints, PackedPoints
 from toonvec.tracker.trackfile import track_from_json
 
 SCHEMA = load_schema("track.schema.json")
@@ -112,3 +112,35 @@ def test_packed_points_read_back_the_numbers_written(tmp_path: Path) -> None:
         with pytest.raises(IndexError):
             obs.landmarks[68]
     assert PackedPoints.of([(1, 2)]) != PackedPoints.of([(1, 3)]) and PackedPoints.of([]) == ()
+
+
+def test_a_tracked_clip_holds_its_points_packed(obama_track) -> None:
+    """What the tracker and the smoother keep per frame is packed (issue 26), and reads back as
+    the points it holds: by name, as items and values, and as one array."""
+    faces = [obs for obs in obama_track.frames if obs.found]
+    assert faces
+    for obs in faces:
+        assert isinstance(obs.points, NamedPoints) and obs.points.offsets is POINT_OFFSETS
+        assert isinstance(obs.landmarks, PackedPoints) and isinstance(obs.rigid, PackedPoints)
+        plain = {name: obs.points[name] for name in POINT_NAMES}
+        assert dict(obs.points.items()) == plain and list(obs.points.values()) == list(plain.values())
+        assert list(obs.points.keys()) == list(POINT_NAMES) and dict(obs.points) == plain
+        assert np.array_equal(obs.points.table(), np.array(list(plain.values())))
+        assert np.array_equal(np.asarray(obs.rigid), np.array([tuple(p) for p in obs.rigid]))
+        assert np.asarray(obs.landmarks).shape == (68, 2) and np.asarray(obs.landmarks, dtype=np.float32).dtype == np.float32
+
+
+def test_packing_an_array_keeps_its_numbers_and_refuses_a_wrong_shape() -> None:
+    values = np.array([[0.1, -2.5], [1e-300, 3.0]])
+    assert list(PackedPoints.of_array(values)) == [(0.1, -2.5), (1e-300, 3.0)]
+    assert list(PackedPoints.of_array(values.astype(np.float32))) == [tuple(map(float, p)) for p in
+                                                                     values.astype(np.float32)]
+    named = NamedPoints.of_array({"a": 0, "b": 2}, values)
+    assert dict(named) == {"a": (0.1, -2.5), "b": (1e-300, 3.0)}
+    table = named.table()
+    table[0, 0] = 9.0  # a copy: the packed numbers stay
+    assert named["a"] == (0.1, -2.5)
+    with pytest.raises(ValueError, match="2 points for 3 names"):
+        NamedPoints.of_array({"a": 0, "b": 2, "c": 4}, values)
+    with pytest.raises(ValueError, match=r"\(n, 2\)"):
+        PackedPoints.of_array(np.zeros((2, 3)))

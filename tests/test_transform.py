@@ -238,3 +238,20 @@ def test_the_transformer_is_a_pure_function(face_frames) -> None:
     a = FaceTransformer(model, calib).pose(face_frames[20])
     b = FaceTransformer(model, calib).pose(face_frames[20])
     assert a == b
+
+
+def test_the_head_frame_maps_packed_and_plain_points_as_the_similarity_does(obama_track) -> None:
+    """All points at once are the doubles ``Similarity.apply`` gives one at a time, and a track's
+    packed points give the poses its points as dicts give."""
+    from toonvec.geometry import Similarity
+    from toonvec.transform.headframe import mapped
+
+    faces = [obs for obs in obama_track.frames if obs.found]
+    fit = Similarity(1.0734, -7.25, -13.5, 401.25)
+    for obs in faces[:10]:
+        exact = {name: fit.apply(p) for name, p in obs.points.items()}
+        assert mapped(obs.points, fit) == exact and mapped(dict(obs.points), fit) == exact
+    plain = replace(obama_track, frames=tuple(replace(o, points=dict(o.points)) for o in obama_track.frames))
+    model = load_model("male")
+    for a, b in zip(track_poses(obama_track, model), track_poses(plain, model), strict=True):
+        assert a == b

@@ -21,7 +21,8 @@ speed lets the dip through at nearly its raw depth while the lids' shared positi
 and gets its own too. Each point is one signal (x and y share a
 cutoff, driven by the point's speed); each angle is one signal (``pose``). A gap (a frame
 without a face) resets the filters, so nothing is carried across a cut. Time steps come from
-the frames' own times, so variable-frame-rate clips are filtered correctly.
+the frames' own times, so variable-frame-rate clips are filtered correctly. What it returns
+holds its points packed (:mod:`toonvec.tracker.packed`): a clip's frames are all kept.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from toonvec.contracts import Observation, Point
 from toonvec.errors import UsageError
 from toonvec.geometry import as_complex, similarity_gain
 from toonvec.tracker.names import EYE_NAMES, MOUTH_NAMES, POINT_NAMES
+from toonvec.tracker.packed import POINT_OFFSETS, NamedPoints
 
 GROUPS = ("points", "eyes", "mouth", "head", "pose")
 #: The lid gap's filter opens this many times faster with speed than the ``eyes`` group's.
@@ -173,7 +175,7 @@ class TrackSmoother:
         f = self._filters
         # Similarity (complex gain a, translation centre) taking the template onto this frame.
         gain = similarity_gain(as_complex(self._template), as_complex(rigid - centre))
-        table = np.array([obs.points[name] for name in POINT_NAMES], dtype=np.float64)
+        table = _table(obs.points)
         z = ((table[:, 0] - centre[0]) + 1j * (table[:, 1] - centre[1])) / gain  # head frame
         local = np.column_stack((z.real, z.imag))
         upper, lower = [u for u, _ in _LIDS], [lo for _, lo in _LIDS]
@@ -187,5 +189,12 @@ class TrackSmoother:
         (gr, gi), = f["turn"](np.array([[gain.real, gain.imag]]), obs.time)
         z = (local[:, 0] + 1j * local[:, 1]) * complex(gr, gi) + complex(cx, cy)
         yaw, pitch, roll = f["pose"](np.array([[obs.yaw], [obs.pitch], [obs.roll]]), obs.time)[:, 0]
-        points: dict[str, Point] = {name: (float(v.real), float(v.imag)) for name, v in zip(POINT_NAMES, z)}
+        points = NamedPoints.of_array(POINT_OFFSETS, np.column_stack((z.real, z.imag)))
         return replace(obs, points=points, yaw=float(yaw), pitch=float(pitch), roll=float(roll))
+
+
+def _table(points: Mapping[str, Point]) -> np.ndarray:
+    """The (n, 2) array of ``points`` in the order of :data:`POINT_NAMES`."""
+    if isinstance(points, NamedPoints) and points.offsets is POINT_OFFSETS:
+        return points.table()
+    return np.array([points[name] for name in POINT_NAMES], dtype=np.float64)

@@ -30,7 +30,7 @@ from toonvec.contracts import Observation, Track
 from toonvec.errors import TrackError
 from toonvec.jsonio import check, load_schema, parse_json, read_bounded, validate
 from toonvec.tracker.names import POINT_NAMES
-from toonvec.tracker.packed import NamedPoints, PackedPoints, offsets
+from toonvec.tracker.packed import POINT_OFFSETS, NamedPoints, PackedPoints
 
 SCHEMA = "track.schema.json"
 FORMAT = "toonvec-track"
@@ -106,8 +106,6 @@ def _dumps(value: Any, path: str | os.PathLike[str]) -> str:
         raise TrackError(f"cannot be written: {exc}", path=path) from None
 
 
-#: Where each named point sits in a frame's packed points (one mapping shared by every frame).
-OFFSETS = offsets(POINT_NAMES)
 #: What stands in for a frame already read when the rest of the document is checked.
 _READ = {"index": 0, "time": 0, "found": False}
 
@@ -118,7 +116,7 @@ def _observation(item: dict[str, Any]) -> Observation:
     if not item["found"]:
         return Observation.missing(index, time)
     return Observation(
-        index, time, True, NamedPoints.of(OFFSETS, item["points"]), PackedPoints.of(item["landmarks"]),
+        index, time, True, NamedPoints.of(POINT_OFFSETS, item["points"]), PackedPoints.of(item["landmarks"]),
         float(item["yaw"]), float(item["pitch"]), float(item["roll"]), float(item["confidence"]),
         float(item.get("exposure", 0.0)), eye_contrast=float(item.get("eye_contrast", 0.0)),
     )

@@ -26,12 +26,13 @@ import cv2
 import numpy as np
 
 from toonvec.clip import Frame, open_clip
-from toonvec.contracts import Observation, Track
+from toonvec.contracts import Observation, Point, Track
 from toonvec.errors import NoFaceError, UsageError
 from toonvec.progress import Progress
 from toonvec.tracker.backend import Box, FaceFix, Tracker
 from toonvec.tracker.blinks import detect_blinks
-from toonvec.tracker.names import LEFT_PUPIL, RIGHT_PUPIL
+from toonvec.tracker.names import LEFT_PUPIL, POINT_NAMES, RIGHT_PUPIL
+from toonvec.tracker.packed import POINT_OFFSETS, NamedPoints, PackedPoints
 from toonvec.tracker.pupils import locate_pupils
 from toonvec.tracker.reliability import (
     ReliabilitySettings,
@@ -42,6 +43,8 @@ from toonvec.tracker.smoothing import Smoothing, TrackSmoother
 from toonvec.tracker.window import SLACK, check_window
 
 _PREFETCH = 4
+#: A backend's named points plus the pupils are packed when they are exactly these (dlib's are).
+POINT_SET = frozenset(POINT_NAMES)
 
 
 def resolve_smoothing(smoothing: Smoothing | Mapping[str, float] | bool | None) -> Smoothing:
@@ -61,14 +64,14 @@ def observe(index: int, time: float, image: np.ndarray, fix: FaceFix | None) -> 
     """The unsmoothed observation for one frame from a backend's fix."""
     if fix is None:
         return Observation.missing(index, time)
-    points = dict(fix.points)
-    points[LEFT_PUPIL], points[RIGHT_PUPIL], _ = locate_pupils(image, fix.left_eye, fix.right_eye)
-    lm = tuple(map(tuple, fix.landmarks.tolist()))
-    rigid = tuple(map(tuple, fix.rigid.tolist()))
+    named = dict(fix.points)
+    named[LEFT_PUPIL], named[RIGHT_PUPIL], _ = locate_pupils(image, fix.left_eye, fix.right_eye)
+    # Packed (:mod:`toonvec.tracker.packed`): a clip's frames are all held until it is smoothed.
+    points: Mapping[str, Point] = NamedPoints.of(POINT_OFFSETS, named) if named.keys() == POINT_SET else named
     confidence = float(np.clip(fix.confidence, 0.0, 1.0))
-    return Observation(index, time, True, points, lm, fix.yaw, fix.pitch, fix.roll, confidence,
-                       face_exposure(image, fix.box), rigid, eye_distance(fix.left_eye, fix.right_eye),
-                       eye_contrast(image, fix.left_eye, fix.right_eye))
+    return Observation(index, time, True, points, PackedPoints.of_array(fix.landmarks), fix.yaw, fix.pitch,
+                       fix.roll, confidence, face_exposure(image, fix.box), PackedPoints.of_array(fix.rigid),
+                       eye_distance(fix.left_eye, fix.right_eye), eye_contrast(image, fix.left_eye, fix.right_eye))
 
 
 def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray) -> float:
@@ -83,7 +86,7 @@ def eye_contrast(image: np.ndarray, left_eye: np.ndarray, right_eye: np.ndarray)
     for eye in (left_eye, right_eye):
         (x0, _), (x1, _) = eye.min(axis=0), eye.max(axis=0)
         w = x1 - x0
-        cx, cy = eye.mean(axis=0)
+        _, cy = eye.mean(axis=0)
         if w < 4:
             return 0.0
 
@@ -250,7 +253,8 @@ def track_clip(path: str | os.PathLike[str], *, face: int = 0,
     # A clip read to its end reports the frames it really had, not the container's estimate.
     clip_info = replace(info, frame_count=decoded) if reached_end else info
     smoother = TrackSmoother(settings)  # causal, so smoothing after the loop equals streaming it
-    smoothed = tuple(smoother(o) for o in raw)
+    raw.reverse()  # each raw frame is let go as soon as it is smoothed (popped from the end)
+    smoothed = tuple(smoother(raw.pop()) for _ in range(len(raw)))
     blinks, unreliable = detections(smoothed)
     return Track(clip_info, smoothed, settings.as_mapping(), warnings, blinks=blinks, unreliable=unreliable)
 
