@@ -13,6 +13,8 @@ from __future__ import annotations
 import gzip
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import cv2
@@ -429,3 +431,25 @@ def test_ratio_measures_are_the_photos(built, photos):
         eye = np.mean([np.hypot(*np.subtract(seen[a], seen[b])) for a, b in (("3.2", "3.4"), ("3.1", "3.3"))]) / unit
         assert model.parameters.mouth_width / model_unit == pytest.approx(mouth, rel=0.03), name
         assert model.parameters.eye_height / model_unit == pytest.approx(eye, rel=0.1), name
+
+
+def test_glasses_are_drawn_on_who_wears_them_and_left_off_on_request(built, photos, tmp_path):
+    """Grace Hopper's glasses become the model's glasses part (lenses round her eyes, a bridge, temples),
+    in her rims' colour; the bare faces get none; ``--no-glasses`` leaves them off."""
+    parts = {name: {e.part for e in model.extras} for name, (_, model, _, _) in built.items()}
+    assert "glasses" in parts["hopper"]
+    assert "glasses" not in parts["astronaut"] and "glasses" not in parts.get("obama", set())
+    hopper = built["hopper"][1]
+    lenses = [e for e in hopper.extras if e.name.endswith("-lens")]
+    assert len(lenses) == 2
+    for lens, (outer, inner) in zip(lenses, (("3.8", "3.12"), ("3.7", "3.11"))):
+        xs = sorted(x for x, _ in lens.points)
+        centre = (hopper.points[outer][0] + hopper.points[inner][0]) / 2
+        assert xs[0] < centre < xs[-1]
+    assert hopper.style["glasses"].stroke is not None
+    out = tmp_path / "bare.json"
+    done = subprocess.run([sys.executable, "-m", "toonvec", "model", str(photos["hopper"]), "-o", str(out),
+                           "--no-glasses", "-q"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    bare = load_model(out)
+    assert "glasses" not in {e.part for e in bare.extras}

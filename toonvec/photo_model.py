@@ -29,6 +29,7 @@ def build_model(
     preview: str | os.PathLike[str] | None = None,
     strict: bool = False,
     exaggerate: float = 1.0,
+    glasses: bool = True,
     force: bool = False,
 ) -> tuple[FaceModel, PortraitReport]:
     """Build the face model of the person in ``photo`` (a still, or frame ``frame`` of a clip).
@@ -40,6 +41,7 @@ def build_model(
     draws warnings (not neutral, turned, glasses, hair or ears uncertain). Returns the model
     and a :class:`~toonvec.portrait.PortraitReport` (``report.summary()`` is one line).
     ``exaggerate`` K > 1 makes a caricature (each point's offset from the mean face times K).
+    ``glasses=False`` leaves glasses the sitter wears out of the model.
     """
     from .atomic import check_output_path, placed
     from .errors import UsageError
@@ -57,7 +59,7 @@ def build_model(
         check_output_path(target, force=force, inputs=[Path(photo)])
         replace_existing[target] = os.path.lexists(target)  # allowed by the check; else created exclusively
     model, report = build_portrait(os.fspath(photo), face=face, base=base, frame=frame, strict=strict,
-                                   exaggerate=exaggerate)
+                                   exaggerate=exaggerate, glasses=glasses)
     # Both are written under private names before either is placed: a preview that cannot be
     # written (a full disk) leaves no model file either.
     with ExitStack() as outputs:

@@ -20,6 +20,8 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
                         help="refuse a photo that draws warnings (not neutral, turned, glasses, hair uncertain)")
     parser.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
                         help="a caricature: each point's offset from the average face times K (default 1)")
+    parser.add_argument("--no-glasses", dest="glasses", action="store_false",
+                        help="leave the glasses the sitter wears out of the model")
 
 
 def run_model(args: argparse.Namespace) -> int:
@@ -28,7 +30,7 @@ def run_model(args: argparse.Namespace) -> int:
 
     _, report = build_model(args.photo, args.output, face=args.face, base=args.base, frame=args.frame,
                             preview=args.preview, strict=args.strict, exaggerate=args.exaggerate,
-                            force=args.force)
+                            glasses=args.glasses, force=args.force)
     if not args.quiet:
         say("", f"{report.summary()} -> {args.output}")
     return 0

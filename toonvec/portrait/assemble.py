@@ -26,10 +26,11 @@ from ..contracts import Point
 from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
-from .checks import brow_thickness, expression_warnings, glasses_suspected, lid_gap, mouth_gap
+from .checks import brow_thickness, expression_warnings, lid_gap, mouth_gap
 from .colours import build_style, darker, sample_palette
-from .extras import carried, facial_hair_extras, facial_hair_style, hair_extras
+from .extras import carried, facial_hair_extras, facial_hair_style, glasses_extras, glasses_style, hair_extras
 from .facial_hair import detect_facial_hair
+from .glasses import detect_glasses
 from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
@@ -75,8 +76,12 @@ class PortraitReport:
 
 
 def build_portrait(photo: str, *, face: int | None = None, base: str = "male", frame: int = 0,
-                   strict: bool = False, exaggerate: float = 1.0) -> tuple[FaceModel, PortraitReport]:
+                   strict: bool = False, exaggerate: float = 1.0, glasses: bool = True
+                   ) -> tuple[FaceModel, PortraitReport]:
     """Find the face in ``photo`` and build its model on ``base``'s canvas, style and weights.
+
+    ``glasses=False`` leaves the glasses the sitter wears off the model (they are still looked
+    for: a warning says the lids and brows may be off behind them).
 
     ``exaggerate`` K makes a caricature: every point's offset from the mean face (the built-ins'
     average) times K; 1 is the person as measured.
@@ -94,7 +99,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     warnings = expression_warnings(regions.points)
     if abs(sitting.yaw) > WARN_YAW:
         warnings.append(f"head turned {sitting.yaw:+.0f} degrees")
-    if glasses_suspected(regions):
+    worn = detect_glasses(regions)
+    if worn is not None:
         warnings.append("glasses suspected (lids and brows may be off)")
     warnings.extend(outline.notes)
     if strict and warnings:
@@ -115,7 +121,9 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     extras = hair_extras(shape, canvas) if shape is not None else []
     facial = detect_facial_hair(regions)
     extras += facial_hair_extras(facial.parts, canvas)
-    measured = dict(points)
+    if glasses and worn is not None:
+        extras += glasses_extras(worn, canvas)
+    measured = dict(points) | _nose_bones(points, base_model.points)
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
     if exaggerate != 1.0:
@@ -143,6 +151,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
         data["style"]["strands"] = {"fill": None, "stroke": darker(data["style"]["hair"]["fill"] or "#000000", STRAND_SHADE),
                                     "width": STRAND_WIDTH * base_unit / 96.0}
     data["style"].update(facial_hair_style(facial, data["style"]))
+    if glasses and worn is not None:
+        data["style"]["glasses"] = glasses_style(worn, k)
     if extras:
         data["extras"] = extras
     model = model_from_dict(data, source="")

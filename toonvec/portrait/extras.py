@@ -20,6 +20,7 @@ from ..deform import mls_weights
 from ..model.facemodel import FOLLOW
 from .colours import darker
 from .facial_hair import FacialHair
+from .glasses import Glasses
 from .silhouette import HairShape
 
 Canvas = Callable[[Point], Point]
@@ -46,6 +47,8 @@ def hair_extras(shape: HairShape, canvas: Canvas) -> list[dict[str, Any]]:
     return out
 
 
+#: The thinnest rim drawn, in model units (a wire frame still shows).
+MIN_RIM = 1.2
 #: Stubble's fill: the skin this share of the way to the hair's colour, plus this times its density.
 STUBBLE_MIX = (0.22, 0.3)
 #: Each kind of facial hair: its part (and style key), layer and the points it follows. A beard
@@ -78,6 +81,22 @@ def facial_hair_style(found: FacialHair, style: Mapping[str, Any]) -> dict[str, 
         else:
             out[part] = {"fill": found.colour, "stroke": darker(found.colour, 0.6), "width": 0.6 * width}
     return out
+
+
+def glasses_extras(worn: Glasses, canvas: Canvas) -> list[dict[str, Any]]:
+    """The lenses round the eyes and the bridge over the nose follow the eyes' corners; the
+    temples reach back towards the ears."""
+    out = [extra("glasses", f"glasses-{side}-lens", "glasses", "fill", "front", "eyes", [canvas(p) for p in lens])
+           for side, lens in zip(("right", "left"), worn.lenses)]
+    out.append(extra("glasses", "glasses-bridge", "glasses", "stroke", "front", "eyes", [canvas(p) for p in worn.bridge]))
+    out += [extra("glasses", f"glasses-{side}-temple", "glasses", "stroke", "front", "temples",
+                  [canvas(p) for p in temple]) for side, temple in zip(("right", "left"), worn.temples) if len(temple) >= 2]
+    return out
+
+
+def glasses_style(worn: Glasses, work_to_canvas: float) -> dict[str, Any]:
+    """The rims' colour and thickness; tinted lenses filled with their tint (sunglasses hide the eyes)."""
+    return {"fill": worn.tint, "stroke": worn.rim_colour, "width": round(max(worn.rim_width * work_to_canvas, MIN_RIM), 2)}
 
 
 def _mixed(a: str, b: str, share: float) -> str:
