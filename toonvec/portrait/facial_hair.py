@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from ..contracts import Point
-from .checks import mouth_gap, smile_lift
+from .checks import OPEN_MOUTH, mouth_gap, smile_lift
 from .colours import hex_colour
 from .segment import WORK_EYES, Regions, cheek_patches, patch_pixels
 
@@ -41,6 +41,9 @@ HAIR_DARK = 12.0
 #: may be lit flat), goatee, moustache beside a beard or goatee, and a moustache alone (a closed,
 #: unsmiling mouth only). Measured: bare faces reach 0.28 on the chin, 0.25 on the cheeks.
 BEARD_SHARE, CHEEKS_SHARE, GOATEE_SHARE, MOUSTACHE_SHARE, LONE_MOUSTACHE = 0.35, 0.25, 0.45, 0.5, 0.7
+#: An open mouth (a tongue, the chin's stretched shade: 0.53 on Einstein's tongue-out photo, no beard)
+#: asks this share of the chin and the cheeks' mean for a beard or a goatee.
+OPEN_SHARE = 0.7
 #: Stubble: every zone's middle less red (Lab a) than the cheeks by this much, and the moustache's
 #: and chin's darker (measured: 10-13 on a shaved dark beard, at most 4 somewhere on bare faces).
 STUBBLE_RED, STUBBLE_DARK = 6.0, 8.0
@@ -162,11 +165,17 @@ def detect_facial_hair(regions: Regions) -> FacialHair:
     density: dict[str, float] = {}
     closed = _region(hair, weak, regions, zones)
     lower = zones["right"] | zones["left"] | zones["goatee"] | zones["reach"]
-    beard = (shares["right"] + shares["left"]) / 2.0 >= CHEEKS_SHARE and shares["goatee"] >= BEARD_SHARE
+    cheeks = (shares["right"] + shares["left"]) / 2.0
+    if mouth_gap(p) > OPEN_MOUTH:
+        beard = min(cheeks, shares["goatee"]) >= OPEN_SHARE
+        goatee = shares["goatee"] >= OPEN_SHARE
+    else:
+        beard = cheeks >= CHEEKS_SHARE and shares["goatee"] >= BEARD_SHARE
+        goatee = shares["goatee"] >= GOATEE_SHARE
     if beard:
         found["beard"] = _grown(closed & lower & (1 - zones["moustache"]), zones["goatee"])
         density["beard"] = float(np.mean([shares["right"], shares["left"], shares["goatee"]]))
-    elif shares["goatee"] >= GOATEE_SHARE:
+    elif goatee:
         chin_reach = cv2.dilate(zones["goatee"], np.ones((3, 3), np.uint8), iterations=round(0.1 * WORK_EYES)) | (
             zones["reach"] & (np.abs(np.arange(hair.shape[1]) - p["2.1"][0]) < 0.4 * (p["8.3"][0] - p["8.4"][0]))[None, :])
         found["goatee"] = _grown(closed & chin_reach, zones["goatee"])

@@ -178,7 +178,7 @@ def brow_region(regions: Regions, side: str) -> tuple[Point, ...]:
     top = [p[n] for n in names[side]]
     band = np.zeros(regions.image.shape[:2], np.uint8)
     above = [(x, y - 0.1 * u) for x, y in top]
-    below = [(x, y + 0.22 * u) for x, y in reversed(top)]
+    below = [(x, y + 0.16 * u) for x, y in reversed(top)]
     cv2.fillPoly(band, [np.round(above + below).astype(np.int32)], 1)
     band &= regions.valid
     light = cv2.GaussianBlur(cv2.cvtColor(regions.image, cv2.COLOR_BGR2LAB)[..., 0].astype(np.float32), (0, 0), 0.8)
@@ -189,6 +189,9 @@ def brow_region(regions: Regions, side: str) -> tuple[Point, ...]:
     if bright - dark < 12:
         return ()
     brow = ((light < (dark + bright) / 2.0) & (band > 0)).astype(np.uint8)
+    # A thin or light brow breaks into pieces along its length: join them along the brow.
+    reach = max(3, round(0.3 * u)) | 1
+    brow = cv2.morphologyEx(brow, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (reach, 3))) & band
     ring = outline(brow)
     if len(ring) < 3:
         return ()
