@@ -8,6 +8,7 @@ reference raster, or the drawings' geometry, frame by frame.
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from dataclasses import replace
@@ -263,3 +264,55 @@ def test_a_bounding_box_gradient_turns_with_its_element(tmp_path: Path) -> None:
     model = toonvec.load_model(tmp_path / "turned.svg")
     g = next(s.shape for s in model.artwork.shapes if s.shape.name == "Badge").fill_gradient
     assert g.start == pytest.approx((50, 10)) and g.end == pytest.approx((50, 50))
+
+
+def _edge_angle(shape) -> float:
+    """Degrees of a rectangle's top edge (its first two points), clockwise on screen."""
+    (x0, y0), (x1, y1) = [p for op in shape.path for p in op.points][:2]
+    return math.degrees(math.atan2(y1 - y0, x1 - x0))
+
+
+def test_art_in_no_part_stays_level_and_art_in_head_rolls(obama_track, tmp_path: Path) -> None:
+    """Unnamed art outside ``Head`` (a flag, a prop) keeps where and how it was drawn while the face
+    rolls (the head never moves on the canvas, it turns and rolls about its pivot); loose art in
+    ``Head`` is part of the head and rolls with it. In the drawings, and as rlottie plays the export."""
+    from players import rlottie_frame
+
+    from toonvec.formats.lottie import export_lottie
+
+    text = (RIGS / "animator-face.svg").read_text()
+    head_end = text.rindex("</g>")  # the band is drawn last in Head, over the hair
+    text = text[:head_end] + '<rect id="Band" x="180" y="96" width="152" height="8" fill="#00ffff"/>' + text[head_end:]
+    text = text.replace("</svg>", '<g id="Prop"><rect id="Flag" x="150" y="30" width="212" height="16" '
+                        'fill="#ff00ff"/></g></svg>')
+    (tmp_path / "prop.svg").write_text(text)
+    model = toonvec.load_model(tmp_path / "prop.svg")
+    assert model.warnings == ("Flag belongs to no face part and stays put",)
+    animation = animation_from_track(obama_track, model)
+    drawings = list(animation.frames())
+    rolls = [d.rotation for d in drawings]
+    assert max(map(abs, rolls)) > 3.0  # obama2s rolls about 3 to 5 degrees
+    first = {s.name: s for s in baked(drawings[0]).shapes}
+    for roll, d in zip(rolls, drawings):
+        shapes = {s.name: s for s in baked(d).shapes}
+        assert abs(_edge_angle(shapes["Flag"])) < 1e-9, roll
+        assert np.allclose([p for op in shapes["Flag"].path for p in op.points],
+                           [p for op in first["Flag"].path for p in op.points], atol=1e-9)
+        assert abs(_edge_angle(shapes["Band"]) - roll) < 1.0, (roll, _edge_angle(shapes["Band"]))
+    export_lottie(animation, tmp_path / "prop.json")
+    document = json.loads((tmp_path / "prop.json").read_text())
+    frame = int(np.argmax(np.abs(rolls)))
+    image = rlottie_frame(document, frame, model.width, model.height)
+
+    def top_edge(colour: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+        """The top row of a colour's pixels at columns across it (10 px in from its ends)."""
+        mask = (np.abs(image[..., :3] - colour).max(axis=2) < 0.1) & (image[..., 3] > 0.9)
+        seen = np.flatnonzero(mask.any(axis=0))
+        columns = np.arange(seen.min() + 10, seen.max() - 9, 8)
+        return columns, np.array([np.flatnonzero(mask[:, x])[0] for x in columns])
+
+    columns, flag = top_edge((1.0, 0.0, 1.0))
+    assert columns[-1] - columns[0] > 180 and flag.max() - flag.min() <= 1, flag  # level across its width
+    columns, band = top_edge((0.0, 1.0, 1.0))
+    slope = math.degrees(math.atan2(band[-1] - band[0], columns[-1] - columns[0]))
+    assert abs(slope - rolls[frame]) < 1.5, (slope, rolls[frame])
