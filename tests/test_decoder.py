@@ -271,3 +271,131 @@ def test_a_backend_gets_grey_frames_only_when_it_says_so(obama_clip: Path, grey,
         track_clip(obama_clip, tracker=backend, end=0.5)
     assert backend.shapes and {len(shape) for shape in backend.shapes} == {ndim}
     assert backend.shapes[0][:2] == (1080, 1920)
+
+
+# --- #26: a picture that changes part-way, a stream that stalls, a reader that leaves -----------------
+
+def _segment(source: Path, path: Path, vf: str, start: float = 0.0) -> Path:
+    """A second of ``source`` through the filters ``vf``, as an MPEG-TS segment (what ``cat`` joins)."""
+    subprocess.run([ffmpeg_executable(), "-v", "error", "-y", "-ss", str(start), "-i", str(source), "-t", "1", "-an",
+                    "-vf", vf, "-c:v", "libx264", "-preset", "veryfast", "-f", "mpegts", str(path)], check=True)
+    return path
+
+
+def _grey(path: Path) -> list[np.ndarray]:
+    with open_clip(path, grey=True) as clip:
+        return [f.image for f in clip]
+
+
+def test_a_picture_that_changes_shape_is_letterboxed_into_the_first_frames(obama_clip: Path, tmp_path: Path) -> None:
+    """640x360 then 360x360: every frame is 640x360, the square ones centred between black bars,
+    their pixels those the square segment gives alone; the change is named at its frame."""
+    wide = _segment(obama_clip, tmp_path / "wide.ts", "scale=640:360")
+    square = _segment(obama_clip, tmp_path / "square.ts", "scale=360:360", 1.0)
+    joined = tmp_path / "joined.ts"
+    joined.write_bytes(wide.read_bytes() + square.read_bytes())
+    with open_clip(joined, grey=True) as clip:
+        frames = [f.image for f in clip]
+        assert clip.warnings == (f"{joined} (frame 30): the picture changes from 640x360, yuv420p to 360x360, "
+                                 "yuv420p; frames of another size are scaled into the first frame's 640x360, "
+                                 "letterboxed where their shape differs",)
+    assert len(frames) == 60 and {f.shape for f in frames} == {(360, 640)}
+    alone = _grey(square)
+    for frame, own in zip(frames[30:], alone, strict=True):
+        assert not frame[:, :140].any() and not frame[:, 500:].any()
+        assert np.array_equal(frame[:, 140:500], own)
+    assert all(np.array_equal(a, b) for a, b in zip(frames[:30], _grey(wide), strict=True))
+
+
+def test_a_smaller_picture_with_other_pixels_is_fitted_by_its_displayed_shape(tmp_path: Path) -> None:
+    """Frame bookkeeping follows ffmpeg's per-frame s:WxH and sar: 320x360 pixels twice as wide as
+    tall show as 640x360, so they fill the first frame's 640x360 with no bars."""
+    from toonvec.letterbox import Geometry, fitted_size
+
+    assert fitted_size(Geometry(320, 360, 2.0), Geometry(640, 360)) == (640, 360)
+    assert fitted_size(Geometry(320, 180), Geometry(640, 360)) == (640, 360)
+    assert fitted_size(Geometry(360, 360), Geometry(640, 360)) == (360, 360)
+    assert fitted_size(Geometry(1920, 1080), Geometry(360, 360)) == (360, 202)
+
+
+def test_a_change_of_range_part_way_maps_each_part_at_its_own(obama_clip: Path, tmp_path: Path) -> None:
+    video = _segment(obama_clip, tmp_path / "video.ts", "scale=640:360")
+    full = _segment(obama_clip, tmp_path / "full.ts", "scale=640:360,format=yuvj420p", 1.0)
+    joined = tmp_path / "joined.ts"
+    joined.write_bytes(video.read_bytes() + full.read_bytes())
+    frames, parts = _grey(joined), _grey(video) + _grey(full)
+    assert len(frames) == len(parts) == 60
+    # ffmpeg's decoder tags the first part's last two frames (flushed after the new stream's
+    # parameters) with the new range; every other frame is the one its part gives alone
+    same = [k for k in range(60) if np.array_equal(frames[k], parts[k])]
+    assert same == [k for k in range(60) if k not in (28, 29)]
+
+
+def _decoder(path: Path, stall: float):
+    from toonvec.decoder import GreyDecoder
+    from toonvec.native import MAX_PIXELS
+
+    return GreyDecoder(path, executable=ffmpeg_executable(), max_pixels=MAX_PIXELS, stall=stall)
+
+
+def test_a_decoder_that_gives_no_frame_stops_at_the_stall_bound(tmp_path: Path) -> None:
+    """ffmpeg opening a FIFO with no writer waits for ever; the decoder gives up after the bound and
+    kills it."""
+    fifo = tmp_path / "stream.ts"
+    os.mkfifo(fifo)
+    decoder = _decoder(fifo, 1.0)
+    started = time.monotonic()
+    try:
+        assert list(decoder) == []
+        waited = time.monotonic() - started
+    finally:
+        decoder.close()
+    assert decoder.stalled == 1.0 and decoder.failure == "no frame came for 1 s"
+    assert 1.0 <= waited < 30 and not _alive(decoder.pid)
+
+
+def test_interrupt_from_another_thread_ends_a_waiting_decoder_at_once(tmp_path: Path) -> None:
+    import threading
+
+    fifo = tmp_path / "stream.ts"
+    os.mkfifo(fifo)
+    decoder = _decoder(fifo, 600.0)
+    ended = []
+    reader = threading.Thread(target=lambda: ended.append(list(decoder)))
+    reader.start()
+    time.sleep(0.5)
+    started = time.monotonic()
+    decoder.interrupt()
+    reader.join(5)
+    try:
+        assert not reader.is_alive() and ended == [[]] and decoder.failure is None
+        assert time.monotonic() - started < 1.0
+    finally:
+        decoder.close()
+    assert not _alive(decoder.pid)
+
+
+def test_a_stall_bound_that_is_no_number_is_refused(obama_clip: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from toonvec.errors import UsageError
+
+    for text in ("soon", "0", "-3", "nan", "inf"):
+        monkeypatch.setenv("TOONVEC_STALL_SECONDS", text)
+        with pytest.raises(UsageError, match="TOONVEC_STALL_SECONDS must be a number of seconds above 0"):
+            open_clip(obama_clip, grey=True)
+    monkeypatch.setenv("TOONVEC_STALL_SECONDS", "0.5")
+    from toonvec.waits import stall_seconds
+
+    assert stall_seconds() == 0.5
+
+
+def test_a_sequence_file_that_is_a_fifo_is_refused_before_opencv_opens_it(obama_clip: Path, tmp_path: Path) -> None:
+    capture = cv2.VideoCapture(str(obama_clip))
+    for k in range(2):
+        cv2.imwrite(str(tmp_path / f"{k:03d}.png"), capture.read()[1])
+    capture.release()
+    os.mkfifo(tmp_path / "002.png")
+    started = time.monotonic()
+    with pytest.raises(ClipError) as caught:
+        open_clip(str(tmp_path / "%03d.png"))  # OpenCV would open it, and wait for a writer
+    assert str(caught.value) == f"{tmp_path / '%03d.png'} (frame 2): the sequence's file 002.png is not a regular file"
+    assert time.monotonic() - started < 10

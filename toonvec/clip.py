@@ -43,7 +43,7 @@ from types import TracebackType
 import cv2
 import numpy as np
 
-from toonvec.clip_checks import check_path, no_stream
+from toonvec.clip_checks import check_path, check_sequence, no_stream
 from toonvec.contracts import ClipInfo, Frame
 from toonvec.decoder import GreyDecoder, ffmpeg_executable
 from toonvec.errors import ClipError
@@ -216,7 +216,7 @@ class Clip:
         last = self.info.frame_count - 1 if self._sequence and self.info.frame_count > 0 else None
         while (last is None or index <= last) and not self._halted:
             if self._sequence:
-                no_stream(self.path % (self._start + index), index)
+                no_stream(self.path, self._start + index, index)
             try:
                 ok, image = self._call(capture.read)
             except cv2.error as exc:  # OpenCV raises on some corrupt streams
@@ -329,6 +329,7 @@ def open_clip(path: str | os.PathLike[str], *, partial: bool = False, fps: float
         if not first_path.exists():
             first_path = Path(text % 1)
         check_path(first_path)
+        check_sequence(text, int(first_path.name != Path(text % 0).name))
     else:
         check_path(Path(text))
         still = _open_still(Path(text), grey)

@@ -39,11 +39,21 @@ def check_path(path: Path) -> None:
         raise ClipError("is empty (0 bytes)", path=path)
 
 
-def no_stream(path: str | os.PathLike[str], frame: int) -> None:
-    """An image sequence's next file, if it exists, must be a regular file (a FIFO's open blocks)."""
+def no_stream(pattern: str, number: int, frame: int) -> None:
+    """An image sequence's file ``number``, if it exists, must be a regular file (a FIFO's open blocks)."""
     try:
-        mode = os.stat(path).st_mode
+        mode = os.stat(pattern % number).st_mode
     except OSError:
         return  # no such file: the sequence ends there
     if not stat.S_ISREG(mode):
-        raise ClipError(f"the sequence's file {os.fspath(path)} is not a regular file", path=path, frame=frame)
+        raise ClipError(f"the sequence's file {Path(pattern % number).name} is not a regular file", path=pattern,
+                        frame=frame)
+
+
+def check_sequence(pattern: str, start: int) -> None:
+    """Every file of an image sequence, from number ``start`` to the first missing one, is a
+    regular file: OpenCV opens them as it opens the sequence, where a FIFO would block it."""
+    frame = 0
+    while os.path.lexists(pattern % (start + frame)):
+        no_stream(pattern, start + frame, frame)
+        frame += 1
