@@ -289,8 +289,9 @@ def test_a_fifo_that_delivers_half_a_clip_then_stalls_fails_naming_the_last_fram
     _folder_holds(tmp_path, "clip.ffconcat", "stream.ts")
 
 
-def test_a_fifo_that_delivers_half_a_clip_then_stalls_stops_at_sigterm(clips: dict[str, Path],
-                                                                       tmp_path: Path) -> None:
+@pytest.mark.parametrize(("number", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130), (signal.SIGHUP, 129)])
+def test_a_fifo_that_delivers_half_a_clip_then_stalls_stops_at_a_signal(clips: dict[str, Path], tmp_path: Path,
+                                                                        number: int, code: int) -> None:
     playlist, fifo = _playlist(tmp_path)
     data = clips["long"].read_bytes()
     feeder = _Feeder(fifo, data[: len(data) // 2])
@@ -298,10 +299,10 @@ def test_a_fifo_that_delivers_half_a_clip_then_stalls_stops_at_sigterm(clips: di
         run = _Run(["export", str(playlist), "-o", str(tmp_path / "o.json")], SIGNALLED_STALL)
         run.watch_until(lambda: _decoder_of(run))
         time.sleep(2.0)  # past the half: the decoder waits for bytes that never come
-        code, lines, latency = run.stop()
+        ended, lines, latency = run.stop(number)
     finally:
         feeder.close()
-    assert code == 143 and lines == ["toonvec: interrupted; no partial output was left"]
+    assert ended == code and lines == ["toonvec: interrupted; no partial output was left"]
     assert latency < SIGNAL_SECONDS
     assert run.children  # the decoder was seen, and is gone (finish checks every child by pid)
     _folder_holds(tmp_path, "clip.ffconcat", "stream.ts")
