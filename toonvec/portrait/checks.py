@@ -13,6 +13,7 @@ import cv2
 import numpy as np
 
 from ..contracts import Point
+from .glasses import detect_glasses
 from .segment import WORK_EYES, Regions
 
 #: Inner-lip gap over mouth width above which the mouth is open (a closed mouth measures ~0.02).
@@ -21,9 +22,6 @@ OPEN_MOUTH = 0.06
 CLOSED_EYES = 0.12
 #: Mouth corners raised above the lips' middle line by this share of the mouth width: a smile.
 SMILE_LIFT = 0.10
-#: A bar across the nose bridge this sharp (second difference over the skin's grey) is a glasses
-#: bridge: 0.14 on matplotlib's grace_hopper.jpg, at most 0.031 on bare faces (astronaut, obama).
-GLASSES_BAR = 0.08
 
 
 def lid_gap(points: Mapping[str, Point]) -> float:
@@ -58,19 +56,9 @@ def expression_warnings(points: Mapping[str, Point]) -> list[str]:
 
 
 def glasses_suspected(regions: Regions) -> bool:
-    """A glasses bridge: a sharp dark or bright bar across the nose between the eyes, where bare
-    skin shades only gradually. Measured as the largest second difference of the row means
-    (one row = 1/48 eye distance) over the skin's median grey."""
-    grey = cv2.cvtColor(regions.image, cv2.COLOR_BGR2GRAY).astype(float)
-    pts, u = regions.points, WORK_EYES
-    skin = float(np.median(grey[regions.skin > 0])) if regions.skin.any() else float(np.median(grey))
-    eye_y = (pts["3.12"][1] + pts["3.11"][1]) / 2.0
-    x0, x1 = round(pts["3.12"][0] + 0.12 * u), round(pts["3.11"][0] - 0.12 * u)
-    y0, y1 = max(0, round(eye_y - 0.35 * u)), round(eye_y + 0.2 * u)
-    if x1 - x0 < 2 or y1 - y0 < 5 or skin <= 0:
-        return False
-    rows = grey[y0:y1, x0:x1].mean(axis=1)
-    return float(np.abs(np.diff(rows, 2)).max() / skin) > GLASSES_BAR
+    """Whether the sitter wears glasses (:func:`~toonvec.portrait.glasses.detect_glasses`: the
+    bridge and both temples as thin lines at one height, or two dark lenses)."""
+    return detect_glasses(regions) is not None
 
 
 def brow_thickness(regions: Regions, names: tuple[str, str]) -> tuple[float, float] | None:

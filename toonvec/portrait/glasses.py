@@ -163,6 +163,13 @@ def _ray_angles(side: int) -> np.ndarray:
     return start + np.arange(RAYS) * 2.0 * np.pi / RAYS
 
 
+def _outer_bound(theta: np.ndarray, side: int) -> np.ndarray:
+    """The farthest a rim lies from the eye's centre along each ray: towards the ear, the nose, up and down."""
+    u = WORK_EYES
+    half = np.where(np.cos(theta) * (-1.0 if side == 0 else 1.0) > 0, 0.64 * u, 0.46 * u)
+    return 1.0 / np.sqrt((np.cos(theta) / half) ** 2 + (np.sin(theta) / (0.55 * u)) ** 2)
+
+
 def _trace_lenses(regions: Regions, grey: np.ndarray, top_y: float
                   ) -> tuple[tuple[tuple[Point, ...], tuple[Point, ...]], list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
     """Both lens outlines (LENS_POINTS each) and, per lens, its centre, ray angles and smoothed radii."""
@@ -182,9 +189,7 @@ def _trace_lenses(regions: Regions, grey: np.ndarray, top_y: float
         top = max(centre[1] - top_y + 0.04 * u, 0.18 * u)
         w, h_up, h_down = 0.42 * u, top, 0.32 * u
         prior = 1.0 / np.sqrt((np.cos(theta) / w) ** 2 + (np.sin(theta) / np.where(np.sin(theta) < 0, h_up, h_down)) ** 2)
-        outward = np.cos(theta) * (-1.0 if side == 0 else 1.0)
-        outer = np.where(outward > 0, 0.64 * u, 0.46 * u)
-        outer = 1.0 / np.sqrt((np.cos(theta) / outer) ** 2 + (np.sin(theta) / (0.55 * u)) ** 2)
+        outer = _outer_bound(theta, side)
         allowed = (radii[None, :] >= inner[:, None]) & (radii[None, :] <= np.maximum(outer, inner + 2.0)[:, None])
         score = radial / max(float(np.median(radial)), 1e-3) - 0.06 * np.abs(radii[None, :] - prior[:, None])
         traced.append((centre, theta, radii[_closed_path(np.where(allowed, np.minimum(score, 6.0), -1e6))]))
@@ -233,7 +238,7 @@ def _smooth(values: np.ndarray, half: int) -> np.ndarray:
 
 
 def _hex(bgr: np.ndarray) -> str:
-    b, g, r = (int(round(float(np.clip(v, 0, 255)))) for v in bgr)
+    b, g, r = (round(float(np.clip(v, 0, 255))) for v in bgr)
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
@@ -318,7 +323,7 @@ def _sunglasses(regions: Regions, grey: np.ndarray, skin: float, dark: tuple[flo
         profile = _polar(cv2.GaussianBlur(grey, (0, 0), 0.8), centre, theta, radii)
         light = profile > (lens_grey + skin) / 2.0
         first = np.where(light.any(axis=1), np.argmax(light, axis=1), radii.size - 1)
-        rays.append(radii[first])
+        rays.append(np.minimum(radii[first], _outer_bound(theta, side)))  # a dark bridge joins the lenses
         traced.append((centre, theta))
     mirror = (-np.arange(RAYS)) % RAYS
     mean = _smooth((rays[0] + rays[1][mirror]) / 2.0, 2)
