@@ -2,7 +2,7 @@
 # The test command: install what the tests need, then run them (extra arguments go to pytest).
 #   - the package with its test extras (resvg-py, rlottie-python, python-lottie, hypothesis, ...),
 #   - Debian's chromium, which runs lottie-web and the SMIL animations in the player tests (and
-#     Node.js with npm, if the machine has none),
+#     Node.js with npm, if the machine has none), and espeak-ng, which speaks the voice tests' words,
 #   - lottie-web, playwright-core and the Lottie spec schema from npm, pinned by tests/js/package-lock.json.
 # Safe to repeat: every step is skipped or quick when already done.
 set -euo pipefail
@@ -16,6 +16,7 @@ as_root() {
 missing=""
 command -v chromium >/dev/null 2>&1 || missing="$missing chromium"
 command -v npm >/dev/null 2>&1 || missing="$missing nodejs npm"
+command -v espeak-ng >/dev/null 2>&1 || missing="$missing espeak-ng"
 if [ -n "$missing" ]; then
   as_root apt-get update -qq
   # shellcheck disable=SC2086

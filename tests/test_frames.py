@@ -132,7 +132,8 @@ def test_failed_mp4_leaves_nothing(tmp_path):
 
 def test_registry_by_extension_and_name(tmp_path):
     table = exporters()
-    assert list(table) == ["lottie", "svg", "tgs", "mp4", "html", "lottie-html", "m4a", "svg-frames", "png-frames"]
+    assert list(table) == ["lottie", "svg", "tgs", "mp4", "html", "lottie-html", "m4a", "cues", "cues-json", "svg-frames",
+                           "png-frames"]
     assert exporters() is not table and exporters() == table
     with pytest.raises(TypeError):
         table["x"] = table["svg"]  # type: ignore[index]
@@ -150,8 +151,8 @@ def test_registry_by_extension_and_name(tmp_path):
 def test_every_exporter_reports(tmp_path):
     anim = talking_animation(10)
     for name, exporter in exporters().items():
-        if name == "m4a":
-            continue  # the sound of a clip: tests/test_media.py, with real clips
+        if name in ("m4a", "cues", "cues-json"):
+            continue  # the sound of a clip (tests/test_media.py) and the mouth's cues (tests/test_voice.py)
         target = tmp_path / (name if exporter.directory else f"out-{name}{exporter.extensions[0]}")
         options = {"player_url": "lottie.min.js"} if name == "lottie-html" else {}
         report = export(anim, target, format=name, progress=None, **options)

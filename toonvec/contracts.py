@@ -140,6 +140,16 @@ class Pose:
         object.__setattr__(self, "points", MappingProxyType(dict(self.points)))
 
 
+@dataclass(frozen=True, slots=True)
+class MouthCue:
+    """One mouth shape shown from ``start`` to ``end`` seconds of the animation: Rhubarb Lip Sync's
+    letters, ``A``-``H``, or ``X`` at rest (see ``toonvec.voice.visemes``)."""
+
+    start: float
+    end: float
+    value: str
+
+
 # --- drawer -------------------------------------------------------------------------------
 
 
@@ -292,6 +302,9 @@ class Animation:
     clip: str = ""
     start: float = 0.0
     frame_range: Callable[[int, int], Iterator[Drawing]] | None = None
+    #: The mouth's shapes as timed cues (from the voice, or read off the tracked mouth), for the
+    #: cue formats; made on demand, as drawings are.
+    mouth_cues: Callable[[], tuple[MouthCue, ...]] | None = None
 
     @property
     def duration(self) -> float:

@@ -59,6 +59,8 @@ class Source:
     path: Path
     clip: ClipInfo
     track: Track | None = None
+    #: A sound file (or a clip read for its sound alone): no picture to track.
+    sound_only: bool = False
 
     @property
     def fps(self) -> float:
@@ -99,6 +101,11 @@ class Job:
     tracker: Tracker | None = field(default=None, compare=False)
     #: What the run should say it could not do as asked (a page whose clip's sound is gone).
     warnings: tuple[str, ...] = field(default=(), compare=False)
+    #: What drives the mouth: the tracked ``video``, the ``voice`` alone, or ``both`` (see ``toonvec.voice``).
+    mouth: str = "video"
+    #: The words spoken (Rhubarb's dialog file), aligned to the voice; and the voice's language.
+    text: Path | None = None
+    language: str = "en"
 
 
 def is_track_file(path: str | os.PathLike[str]) -> bool:
@@ -139,9 +146,14 @@ def _check_numbers(size: Any, fps: Any, face: Any, neutral_frame: Any, options: 
         raise OptionError("tolerance", f"from {MIN_TOLERANCE:g} to {MAX_TOLERANCE:g} pixels", tolerance)
 
 
-def open_source(source: str | os.PathLike[str]) -> Source:
-    """Read what the source is: a track file (read whole, it is small) or a clip (its header only)."""
+def open_source(source: str | os.PathLike[str], *, sound_only: bool = False) -> Source:
+    """Read what the source is: a track file (read whole, it is small), a clip (its header only), or
+    a sound (``sound_only``, or a sound file's extension: its length, from its header)."""
     path = Path(source)
+    from .voice.sound import is_sound_file
+
+    if (sound_only or is_sound_file(path)) and not is_track_file(path):
+        return open_sound(path)
     if is_track_file(path):
         from .tracker import load_track
 
@@ -151,6 +163,13 @@ def open_source(source: str | os.PathLike[str]) -> Source:
         return Source(path, track.clip, track)
     with open_clip(path) as clip:
         return Source(path, clip.info)
+
+
+def open_sound(path: Path) -> Source:
+    """A sound to animate from its voice: as long as its sound, at the video's rate if it has one."""
+    from .voice.options import sound_info
+
+    return Source(path, sound_info(path, STILL_FPS), sound_only=True)
 
 
 def source_inputs(source: Source) -> list[Path]:
@@ -282,6 +301,9 @@ def make_job(
     force: bool = False,
     tracker: Tracker | None = None,
     audio: bool | None = None,
+    mouth: str = "video",
+    text: str | os.PathLike[str] | None = None,
+    language: str = "en",
     **options: Any,
 ) -> Job:
     """Check everything a run will need and describe it; raises the first problem found.
@@ -289,12 +311,17 @@ def make_job(
     ``options`` are the format's own (``tolerance`` for Lottie, SVG and TGS,
     ``side_by_side`` for the MP4 preview, ``limit`` for TGS); one the format
     does not take is refused. ``audio``: see :func:`plan_sound`. Cheap checks come first: numbers, the format and
-    its options, then the source's header, the model, and the output path.
+    its options, then the source's header, the model, and the output path. ``mouth``, ``text`` and
+    ``language``: what drives the mouth (see :mod:`toonvec.voice`); a sound file is voice alone.
     """
     _check_numbers(size, fps, face, neutral_frame, options)
     window = check_window(start, end)
+    from .voice.options import check_voice
+
+    check_voice(mouth, text, language, source)
+    sound_only = mouth == "voice"
     # A named output that exists is refused before the source is read; a default one comes from the source.
-    opened = open_source(source) if output is None else None
+    opened = open_source(source, sound_only=sound_only) if output is None else None
     path, exporter, chosen = choose_format(output, source, format, options)
     if exporter.name == "tgs" and size not in (None, STICKER_SIZE):
         raise OptionError("size", f"{STICKER_SIZE} for a Telegram sticker (or left out)", size)
@@ -303,7 +330,12 @@ def make_job(
                           applies=False)
     if opened is None:
         check_output_path(path, force=force)
-        opened = open_source(source)
+        opened = open_source(source, sound_only=sound_only)
+    if opened.sound_only and getattr(chosen, "side_by_side", False):
+        raise OptionError("side_by_side", "needs a video to show beside the cartoon; the voice alone has none",
+                          applies=False)
+    if text is not None and not Path(text).is_file():
+        raise UsageError("is not there; --text names the transcript, a text file of the words spoken", path=text)
     if fps is None and opened.clip.fps > 0 and not MIN_FPS <= opened.clip.fps <= MAX_FPS:
         error = TrackError if opened.track is not None else ClipError
         raise error(f"plays at {opened.clip.fps:g} fps; toonvec writes {MIN_FPS:g}-{MAX_FPS:g} fps, so choose a rate "
@@ -312,13 +344,14 @@ def make_job(
     count = planned_frames(opened, window, fps)
     refuse_beyond_limit(count, opened.path)
     face_model = model if isinstance(model, FaceModel) else load_model(model)
-    inputs = [*source_inputs(opened), *model_inputs(face_model)]
+    inputs = [*source_inputs(opened), *model_inputs(face_model), *([] if text is None else [Path(text)])]
     chosen, sidecar = plan_sound(path, exporter, chosen, audio, opened)
     written = check_output(path, exporter, chosen, source=opened, inputs=inputs, force=force)
     beside = () if sidecar is None else (check_output(sidecar, exporters()["m4a"], exporters()["m4a"].options(),
                                                       source=opened, inputs=inputs, force=force),)
     return Job(opened, face_model, (written, *beside), window, size, fps, face, neutral_frame, partial, count,
-               tracker, lost_sound(path, exporter, audio, opened))
+               tracker, lost_sound(path, exporter, audio, opened), "voice" if opened.sound_only else mouth,
+               None if text is None else Path(text), language)
 
 
 def sound_clip(source: Source) -> Path | None:

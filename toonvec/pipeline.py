@@ -16,15 +16,15 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import ExitStack
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .atomic import placed
-from .contracts import Animation, Drawing, ExportReport, Track
+from .contracts import Animation, Drawing, ExportReport, MouthCue, Track
 from .draw.face import draw_face
 from .errors import OptionError
 from .job import (
@@ -44,6 +44,9 @@ from .tracker.backend import Tracker
 from .tracker.window import window as limit_to
 from .transform import TransformSettings, track_poses
 from .transform.series import PoseSeries, pose_series
+
+if TYPE_CHECKING:
+    from .voice.listen import Heard
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,17 +108,37 @@ def animation_from_track(
     settings: TransformSettings | None = None,
     neutral_frame: int | None = None,
     with_source: bool = False,
+    voice: Heard | None = None,
 ) -> Animation:
     """The cartoon animation of ``track`` drawn with ``model``.
 
     ``with_source`` lets the animation read the input frames again (for a
-    side-by-side preview) from the clip the track names.
+    side-by-side preview) from the clip the track names. ``voice`` (the clip's sound, heard):
+    its closures, rounding and teeth on the tracked mouth (``mouth="both"``).
     """
     timeline = timeline_for(track, fps)
+    timed = track_poses(track, model, settings, neutral_frame=neutral_frame)
+    if voice is not None:
+        from .voice.poses import voiced_track
+
+        timed = voiced_track(timed, model, voice.cues, jaw_share=(settings or TransformSettings()).jaw_share,
+                             start=timeline.start)
     # Held as arrays (1.2 KB a frame), not as Pose objects (6 KB): see transform/series.py.
-    poses = pose_series(track_poses(track, model, settings, neutral_frame=neutral_frame), tuple(model.points),
-                        len(track.frames))
+    poses = pose_series(timed, tuple(model.points), len(track.frames))
     shown = resample(poses, timeline).tolist()
+
+    def source_frames() -> Iterator[np.ndarray]:
+        return _source_frames(track, timeline)
+
+    return animation_of(poses, shown, model, timeline, size=size, clip=track.clip.path,
+                        source_frames=source_frames if with_source else None)
+
+
+def animation_of(poses: PoseSeries, shown: list[int], model: FaceModel, timeline: Timeline, *, size: int | None,
+                 clip: str, source_frames: Callable[[], Iterator[np.ndarray]] | None = None,
+                 cues: tuple[MouthCue, ...] | None = None) -> Animation:
+    """The animation showing pose ``shown[k]`` of ``poses`` at output frame k; its mouth cues are
+    ``cues``, else read off the poses' mouths."""
     first = draw_face(model, poses.pose(shown[0]), size=size)
 
     def frames() -> Iterator[Drawing]:
@@ -131,8 +154,12 @@ def animation_from_track(
                 drawing, last = draw_face(model, poses.pose(i), size=size), i
             yield drawing
 
-    def source_frames() -> Iterator[np.ndarray]:
-        return _source_frames(track, timeline)
+    def mouth_cues() -> tuple[MouthCue, ...]:
+        if cues is not None:
+            return cues
+        from .voice.letters import cues_of, mouth_letters
+
+        return cues_of(mouth_letters(poses.points[shown], poses.names, model.points), timeline.fps)
 
     return Animation(
         width=first.width,
@@ -142,10 +169,28 @@ def animation_from_track(
         frames=frames,
         frame_range=frame_range,
         title=model.name,
-        source_frames=source_frames if with_source else None,
-        clip=track.clip.path,
+        source_frames=source_frames,
+        clip=clip,
         start=timeline.start,
+        mouth_cues=mouth_cues,
     )
+
+
+def animation_from_voice(heard: Heard, model: FaceModel, *, size: int | None = None, fps: float | None = None,
+                         start: float = 0.0, source_fps: float = 0.0,
+                         settings: TransformSettings | None = None) -> Animation:
+    """The animation of a voice alone: the cues' mouth and the face's motion, ``fps`` frames a second
+    (default: the clip's rate, else :data:`STILL_FPS`); frame 0 is ``start`` seconds into the sound."""
+    from .voice.poses import voice_poses
+
+    rate = float(fps if fps is not None else source_fps if source_fps > 0 else STILL_FPS)
+    timeline = Timeline(rate, start, max(1, round(heard.duration * rate)))
+    refuse_beyond_limit(timeline.frame_count, heard.path)
+    timed = voice_poses(model, heard.cues, heard.motion, rate, timeline.frame_count,
+                        jaw_share=(settings or TransformSettings()).jaw_share, start=start)
+    poses = pose_series(timed, tuple(model.points), timeline.frame_count)
+    return animation_of(poses, list(range(timeline.frame_count)), model, timeline, size=size, clip=heard.path,
+                        cues=heard.cues)
 
 
 def _source_frames(track: Track, timeline: Timeline) -> Iterator[np.ndarray]:
@@ -165,20 +210,41 @@ def _source_frames(track: Track, timeline: Timeline) -> Iterator[np.ndarray]:
             yield current.image
 
 
+def hear(job: Job) -> Heard:
+    """The voice of the job's source (or of the clip a track file names), within its window."""
+    from .voice.listen import listen
+
+    clip = job.source.path if job.source.track is None else job.source.track.clip.path
+    return listen(clip, start=job.window.start, end=job.window.end, text=job.text, language=job.language)
+
+
 def run(job: Job, *, progress: bool = False) -> tuple[ExportReport, ...]:
     """Track (or replay), transform, draw and write every output of ``job``; one report per output."""
+    model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
+    if job.mouth == "voice":
+        heard = hear(job)
+        animation = animation_from_voice(heard, job.model, size=job.size, fps=job.fps,
+                                         start=job.window.start or 0.0, source_fps=job.source.clip.fps)
+        return write_outputs(job, animation, heard.warnings + model_warnings + job.warnings, (), (), progress)
+    heard = hear(job) if job.mouth == "both" else None
     track = track_source(job.source, job.window, face=job.face, partial=job.partial, progress=progress,
                          tracker=job.tracker)
     # A clip's timestamps may stretch its timeline far beyond its frame count: count again.
     refuse_beyond_limit(timeline_for(track, job.fps).frame_count, job.source.path)
     with_source = any(getattr(o.options, "side_by_side", False) for o in job.outputs)
     animation = animation_from_track(track, job.model, size=job.size, fps=job.fps,
-                                     neutral_frame=job.neutral_frame, with_source=with_source)
-    model_warnings = getattr(job.model, "warnings", ())  # a rig's: parts missing, elements not drawn
+                                     neutral_frame=job.neutral_frame, with_source=with_source, voice=heard)
     # The observations (8 KB a frame, 290 MB at 36,000 frames) are not needed past the poses:
     # keep what the reports say and let them go before the outputs are written.
-    warnings, blinks, unreliable = track.warnings + model_warnings + job.warnings, track.blinks, track.unreliable
+    warnings = track.warnings + model_warnings + job.warnings + (() if heard is None else heard.warnings)
+    blinks, unreliable = track.blinks, track.unreliable
     del track
+    return write_outputs(job, animation, warnings, blinks, unreliable, progress)
+
+
+def write_outputs(job: Job, animation: Animation, warnings: tuple[str, ...], blinks: tuple[tuple[int, int], ...],
+                  unreliable: tuple[tuple[int, int], ...], progress: bool) -> tuple[ExportReport, ...]:
+    """Every output of ``job`` from ``animation``; one report each."""
     reports = []
     # Every output is written under its private name before any is put in place, so a run that
     # fails part-way (the sound beside a Lottie on a full disk) leaves none of them.

@@ -18,11 +18,12 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     from ..formats.registry import exporters
 
     parser.add_argument("source", nargs="+", metavar="CLIP|TRACK.json",
-                        help="a video, a still image, or a track file from 'toonvec track'; several, a folder of "
+                        help="a video, a still image, a sound file (.wav .mp3 .m4a .flac .ogg: the voice drives the "
+                        "face), or a track file from 'toonvec track'; several, a folder of "
                         "clips or @LIST.txt (one path a line) export a batch into OUT, a folder (exit code: 0 when all "
                         "were written, the failures' own when they agree, else 1)")
     parser.add_argument("-o", "--output", default=None,
-                        help="output file (.json .svg .tgs .mp4 .html .m4a) or folder (frame sequences); default: beside the clip")
+                        help="output file (.json .svg .tgs .mp4 .html .m4a .tsv) or folder (frame sequences); default: beside the clip")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="batch: worker processes, each loading the tracker once (default: one per core)")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
@@ -46,6 +47,14 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         "frame output as OUT.m4a with --audio; --no-audio leaves it out")
     parser.add_argument("--player-url", default=None, metavar="URL",
                         help="lottie-html: where the page loads lottie-web's player from (toonvec never fetches it)")
+    parser.add_argument("--mouth", choices=("video", "voice", "both"), default="video",
+                        help="what drives the mouth: the tracked video (default), the voice alone (a sound file always "
+                        "is), or both: the video's opening with the voice's closures, rounding and teeth")
+    parser.add_argument("--text", default=None, metavar="TRANSCRIPT.txt",
+                        help="voice: the words spoken (Rhubarb's dialog file), aligned to the speech for better timing")
+    parser.add_argument("--language", default="en", metavar="CODE",
+                        help="voice: the speech's language; other than en, the mouth follows the sound's energy and "
+                        "spectrum (default en)")
     parser.add_argument("--partial", action="store_true",
                         help="use the frames decoded before a broken clip's break (with a warning) instead of failing")
 
@@ -74,7 +83,7 @@ def export_options(args: argparse.Namespace) -> dict[str, Any]:
         "format": args.format, "model": args.model, "size": args.size, "fps": args.fps, "start": args.start,
         "end": args.end, "face": args.face, "neutral_frame": args.neutral_frame, "partial": args.partial,
         "force": args.force, "tolerance": args.tolerance, "side_by_side": args.side_by_side, "audio": args.audio,
-        "player_url": args.player_url,
+        "player_url": args.player_url, "mouth": args.mouth, "text": args.text, "language": args.language,
     }
 
 

@@ -60,6 +60,7 @@ class Exporter:
 def exporters() -> Mapping[str, Exporter]:
     """Every format, by name, in the order the CLI lists them."""
     from .audio import AudioOptions, export_m4a
+    from .cues import CueOptions, export_cues, export_cues_json
     from .frames import FrameOptions, export_png_frames, export_svg_frames
     from .html import LottiePageOptions, PageOptions, export_html, export_lottie_html
     from .lottie import export_lottie
@@ -78,6 +79,9 @@ def exporters() -> Mapping[str, Exporter]:
         Exporter("lottie-html", (".html", ".htm"), export_lottie_html, LottiePageOptions,
                  "a web page playing the Lottie with lottie-web from --player-url, with the sound"),
         Exporter("m4a", (".m4a",), export_m4a, AudioOptions, "the clip's sound (AAC) for the animation's window"),
+        Exporter("cues", (".tsv",), export_cues, CueOptions, "the mouth's shapes as Rhubarb Lip Sync's TSV cues (A-H, X)"),
+        Exporter("cues-json", (".json",), export_cues_json, CueOptions,
+                 "the mouth's shapes as Rhubarb Lip Sync's JSON cues (metadata, mouthCues)"),
         Exporter("svg-frames", (), export_svg_frames, FrameOptions, "a folder of frame_00000.svg ...", directory=True),
         Exporter("png-frames", (), export_png_frames, FrameOptions, "a folder of frame_00000.png ...", directory=True),
     )

@@ -1,0 +1,85 @@
+"""The voice's lip sync, measured on speech with known content (issue #27).
+
+Speech: Debian's espeak-ng speaks twelve words one at a time, joined with silences (tests/speech.py),
+so every word's window is known. Printed:
+
+* word-shape hit rate: the share of words whose key shape (the closure of "map", the rounding of
+  "who", the teeth of "five", the open a of "father") shows inside the word's window, with the
+  transcript (``--text``) and without it (phone recognition);
+* silence rest rate: the share of the silences' frames at rest (X), 0.1 s in from each end;
+* boundary timing: how far the mouth's first shape and its return to rest are from each word's
+  start and end, in frames at 30 fps (median and the share within 2 frames);
+* speed: a whole ``toonvec export`` (Lottie) of a minute of speech against decoding its audio alone.
+
+    python3 benchmarks/bench_voice.py [--minute]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from speech import WORDS, boundary_errors, espeak, rest_share, speak, word_hits
+
+from toonvec.voice.listen import listen
+
+
+def quality(folder: Path) -> None:
+    spoken = speak(WORDS, folder)
+    text = folder / "words.txt"
+    text.write_text(" ".join(WORDS) + "\n")
+    for label, transcript in (("with --text", text), ("without --text", None)):
+        heard = listen(spoken.path, text=transcript)
+        hits = word_hits(heard.cues, spoken)
+        errors = [e * 30 for e in boundary_errors(heard.cues, spoken)]
+        missed = [w for w, hit in hits.items() if not hit]
+        print(f"{label:15s} words with their key shape {sum(hits.values())}/{len(hits)} "
+              f"({sum(hits.values()) / len(hits):.0%}), missed {missed or '-'}")
+        print(f"{'':15s} silence at rest {rest_share(heard.cues, spoken):.1%}; boundaries: median "
+              f"{statistics.median(errors):.2f} frames, {sum(e <= 2 for e in errors) / len(errors):.0%} within 2 frames")
+
+
+def speed(folder: Path) -> None:
+    """A minute of speech: the words again and again, as one file."""
+    words = [w for _ in range(12) for w in WORDS]
+    spoken = speak(words, folder, lead=0.3, gap=0.15, name="minute.wav")
+    import imageio_ffmpeg
+
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    start = time.perf_counter()
+    subprocess.run([ffmpeg, "-v", "error", "-i", str(spoken.path), "-ac", "1", "-ar", "16000", "-f", "s16le", "-"],
+                   check=True, capture_output=True)
+    decode = time.perf_counter() - start
+    for label, extra in (("", []), (" --text", ["--text", str(folder / "minute.txt")])):
+        (folder / "minute.txt").write_text(" ".join(words) + "\n")
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "toonvec", "export", str(spoken.path), "-o", str(folder / "m.json"),
+                        "-f", "-q", *extra], check=True)
+        took = time.perf_counter() - start
+        print(f"export{label:7s} of {spoken.duration:.1f} s of speech: {took:.2f} s, {spoken.duration / took:.1f}x "
+              f"real time (decoding the audio alone: {decode:.3f} s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minute", action="store_true", help="also time the export of a minute of speech")
+    args = parser.parse_args()
+    if espeak() is None:
+        sys.exit("bench_voice: needs Debian's espeak-ng (apt-get install espeak-ng)")
+    with tempfile.TemporaryDirectory() as tmp:
+        quality(Path(tmp))
+        if args.minute:
+            speed(Path(tmp))
+
+
+if __name__ == "__main__":
+    main()
