@@ -34,6 +34,11 @@ SKIN_SIGMAS = 3.0
 #: How far above the brows the probable head reaches (eye distances): a skull's top is about
 #: 1.5 above them; a dark-haired head against a dark background needs the hint.
 HEAD_TOP = 1.5
+#: The sure skull over the brows: half its width (in half face widths) and its height (eye distances).
+SKULL = (0.92, 1.15)
+#: The body's probable region: from this far under the chin (eye distances), widening to this many
+#: half face widths at the crop's bottom.
+TORSO_TOP, TORSO_WIDTH = 0.6, 2.0
 #: How far below the chin hair may reach, in eye distances.
 HAIR_BELOW_CHIN = 2.2
 
@@ -106,6 +111,12 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     chin_y = pts["2.1"][1]
     neck = np.round([(mid_x - 0.5 * half, chin_y - 0.2 * u), (mid_x + 0.5 * half, chin_y + 0.5 * u)]).astype(int)
     cv2.rectangle(mask, tuple(neck[0]), tuple(neck[1]), cv2.GC_PR_FGD, -1)
+    # The body below the neck is the person too: left to the background's colour model, a dark
+    # suit taught it dark hair, and the hair went with the suit.
+    shoulders = chin_y + TORSO_TOP * u
+    torso = np.round([(mid_x - 0.7 * half, shoulders), (mid_x + 0.7 * half, shoulders),
+                      (mid_x + TORSO_WIDTH * half, height), (mid_x - TORSO_WIDTH * half, height)]).astype(np.int32)
+    cv2.fillPoly(mask, [torso], cv2.GC_PR_FGD)
     edge = max(2, round(0.06 * u))
     mask[:edge, :] = cv2.GC_BGD
     side_rows = slice(0, max(edge, round(chin_y - 0.3 * u)))
@@ -113,6 +124,12 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     mask[side_rows, -edge:] = cv2.GC_BGD
     inner = cv2.erode(face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.05 * u)))
     mask[inner > 0] = cv2.GC_FGD
+    # The skull is always the person, under hair or bare: a cap over the brows no narrower than
+    # the temples and no taller than the least of skulls is sure foreground, so the hair's colours
+    # are in the person's model from the start (dark hair on a dark backdrop was lost with it).
+    skull = np.zeros_like(mask)
+    cv2.ellipse(skull, (round(mid_x), round(brow_y)), (round(SKULL[0] * half), round(SKULL[1] * u)), 0, 180, 360, 1, -1)
+    mask[(skull > 0) & (valid > 0)] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
     cv2.setRNGSeed(0)  # GrabCut's colour models start from k-means: the same photo, the same regions
     cv2.grabCut(work, mask, None, bgd, fgd, 5, cv2.GC_INIT_WITH_MASK)
