@@ -189,3 +189,20 @@ def _ffmpeg() -> str:
     import imageio_ffmpeg
 
     return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+def test_a_clip_writes_cues_from_its_tracked_mouth_and_takes_the_voice_with_both(obama_clip, tmp_path):
+    video, both = tmp_path / "video.tsv", tmp_path / "both.tsv"
+    assert toonvec("export", obama_clip, "-o", video, "-q").returncode == 0
+    result = toonvec("export", obama_clip, "--mouth", "both", "-o", both, "-q")
+    assert result.returncode == 0, result.stderr
+    for path in (video, both):
+        lines = path.read_text().splitlines()
+        assert lines[0] == "0.00\tX" and all(re.fullmatch(r"\d+\.\d\d\t[ABCDEFGHX]", line) for line in lines)
+        assert len({line[-1] for line in lines}) >= 3, lines  # obama speaks: the mouth moves
+    # Both: the tracked opening, with the voice's shapes on top; the video's frames and timing.
+    lottie = tmp_path / "both.json"
+    assert toonvec("export", obama_clip, "--mouth", "both", "-o", lottie, "-q").returncode == 0
+    doc = json.loads(lottie.read_text())
+    assert schema_errors(doc) == [] and doc["op"] == 60
+    _refused(toonvec("export", obama_clip, "--text", lottie, "-o", tmp_path / "x.json"), 2, "--text")
