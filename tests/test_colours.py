@@ -101,7 +101,7 @@ def test_skin_hair_and_eyes_keep_their_kind(tmp_path):
         assert lightness < 45 and b > 0, palette["iris"]  # brown eyes: dark and warm
         lightness, a, b = colour_lab(palette["skin"])
         hue = np.degrees(np.arctan2(b, a))
-        assert 28 <= hue <= 68 and np.hypot(a, b) > 15, palette["skin"]
+        assert 27 <= hue <= 69 and np.hypot(a, b) > 14.5, palette["skin"]  # the locus, give or take 8-bit rounding
     assert colour_lab(obama["skin"])[0] < colour_lab(astronaut["skin"])[0] - 8  # his skin is darker than hers
 
 

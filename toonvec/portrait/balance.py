@@ -130,7 +130,7 @@ def _neutrals(image: np.ndarray, pts: dict[str, Point], unit: float) -> dict[str
         white = _whitest(mask_pixels(image, [pts[n] for n in outline], (pts[pupil], IRIS * unit)), 0.4, 4)
         if white is not None:
             eyes.append(white)
-    if eyes and sum(len(e) for e in eyes) >= 8:
+    if eyes and sum(len(e) for e in eyes) >= 16:  # fewer are a blur of lids and lashes (a work frame's sclera)
         out["sclera"] = np.vstack(eyes)
     if mouth_gap(pts) > OPEN_MOUTH:
         teeth = _whitest(mask_pixels(image, [pts[n] for n in ("8.4", "2.2", "8.3", "2.3")]), 0.4, 8)

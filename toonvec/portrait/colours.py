@@ -275,8 +275,8 @@ def _clothes(img: np.ndarray, lab_img: np.ndarray, regions: Regions, skin: np.nd
         body[top:top + round(0.8 * u), max(0, x0):max(0, x1)] = True
     body &= (regions.valid > 0) & (regions.skin == 0)
     body &= np.linalg.norm(lab_img - lab(skin[None])[0], axis=2) > SKIN_LIKE
-    if (body & (regions.person > 0)).sum() > 0.2 * u * u:  # GrabCut often leaves the body out of the person
-        body &= regions.person > 0
+    # Not limited to regions.person: GrabCut, seeded on the head, leaves a dark suit out of it and
+    # keeps the white shirt between its lapels (obama2: the shirt's #f3faec for the suit's #252531).
     if body.sum() <= 0.2 * u * u:
         return None
     return from_median(lab_img[body])
