@@ -26,11 +26,14 @@ from ..contracts import Point
 from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
-from .checks import brow_thickness, expression_warnings, lid_gap, mouth_gap
+from .checks import SMILE_LIFT, brow_thickness, expression_warnings, lid_gap, mouth_gap, smile_lift
 from .colours import build_style, darker, sample_palette
-from .extras import carried, facial_hair_extras, facial_hair_style, glasses_extras, glasses_style, hair_extras
+from .extras import (carried, facial_hair_extras, facial_hair_style, glasses_extras, glasses_style, hair_extras,
+                     mark_extras)
 from .facial_hair import detect_facial_hair
 from .glasses import detect_glasses
+from .marks import detect_age_marks
+from .occlusion import occlusion_warnings
 from .outline import HAIRLINE, hair_points, head_outline
 from .photo import WARN_YAW, find_face
 from .segment import WORK_EYES, eye_centres, segment
@@ -49,6 +52,8 @@ MEAN_FACE = ("male", "female")
 SHRINK, NECK = 0.25, 0.45
 #: Hair strands: their colour (the hair's, darker by this factor) and width for a 96-unit eye distance.
 STRAND_SHADE, STRAND_WIDTH = 0.62, 2.2
+#: Age marks: the skin's colour darkened by this factor, and their width for a 96-unit eye distance.
+MARK_SHADE, MARK_WIDTH = 0.7, 1.3
 #: The caricature factors accepted (beyond them the face leaves its canvas or folds over).
 EXAGGERATE = (0.5, 2.0)
 
@@ -102,6 +107,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     worn = detect_glasses(regions)
     if worn is not None:
         warnings.append("glasses suspected (lids and brows may be off)")
+    warnings.extend(occlusion_warnings(regions, worn))
     warnings.extend(outline.notes)
     if strict and warnings:
         raise UsageError(f"not a neutral frontal photo ({'; '.join(warnings)}); drop --strict to build it anyway",
@@ -123,6 +129,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     extras += facial_hair_extras(facial.parts, canvas)
     if glasses and worn is not None:
         extras += glasses_extras(worn, canvas)
+    marks = mark_extras(detect_age_marks(regions), canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
+    extras += marks
     measured = dict(points) | _nose_bones(points, base_model.points)
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
@@ -151,6 +159,9 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
         data["style"]["strands"] = {"fill": None, "stroke": darker(data["style"]["hair"]["fill"] or "#000000", STRAND_SHADE),
                                     "width": STRAND_WIDTH * base_unit / 96.0}
     data["style"].update(facial_hair_style(facial, data["style"]))
+    if marks:  # thin strokes in the skin's own shade
+        data["style"]["marks"] = {"fill": None, "stroke": darker(data["style"]["skin"]["fill"] or "#000000", MARK_SHADE),
+                                  "width": MARK_WIDTH * base_unit / 96.0}
     if glasses and worn is not None:
         data["style"]["glasses"] = glasses_style(worn, k)
     if extras:

@@ -21,6 +21,7 @@ from ..model.facemodel import FOLLOW
 from .colours import darker
 from .facial_hair import FacialHair
 from .glasses import Glasses
+from .marks import AgeMarks
 from .silhouette import HairShape
 
 Canvas = Callable[[Point], Point]
@@ -81,6 +82,25 @@ def facial_hair_style(found: FacialHair, style: Mapping[str, Any]) -> dict[str, 
         else:
             out[part] = {"fill": found.colour, "stroke": darker(found.colour, 0.6), "width": 0.6 * width}
     return out
+
+
+#: Which points each kind of age mark follows: a smile's fold the nose's wings and the mouth's
+#: corners, a bag the lower lid, a forehead line the brows (it rises as they do).
+MARK_FOLLOW = {"fold": "cheeks", "bag": "cheeks", "forehead": "forehead"}
+#: Fewest marks that make a face's age show: one line alone is more likely a shadow or a crease
+#: of the moment than an age mark.
+FEWEST_MARKS = 2
+
+
+def mark_extras(marks: AgeMarks, canvas: Canvas, *, smiling: bool) -> list[dict[str, Any]]:
+    """The age marks as thin strokes over the face. A smiling photo's folds are the smile's, not the
+    years' (the model's face is neutral): they are left out; and marks are drawn only when at least
+    :data:`FEWEST_MARKS` are found (a child's face gives none)."""
+    kept = {name: line for name, line in marks.strokes.items() if not (smiling and name.startswith("fold"))}
+    if len(kept) < FEWEST_MARKS:
+        return []
+    return [extra("marks", f"marks-{name}", "marks", "line", "face", MARK_FOLLOW[name.split("-")[0]],
+                  [canvas(p) for p in line]) for name, line in kept.items()]
 
 
 def glasses_extras(worn: Glasses, canvas: Canvas) -> list[dict[str, Any]]:
