@@ -146,7 +146,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points = {n: _clamped(shrunk(p), base_model) for n, p in points.items()}
     extras = [e | {"points": [list(_on_canvas(shrunk(p), base_model)) for p in e["points"]]} for e in extras]
     k = scale * fit
-    palette = sample_palette(regions, outline.hairline, bald=outline.bald)
+    palette = sample_palette(regions, outline.hairline, bald=outline.bald, photo=sitting.image)
     brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
     data = model_to_dict(base_model)
     data["name"] = _model_name(sitting.path)

@@ -49,6 +49,13 @@ PEAK = 1.1
 #: A bald crown's skin reaches at least this far above the eyes (eye distances; a skull's top
 #: is about 1.9 above them, a hairline about 1.0).
 BALD_SKULL = 1.6
+#: The crown patch a bare scalp is looked for in: its centre's height over the brows and its half
+#: height (eye distances); a bare scalp is within SCALP_HUE (Lab a, b) of the cheeks, SCALP_LIGHTNESS
+#: of their lightness (Lab's 0-255 scale: a lit scalp is brighter), and smoother than SCALP_SMOOTH
+#: times the skin's texture. Measured on the portrait set: the two bald men 8-11 and 1 apart in hue,
+#: +47 and -24 in lightness, 0.42 and 1.2 in texture; every haired head is out on at least one.
+CROWN_PATCH = (1.25, 0.25)
+SCALP_HUE, SCALP_LIGHTNESS, SCALP_SMOOTH = 14.0, (-30.0, 60.0), 1.3
 #: Face points the base model's hair is fitted on when the photo's hair is uncertain.
 ANCHORS = ("3.8", "3.12", "3.7", "3.11", "4.6", "4.2", "4.1", "4.5", "10.10", "10.9", "2.1")
 
@@ -80,7 +87,7 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     hair, certain = _hair(regions, head, mid)
     hair_share = float(regions.hair.sum()) / max(float(head[: round(mid[1])].sum()), 1.0)
     skull = mid[1] - min(y for _, y in hair[2:14])  # the head's top above the eyes
-    bald = certain and hair_share < BALD_SHARE
+    bald = certain and (hair_share < BALD_SHARE or bare_scalp(regions))
     if bald and skull < BALD_SKULL * u:
         # Skin that ends this low is a forehead under hair the segmentation lost (dark hair on a
         # dark background), not a bald crown.
@@ -93,6 +100,32 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     if hidden:
         notes.append("ears hidden (drawn as the base model's)")
     return Outline(hairline, hair, ears, offset, bald, tuple(notes), not certain)
+
+
+def bare_scalp(regions: Regions) -> bool:
+    """Whether the crown is skin: a patch near the skull's top (where hair, if any, surely is) in the
+    cheeks' hue, not much darker than them, and as smooth as skin (hair is speckled; a scalp's
+    highlight is not). For a bald head the segmentation may still call a lit scalp hair."""
+    from .facial_hair import texture
+    from .segment import cheek_patches, patch_pixels
+
+    pts, u = regions.points, WORK_EYES
+    lab = cv2.cvtColor(regions.image, cv2.COLOR_BGR2LAB).astype(np.float32)
+    brow = min(pts["4.4"][1], pts["4.3"][1])
+    mid_x, half = (pts["10.10"][0] + pts["10.9"][0]) / 2.0, (pts["10.9"][0] - pts["10.10"][0]) / 2.0
+    crown = np.zeros(regions.person.shape, np.uint8)
+    cv2.ellipse(crown, (round(mid_x), round(brow - CROWN_PATCH[0] * u)), (round(0.5 * half), round(CROWN_PATCH[1] * u)),
+                0, 0, 360, 1, -1)
+    crown &= regions.person & regions.valid
+    if crown.sum() < 0.05 * u * u or not regions.skin.any():
+        return False
+    skin = np.median(patch_pixels(lab, cheek_patches(pts)), axis=0)
+    top = np.median(lab[crown > 0], axis=0)
+    speckle = texture(lab[..., 0])
+    smooth = float(np.median(speckle[crown > 0])) < SCALP_SMOOTH * float(np.median(speckle[regions.skin > 0]))
+    hue = float(np.hypot(*(top[1:] - skin[1:])))
+    lightness = float(top[0] - skin[0])
+    return smooth and hue < SCALP_HUE and SCALP_LIGHTNESS[0] < lightness < SCALP_LIGHTNESS[1]
 
 
 def _inside(mask: np.ndarray, p: np.ndarray) -> bool:
