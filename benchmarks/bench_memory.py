@@ -13,7 +13,7 @@ drawing stay the same size, so the difference is what the run keeps per frame. T
 Three peaks are printed per clip (``ru_maxrss``): toonvec's process alone; its ffmpeg decoder
 (``RUSAGE_CHILDREN``: the largest child it waited for); and the larger of the two, which is
 what ``/usr/bin/time -v`` or ``wait4`` on the command reports. The decoder's is no per-frame
-cost: its decode-ahead queue (``toonvec.decoder``, up to 128 frames of 1080p) fills while the
+cost: its decode-ahead queue (``toonvec.decoder``, up to 32 frames of 1080p) fills while the
 tracker is behind, so it is larger for a clip long enough to fill it, then stays the same.
 
 ``--clips DIR`` keeps the clips there and reuses them on the next run (they take minutes to

@@ -72,11 +72,14 @@ _FILTERS = "showinfo=checksum=0,format=yuv420p,extractplanes=y"
 #: table as the range (0.2 ms a 1080p frame), not by ffmpeg's lut filter, which costs five times as much.
 _STEP = 1
 #: How far ffmpeg decodes ahead of the reader: its fifo muxer holds up to this many frames (within
-#: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.65 s, when
-#: nothing of toonvec reads the pipe, in which ffmpeg decodes about 130 frames of 1080p on one
-#: core): 128 frames of 1080p is 256 MB, held only until the tracker catches up.
-_AHEAD_FRAMES = (4, 128)
-_AHEAD_BYTES = 256 << 20
+#: this many bytes) while toonvec is busy elsewhere, above all loading dlib's predictor (0.65 s).
+#: 32 frames of 1080p is 64 MB. The tracker is slower than ffmpeg, so a longer queue only fills and
+#: stays full: at 128 frames (256 MB) a long clip's decoder grew to 357-385 MB, the command's peak
+#: (issue #26); at 32 the whole command peaks at 231 MB for 300 frames and 239 MB for 3,000
+#: (benchmarks/bench_memory.py), and 300 frames of 1080p track as fast (3.3-5.1 s either way,
+#: alternate runs on a loaded machine).
+_AHEAD_FRAMES = (4, 32)
+_AHEAD_BYTES = 64 << 20
 #: How long the first frame waits for that line (it comes with the header, before any frame's bytes),
 #: and a frame for its own range line (showinfo prints it before the frame goes on to the pipe).
 _RANGE_WAIT = 10.0
