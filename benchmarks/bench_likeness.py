@@ -1,6 +1,6 @@
 """How much the photo model looks like its photo, on the portrait set (issue #25; not a test).
 
-    python benchmarks/bench_likeness.py [--cache DIR] [--only a,b] [--sheet DIR] [--seed N]
+    python benchmarks/bench_likeness.py [--cache DIR] [--only a,b] [--sheet DIR] [--seed N] [--exaggerate K]
     python benchmarks/bench_likeness.py --match "1=C 2=A ..." --seed N [--only a,b]
 
 For each portrait of ``portrait_set.fetch``, ``toonvec.build_model`` and then:
@@ -164,8 +164,8 @@ def detections(model, report) -> frozenset[str]:
     return frozenset(found)
 
 
-def measure(portrait: portrait_set.Portrait, net: cv2.dnn.Net, cache: Path) -> Result:
-    model, report = toonvec.build_model(portrait.path)
+def measure(portrait: portrait_set.Portrait, net: cv2.dnn.Net, cache: Path, exaggerate: float = 1.0) -> Result:
+    model, report = toonvec.build_model(portrait.path, exaggerate=exaggerate)
     image = cv2.imread(str(portrait.path))
     to_canvas = np.array(report.photo_to_canvas, dtype=float)
     shape = image.shape[:2]
@@ -236,6 +236,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=None, help="the cartoons' shuffle (default: a random one, printed)")
     parser.add_argument("--overlays", action="store_true",
                         help="also write each photo with both outlines into the sheet folder's overlays/")
+    parser.add_argument("--exaggerate", type=float, default=1.0, metavar="K",
+                        help="build each model as a caricature of strength K (toonvec model --exaggerate)")
     parser.add_argument("--match", default=None, help='a viewer\'s answer, "1=C 2=A ...": count the right ones')
     args = parser.parse_args()
     wanted = [w for w in args.only.split(",") if w]
@@ -253,7 +255,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     results, alarms, misses = [], 0, 0
     for portrait in portraits:
-        r = measure(portrait, net, args.cache)
+        r = measure(portrait, net, args.cache, args.exaggerate)
         results.append(r)
         false = sorted(k for k in r.detected if not (KINDS[k][1] & portrait.traits))
         missed = sorted(k for k, (_, traits) in KINDS.items() if traits & portrait.traits and k not in r.detected)
