@@ -23,8 +23,11 @@ import numpy as np
 import toonvec
 from toonvec.atomic import write_bytes_atomic
 from toonvec.draw import draw_face
+from toonvec.draw.face import neutral_pose
 from toonvec.formats.raster import render_bgr
 
+#: The head turn of the third row, in degrees of yaw.
+TURN = 20.0
 SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "portrait-obama.jpg"
 
 
@@ -51,14 +54,13 @@ def portrait_set(cache: Path | None) -> list[tuple[str, Path]]:
     return [(f"{p.label} ({p.source})", p.path) for p in chosen.fetch(cache or chosen.DEFAULT_CACHE)]
 
 
-def rows_of(top: list[np.ndarray], bottom: list[np.ndarray], columns: int) -> np.ndarray:
-    """Photos over their cartoons, ``columns`` pairs a row, the last row padded with white."""
-    blank = np.full_like(top[0], 255)
+def rows_of(*layers: list[np.ndarray], columns: int) -> np.ndarray:
+    """Photos over their cartoons (frontal, then turned), ``columns`` a row, the last row padded with white."""
+    blank = np.full_like(layers[0][0], 255)
     bands = []
-    for start in range(0, len(top), columns):
-        pad = [blank] * (columns - len(top[start:start + columns]))
-        bands.append(np.vstack([np.hstack(top[start:start + columns] + pad),
-                                np.hstack(bottom[start:start + columns] + pad)]))
+    for start in range(0, len(layers[0]), columns):
+        pad = [blank] * (columns - len(layers[0][start:start + columns]))
+        bands.append(np.vstack([np.hstack(layer[start:start + columns] + pad) for layer in layers]))
     return np.vstack(bands)
 
 
@@ -80,14 +82,16 @@ def main() -> None:
     parser.add_argument("--cache", type=Path, default=None, help="where --set keeps its photos")
     parser.add_argument("--columns", type=int, default=6, help="pairs a row with --set")
     args = parser.parse_args()
-    top, bottom = [], []
+    top, frontal, turned = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for label, photo in portrait_set(args.cache) if args.set else photos(Path(tmp)):
             model, report = toonvec.build_model(photo)
             print(f"{label}: {report.summary()}")
             top.append(head_crop(cv2.imread(str(photo)), report.box, args.size))
-            bottom.append(render_bgr(draw_face(model, size=args.size)))
-    sheet = rows_of(top, bottom, args.columns) if args.set else np.vstack([np.hstack(top), np.hstack(bottom)])
+            frontal.append(render_bgr(draw_face(model, size=args.size)))
+            pose = neutral_pose(model, turn=model.turn_for_yaw(TURN))
+            turned.append(render_bgr(draw_face(model, pose, size=args.size)))
+    sheet = rows_of(top, frontal, turned, columns=args.columns if args.set else len(top))
     ok, png = cv2.imencode(".png", sheet, [cv2.IMWRITE_PNG_COMPRESSION, 9])
     assert ok
     write_bytes_atomic(args.output, png.tobytes())
