@@ -132,13 +132,14 @@ def test_failed_mp4_leaves_nothing(tmp_path):
 
 def test_registry_by_extension_and_name(tmp_path):
     table = exporters()
-    assert list(table) == ["lottie", "svg", "tgs", "mp4", "html", "lottie-html", "m4a", "cues", "cues-json", "svg-frames",
-                           "png-frames"]
+    assert list(table) == ["lottie", "dotlottie", "svg", "tgs", "mp4", "html", "lottie-html", "m4a", "cues", "cues-json",
+                           "svg-frames", "png-frames"]
     assert exporters() is not table and exporters() == table
     with pytest.raises(TypeError):
         table["x"] = table["svg"]  # type: ignore[index]
-    picks = {name: find_exporter(tmp_path / name).name for name in ("a.json", "a.SVG", "a.tgs", "a.mp4", "frames")}
-    assert picks == {"a.json": "lottie", "a.SVG": "svg", "a.tgs": "tgs", "a.mp4": "mp4", "frames": "svg-frames"}
+    picks = {name: find_exporter(tmp_path / name).name for name in ("a.json", "a.SVG", "a.tgs", "a.mp4", "a.lottie", "frames")}
+    assert picks == {"a.json": "lottie", "a.SVG": "svg", "a.tgs": "tgs", "a.mp4": "mp4", "a.lottie": "dotlottie",
+                     "frames": "svg-frames"}
     (tmp_path / "dir.v1").mkdir()
     assert find_exporter(tmp_path / "dir.v1").name == "svg-frames"
     assert find_exporter(tmp_path / "frames", "png-frames").name == "png-frames"

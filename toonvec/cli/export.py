@@ -23,7 +23,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                         "clips or @LIST.txt (one path a line) export a batch into OUT, a folder (exit code: 0 when all "
                         "were written, the failures' own when they agree, else 1)")
     parser.add_argument("-o", "--output", default=None,
-                        help="output file (.json .svg .tgs .mp4 .html .m4a .tsv) or folder (frame sequences); default: beside the clip")
+                        help="output file (.json .lottie .svg .tgs .mp4 .html .m4a .tsv) or folder (frame sequences); default: beside the clip")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="batch: worker processes, each loading the tracker once (default: one per core)")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",

@@ -37,8 +37,9 @@ LOTTIE_KEYS: Mapping[str, str] = MappingProxyType({
     "gradient_type": "t", "height": "h", "highlight": "h", "highlight_angle": "a", "in_point": "ip",
     "in_tangents": "i", "index": "ind", "items": "it", "join": "lj", "keyframes": "k", "layers": "layers",
     "miter_limit": "ml", "name": "nm", "opacity": "o", "out_point": "op", "out_tangents": "o", "position": "p",
-    "rotation": "r", "rule": "r", "scale": "s", "shape": "ks", "shapes": "shapes", "start": "s", "start_time": "st",
-    "stop_count": "p", "stretch": "sr", "tgs": "tgs", "three_d": "ddd", "time": "t", "transform": "ks",
+    "property": "p", "rotation": "r", "rule": "r", "scale": "s", "shape": "ks", "shapes": "shapes", "slot_id": "sid",
+    "slots": "slots", "start": "s", "start_time": "st", "stop_count": "p", "stretch": "sr", "tgs": "tgs",
+    "three_d": "ddd", "time": "t", "transform": "ks",
     "value": "k", "version": "v", "vertices": "v", "width": "w", "x": "x", "y": "y",
 })
 
@@ -120,6 +121,9 @@ def _writer(kind: type) -> Callable[[Any], str]:
         return _object_writer(kind)
     if issubclass(kind, (list, tuple)):
         return lambda value: "[" + ",".join([_writer(type(item))(item) for item in value]) + "]"
+    if issubclass(kind, dict):  # a mapping keyed by name (slots by id), its values Lottie objects
+        return lambda value: "{" + ",".join([json.dumps(k, ensure_ascii=False) + ":" + _writer(type(v))(v)
+                                             for k, v in value.items()]) + "}"
     return lambda value: json.dumps(to_json(value), ensure_ascii=False, allow_nan=False)
 
 

@@ -61,6 +61,7 @@ def exporters() -> Mapping[str, Exporter]:
     """Every format, by name, in the order the CLI lists them."""
     from .audio import AudioOptions, export_m4a
     from .cues import CueOptions, export_cues, export_cues_json
+    from .dotlottie import export_dotlottie
     from .frames import FrameOptions, export_png_frames, export_svg_frames
     from .html import LottiePageOptions, PageOptions, export_html, export_lottie_html
     from .lottie import export_lottie
@@ -71,6 +72,8 @@ def exporters() -> Mapping[str, Exporter]:
 
     table = (
         Exporter("lottie", (".json",), export_lottie, KeyframeOptions, "Lottie JSON (lottie-web, rlottie, LottieFiles)"),
+        Exporter("dotlottie", (".lottie",), export_dotlottie, KeyframeOptions,
+                 "dotLottie: the Lottie zipped, its colours slotted, with themes (dotlottie-web and LottieFiles' players)"),
         Exporter("svg", (".svg",), export_svg_anim, KeyframeOptions, "one SVG animated with SMIL (browsers, <img>)"),
         Exporter("tgs", (".tgs",), export_tgs, StickerOptions, "Telegram animated sticker (512x512, <= 3 s, <= 64 KB)"),
         Exporter("mp4", (".mp4",), export_mp4, PreviewOptions, "MP4 preview (H.264) of the reference raster, with the sound"),
