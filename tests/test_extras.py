@@ -190,3 +190,36 @@ def test_worn_parts_are_labelled_layers_an_svg_rig_drives(tmp_path):
     eyes = [np.mean([d for s in dd.shapes if s.part == "left-eye" for op in s.path if op.points
                      for d in [op.points[-1]]], axis=0) for dd in (neutral, turned)]
     assert abs((lens[1].mean(0) - lens[0].mean(0))[0] - (eyes[1] - eyes[0])[0]) < 0.1 * rig.inter_ocular
+
+
+def test_extras_play_in_chromium_as_drawn(tmp_path):
+    """lottie-web and the animated SVG in headless Chromium, whole and part by part, at the players'
+    bar (check_capture: filled area and colour) against the exact drawings, as test_players holds
+    the built-ins (exported at 0.02 px so the parts' thin rims are the drawings')."""
+    from players import check_capture, png_file, run_browser, svg_only_part
+
+    from toonvec.formats.svg_anim import animated_svg
+
+    animation = _animation(_wearing())
+    tracks = read_tracks(animation)
+    doc = json.loads(lottie_bytes(plan_keyframes(tracks, 0.02, motion=True, easing=True)))
+    svg = animated_svg(plan_keyframes(tracks, 0.02))
+    frames = list(animation.frames())
+    checked = (0, 9, 17, 29)
+    items = {}
+    for part in (None, *WORN):
+        label = part or "all"
+        (tmp_path / f"{label}.json").write_text(json.dumps(only_part(doc, part)))
+        (tmp_path / f"{label}.svg").write_bytes(svg_only_part(svg, part))
+        items[f"lottie-{label}"] = {"kind": "lottie", "file": str(tmp_path / f"{label}.json"), "frames": list(checked)}
+        items[f"svg-{label}"] = {"kind": "svg", "file": str(tmp_path / f"{label}.svg"), "times": [k / 30 for k in checked]}
+    run = run_browser(items, tmp_path / "out", 512, 512)
+    assert run.errors == []
+    failing: dict = {}
+    for player in ("lottie", "svg"):
+        for part in (None, *WORN):
+            for i, k in enumerate(checked):
+                shown = frames[k] if part is None else frames[k].only(part)
+                capture = png_file(run.captures[f"{player}-{part or 'all'}"][i], 512, 512)
+                check_capture(failing, f"{player}/{part or 'all'}/{k}", capture, shown, whole=part is None)
+    assert not failing, failing
