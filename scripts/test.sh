@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The test command: install what the tests need, then run them (extra arguments go to pytest).
-#   - the package with its test extras (resvg-py, rlottie-python, python-lottie, hypothesis, ...),
+#   - the package with its test extras (resvg-py, rlottie-python, python-lottie, hypothesis, ...) and
+#     its docs extras (mkdocs, mkdocs-material, mkdocstrings: tests/test_docs.py builds the site),
 #   - Debian's chromium, which runs lottie-web and the SMIL animations in the player tests (and
 #     Node.js with npm, if the machine has none), and espeak-ng, which speaks the voice tests' words,
-#   - lottie-web, playwright-core and the Lottie spec schema from npm, pinned by tests/js/package-lock.json.
+#   - lottie-web, dotlottie-web, playwright-core and the Lottie spec schema from npm, pinned by
+#     tests/js/package-lock.json.
 # Safe to repeat: every step is skipped or quick when already done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +24,7 @@ if [ -n "$missing" ]; then
   # shellcheck disable=SC2086
   as_root apt-get install -y -qq --no-install-recommends $missing >/dev/null
 fi
-python3 -m pip install -q -e '.[test]'
+python3 -m pip install -q -e '.[test,docs]'
 if [ ! -d tests/js/node_modules ] || [ tests/js/package-lock.json -nt tests/js/node_modules ]; then
   (cd tests/js && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -26,6 +26,7 @@ from players import (
     NODE_MODULES,
     agreement,
     check_capture,
+    missing,
     png_file,
     require_chromium,
     rlottie_frame,
@@ -165,7 +166,7 @@ def test_players_without_slots_draw_the_default_colours(exported):
 def _dotlottie_web(folder, steps: list[dict]) -> tuple[list, dict]:
     require_chromium()
     if not (NODE_MODULES / "@lottiefiles" / "dotlottie-web").is_dir():
-        pytest.fail("tests/js/node_modules/@lottiefiles/dotlottie-web is missing (run 'npm ci' in tests/js)")
+        missing("tests/js/node_modules/@lottiefiles/dotlottie-web is missing (run 'npm ci' in tests/js)")
     from conftest import REPO_ROOT
 
     job = {"width": 512, "height": 512, "scale": 2, "page": str(REPO_ROOT / PAGE),

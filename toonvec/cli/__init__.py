@@ -123,7 +123,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
          add_track_arguments, run_track),
         ("export", "turn a clip (or a track file) into a cartoon animation: lottie, svg, tgs, frames, mp4, html",
          "Track the face in a clip, drive a face model with it, and write the animation. The format comes "
-         "from --format, else from OUT's extension (.json lottie, .svg animated SVG, .tgs Telegram sticker, "
+         "from --format, else from OUT's extension (.json lottie, .lottie dotLottie with colour themes, .svg "
+         "animated SVG, .tgs Telegram sticker, "
          ".mp4 preview with the clip's sound, .html web page, .m4a the sound alone, a folder for frame sequences), "
          "else lottie.",
          add_export_arguments, run_export),
