@@ -1,4 +1,4 @@
-"""Output size at the default settings: Lottie and TGS per second of animation, on three clips.
+"""Output size at the default settings: Lottie, TGS and dotLottie per second of animation, on three clips.
 
     python benchmarks/bench_size.py [--tolerance 0.5 0.25] [--minutes 5]
 
@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from toonvec.contracts import DEFAULT_TOLERANCE, Track  # noqa: E402
+from toonvec.formats.dotlottie import export_dotlottie  # noqa: E402
 from toonvec.formats.lottie import export_lottie  # noqa: E402
 from toonvec.formats.plan import KeyframeOptions  # noqa: E402
 from toonvec.formats.tgs import StickerOptions, export_tgs  # noqa: E402
@@ -51,12 +52,14 @@ def measure(name: str, track: Track, model: str, tolerances: list[float], folder
     for tolerance in tolerances:
         lottie = export_lottie(animation, folder / "a.json", KeyframeOptions(tolerance=tolerance))
         tgs = export_tgs(sticker, folder / "a.tgs", StickerOptions(tolerance=tolerance))
+        dotlottie = export_dotlottie(animation, folder / "a.lottie", KeyframeOptions(tolerance=tolerance))
         per_second = lottie.gzipped_bytes / lottie.duration
         verdict = "meets" if per_second <= TARGET and lottie.max_error <= 0.5 else "misses"
         print(f"| {name} | {model} | {lottie.frames} ({lottie.duration:.0f} s) | {tolerance:g} | "
               f"{lottie.bytes / lottie.duration / 1024:.1f} | {per_second / 1024:.1f} ({verdict}) | "
               f"{lottie.keyframes_kept} / {lottie.keyframes_total} | {lottie.max_error:.3f} | "
-              f"{tgs.bytes / 1024:.1f} KB, {tgs.bytes / tgs.duration / 1024:.1f} KB/s at {tgs.tolerance:.3g} px |")
+              f"{tgs.bytes / 1024:.1f} KB, {tgs.bytes / tgs.duration / 1024:.1f} KB/s at {tgs.tolerance:.3g} px | "
+              f"{dotlottie.bytes / dotlottie.duration / 1024:.1f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,8 +67,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tolerance", type=float, nargs="+", default=[DEFAULT_TOLERANCE])
     parser.add_argument("--minutes", type=float, default=5.0, help="length of the long clip")
     args = parser.parse_args(argv)
-    print("| clip | model | frames | tol px | Lottie KB/s | gzip KB/s | keyframes kept | max err px | TGS (first 3 s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| clip | model | frames | tol px | Lottie KB/s | gzip KB/s | keyframes kept | max err px | TGS (first 3 s) "
+          "| dotLottie KB/s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         if SAMPLE.is_file():
