@@ -487,7 +487,7 @@ def test_two_runs_to_one_output_never_both_win(inputs: Inputs, tmp_path: Path) -
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["race.svg", "t.json", "talk.mp4"])
 
 
-@pytest.mark.parametrize("target", ["x.mp4", "x.json", "x.svg", "frames"])
+@pytest.mark.parametrize("target", ["x.mp4", "x.json", "x.lottie", "x.svg", "frames"])
 def test_a_full_disk_is_an_error_and_leaves_nothing(inputs: Inputs, tmp_path: Path, target: str) -> None:
     """A file-size limit makes every write past 8 kB fail as on a full disk (EFBIG instead of ENOSPC).
 
