@@ -51,11 +51,12 @@ def exported(obama_clip, tmp_path_factory):
     from toonvec.model import load_model
     from toonvec.pipeline import animation_from_track, load_source
 
-    anim = animation_from_track(load_source(obama_clip), load_model("male"), size=512)
+    source = load_source(obama_clip)
+    anim = animation_from_track(source, load_model("male"), size=512)
     folder = tmp_path_factory.mktemp("dotlottie")
     report = export_dotlottie(anim, folder / "talk.lottie")
     export_lottie(anim, folder / "talk.json")
-    return anim, folder, report
+    return anim, folder, report, source
 
 
 def _archive(folder) -> dict[str, bytes]:
@@ -93,7 +94,7 @@ def _without_slots(doc: dict) -> dict:
 
 
 def test_container_follows_dotlottie_2(exported):
-    _, folder, report = exported
+    _, folder, report, _ = exported
     entries = _archive(folder)
     manifest = json.loads(entries["manifest.json"])
     assert list(entries)[0] == "manifest.json"
@@ -107,7 +108,7 @@ def test_container_follows_dotlottie_2(exported):
 
 
 def test_animation_is_the_plain_lottie_with_slots(exported):
-    _, folder, _ = exported
+    _, folder, _, _ = exported
     doc = _animation(folder)
     assert schema_errors(doc) == []
     assert _without_slots(doc) == json.loads((folder / "talk.json").read_text())
@@ -123,7 +124,7 @@ def test_animation_is_the_plain_lottie_with_slots(exported):
 
 
 def test_themes_set_every_slot(exported):
-    _, folder, _ = exported
+    _, folder, _, _ = exported
     entries = _archive(folder)
     doc = _animation(folder)
     ident = json.loads(entries["manifest.json"])["animations"][0]["id"]
@@ -141,14 +142,14 @@ def test_themes_set_every_slot(exported):
 
 
 def test_the_same_animation_gives_the_same_bytes(exported, tmp_path):
-    anim, folder, _ = exported
+    anim, folder, _, _ = exported
     export_dotlottie(anim, tmp_path / "again.lottie")
     assert (tmp_path / "again.lottie").read_bytes() == (folder / "talk.lottie").read_bytes()
 
 
 def test_players_without_slots_draw_the_default_colours(exported):
     """rlottie ignores sid/slots; lottie-web 5.13 applies slots (SlotManager): both show the model's colours."""
-    _, folder, _ = exported
+    _, folder, _, _ = exported
     doc = _animation(folder)
     (folder / "slotted.json").write_text(json.dumps(doc))
     plain = _without_slots(doc)
@@ -190,7 +191,7 @@ def _in_theme(drawing, paints: dict, colours: dict):
 
 
 def test_dotlottie_web_plays_it_and_the_page_switches_themes(exported):
-    _, folder, _ = exported
+    _, folder, _, _ = exported
     doc = _animation(folder)
     plain = _without_slots(doc)
     entries = _archive(folder)
@@ -230,9 +231,42 @@ def _same_colour(capture, reference) -> float:
 
 
 def test_the_command_writes_a_lottie(obama_clip, exported, tmp_path):
-    _, folder, _ = exported
+    _, folder, _, _ = exported
     out = tmp_path / "talk.lottie"
     result = subprocess.run([sys.executable, "-m", "toonvec", "export", str(obama_clip), "-o", str(out), "-q"],
                             capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr
     assert out.read_bytes() == (folder / "talk.lottie").read_bytes()
+
+
+@pytest.mark.parametrize("model", ["female", "samples/rigs/gradient-face.svg", "samples/rigs/animator-face.svg"])
+def test_other_models_keep_their_colours_by_default(exported, model, tmp_path):
+    """A built-in with a fringe, and two artists' rigs (one painted with gradients, which keep their
+    colours): the slotted animation is the plain one plus slots, and rlottie (which ignores slots) and
+    lottie-web (which applies them) draw it pixel for pixel as the plain one."""
+    from conftest import REPO_ROOT
+    from toonvec.model import load_model
+    from toonvec.pipeline import animation_from_track
+
+    source = exported[3]
+    name = str(REPO_ROOT / model) if model.endswith(".svg") else model
+    anim = animation_from_track(source, load_model(name), size=512)
+    export_dotlottie(anim, tmp_path / "talk.lottie")
+    export_lottie(anim, tmp_path / "talk.json")
+    doc = _animation(tmp_path)
+    assert schema_errors(doc) == []
+    plain = json.loads((tmp_path / "talk.json").read_text())
+    assert _without_slots(doc) == plain
+    assert set(_slotted_paints(doc).values()) == set(doc["slots"]) != set()
+    shown = rlottie_frame(doc, THEMED_FRAME, 512, 512)
+    assert abs(shown - rlottie_frame(plain, THEMED_FRAME, 512, 512)).max() == 0  # the slots change nothing
+    (tmp_path / "slotted.json").write_text(json.dumps(doc))
+    run = run_browser({name: {"kind": "lottie", "file": str(tmp_path / f"{name}.json"), "frames": [THEMED_FRAME]}
+                       for name in ("slotted", "talk")}, tmp_path / "web", 512, 512)
+    assert run.errors == []
+    web = [png_file(run.captures[name][0], 512, 512) for name in ("slotted", "talk")]
+    assert abs(web[0] - web[1]).max() == 0  # lottie-web applies the slots: their values are the colours
+    if model == "female":  # (the test reader knows no gradients: the rigs' reference is their own Lottie's)
+        failing: dict = {}
+        check_capture(failing, f"{model}/rlottie", shown, lottie_drawing(plain, THEMED_FRAME), whole=True)
+        assert not failing
