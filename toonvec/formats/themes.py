@@ -15,21 +15,22 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 #: Regions a slot is shared within (a paint reuses a slot of the same colour only in its region).
-REGIONS: Mapping[str, str] = {
+REGIONS: Mapping[str, str] = MappingProxyType({
     "face": "head", "left-ear": "head", "right-ear": "head", "body": "head", "hair": "hair", "fringe": "hair",
     "left-eyebrow": "brows", "right-eyebrow": "brows", "left-eye": "eyes", "right-eye": "eyes",
     "mouth": "mouth", "nose": "nose",
-}
+})
 #: The lines that bound the figure against the page.
 SILHOUETTE_LINES = frozenset({"outline", "hair-line", "clothes-line"})
 #: The themes every .lottie carries, with the names a page may show.
-THEME_NAMES: Mapping[str, str] = {
+THEME_NAMES: Mapping[str, str] = MappingProxyType({
     "model": "The model's own palette",
     "greyscale": "Greyscale (the same lightness)",
     "dark-background": "For a dark background (a light outline, dark hair and clothes lifted)",
-}
+})
 
 
 @dataclass(frozen=True, slots=True)
