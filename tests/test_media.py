@@ -255,11 +255,16 @@ def test_sound_asked_of_a_clip_without_any_is_refused(clips, tmp_path, capsys):
     assert "<audio" not in (tmp_path / "silent.html").read_text()
 
 
-def test_a_sound_without_picture_is_not_a_clip(clips, tmp_path, capsys):
-    assert _export(clips["sound-only"], "-o", tmp_path / "a.mp4") == ClipError.exit_code
+def test_a_sound_without_picture_is_a_voice(clips, tmp_path, capsys):
+    """A sound file is the voice the face speaks with (#27): a tone is no speech, so the mouth rests,
+    with one warning naming the file, and the preview carries the sound."""
+    assert main(["export", str(clips["sound-only"]), "-o", str(tmp_path / "a.mp4")]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "sound-only.m4a" in err[0], err
-    assert list(tmp_path.iterdir()) == []
+    warnings = [line for line in err if "warning" in line]
+    assert len(warnings) == 1 and "no speech heard in sound-only.m4a" in warnings[0], err
+    assert [p.name for p in tmp_path.iterdir()] == ["a.mp4"]
+    probe = subprocess.run([ffmpeg.executable(), "-hide_banner", "-i", str(tmp_path / "a.mp4")], capture_output=True, text=True)
+    assert "Audio: aac" in probe.stderr and "Video: h264" in probe.stderr
 
 
 @pytest.mark.parametrize(("target", "extra"), [("x.mp4", ()), ("x.html", ()), ("x.html", ("--audio",)),
