@@ -26,6 +26,22 @@ from .silhouette import HairShape
 
 Canvas = Callable[[Point], Point]
 
+#: The thinnest rim drawn, in model units (a wire frame still shows).
+MIN_RIM = 1.2
+#: Stubble's fill: the skin this share of the way to the hair's colour, plus this times its density.
+STUBBLE_MIX = (0.22, 0.3)
+#: Each kind of facial hair: its part (and style key), layer and the points it follows. A beard
+#: and stubble lie over the face under the mouth; a moustache over the upper lip, on top.
+FACIAL = {"stubble": ("stubble", "face", "jaw"), "beard": ("beard", "face", "jaw"), "sideburns": ("beard", "face", "head"),
+          "goatee": ("goatee", "face", "chin"), "moustache": ("moustache", "front", "upper-lip")}
+
+#: Which points each kind of age mark follows: a smile's fold the nose's wings and the mouth's
+#: corners, a bag the lower lid, a forehead line the brows (it rises as they do).
+MARK_FOLLOW = {"fold": "cheeks", "bag": "cheeks", "forehead": "forehead"}
+#: Fewest marks that make a face's age show: one line alone is more likely a shadow or a crease
+#: of the moment than an age mark.
+FEWEST_MARKS = 2
+
 
 def extra(part: str, name: str, style: str, kind: str, layer: str, follow: str, points: Iterable[Point], *,
           smooth: bool = True) -> dict[str, Any]:
@@ -47,15 +63,6 @@ def hair_extras(shape: HairShape, canvas: Canvas) -> list[dict[str, Any]]:
                 for i, side in enumerate(shape.sides)]
     return out
 
-
-#: The thinnest rim drawn, in model units (a wire frame still shows).
-MIN_RIM = 1.2
-#: Stubble's fill: the skin this share of the way to the hair's colour, plus this times its density.
-STUBBLE_MIX = (0.22, 0.3)
-#: Each kind of facial hair: its part (and style key), layer and the points it follows. A beard
-#: and stubble lie over the face under the mouth; a moustache over the upper lip, on top.
-FACIAL = {"stubble": ("stubble", "face", "jaw"), "beard": ("beard", "face", "jaw"), "sideburns": ("beard", "face", "head"),
-          "goatee": ("goatee", "face", "chin"), "moustache": ("moustache", "front", "upper-lip")}
 
 
 def facial_hair_extras(parts: Mapping[str, tuple[Point, ...]], canvas: Canvas) -> list[dict[str, Any]]:
@@ -82,14 +89,6 @@ def facial_hair_style(found: FacialHair, style: Mapping[str, Any]) -> dict[str, 
         else:
             out[part] = {"fill": found.colour, "stroke": darker(found.colour, 0.6), "width": 0.6 * width}
     return out
-
-
-#: Which points each kind of age mark follows: a smile's fold the nose's wings and the mouth's
-#: corners, a bag the lower lid, a forehead line the brows (it rises as they do).
-MARK_FOLLOW = {"fold": "cheeks", "bag": "cheeks", "forehead": "forehead"}
-#: Fewest marks that make a face's age show: one line alone is more likely a shadow or a crease
-#: of the moment than an age mark.
-FEWEST_MARKS = 2
 
 
 def mark_extras(marks: AgeMarks, canvas: Canvas, *, smiling: bool) -> list[dict[str, Any]]:
