@@ -130,11 +130,15 @@ class Track:
 
 @dataclass(frozen=True, slots=True)
 class Pose:
-    """One frame's face model control points, head turn ``t`` (model units) and roll (degrees, clockwise)."""
+    """One frame's face model control points, head turn ``t`` (model units) and roll (degrees, clockwise).
+
+    ``viseme``: the Rhubarb letter (``A``-``H``, ``X``) the voice cues for this frame, so a rig's
+    viseme layer is chosen by the cue; empty when no voice drives it (the mouth's shape chooses)."""
 
     points: Mapping[str, Point]
     turn: float = 0.0
     roll: float = 0.0
+    viseme: str = ""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "points", MappingProxyType(dict(self.points)))

@@ -16,7 +16,8 @@ weights; the operations never change. Per part:
   vertex lies on (on the line: the side its segment runs along, right to
   left for the upper edge, as ``toonvec draw`` writes it); teeth show as
   the built-in drawer shows them. Mouth shapes (visemes) follow the mouth's
-  middle and the nearest one to the pose's opening and width is shown;
+  middle; the one the voice cues is shown (:mod:`toonvec.rig.visemes`), else
+  the nearest one to the pose's opening and width;
 * the body (neck, clothes) and shapes in no part stay put: they do not
   turn, and they are turned back against the head's roll, like the
   built-in drawer's body.
@@ -41,6 +42,7 @@ from ..deform import mls_weights
 from ..model.facemodel import CONTOUR_POINTS, FOLLOW, HAIR_POINTS, NOSE_POINTS, FaceModel
 from .controls import BROWS, EYES, contours
 from .parts import Member
+from .visemes import cued_layer
 
 UPPER = ("8.4", "8.9", "8.1", "8.10", "8.3", "2.2")
 LOWER = ("8.4", "2.3", "8.2", "8.3")
@@ -184,7 +186,7 @@ class RigArtwork:
         pivot = (mid_x, (mid_y + model.points["2.1"][1]) / 2.0)
         level = Affine.rotation(-pose.roll, pivot)
         moved = [self._moved(s, controls, level) for s in self.shapes]
-        hidden = self._hidden(controls)
+        hidden = self._hidden(controls, pose.viseme)
         for i, whites in self.clips.items():
             moved[i] = _inside(moved[i], [self._recording(self.shapes[j], moved[j]) for j in whites])
         out = []
@@ -215,7 +217,7 @@ class RigArtwork:
             k += n
         return tuple(out)
 
-    def _hidden(self, controls: Mapping[str, Point]) -> set[str]:
+    def _hidden(self, controls: Mapping[str, Point], cue: str = "") -> set[str]:
         """Names of the shapes not shown this frame: a shut eye under its blink, the visemes not chosen."""
         hidden: set[str] = set()
         for part, (_, upper, _, lower, _) in EYES.items():
@@ -228,7 +230,7 @@ class RigArtwork:
                 if s.member_part == part and (s.role == "blink") != shut:
                     hidden.add(s.shape.name)
         if self.mouths:
-            chosen = self._viseme(controls)
+            chosen = (cue and cued_layer(cue, self.mouths, self.rest_mouth)) or self._viseme(controls)
             hidden.update(s.shape.name for s in self.shapes if s.role.startswith("viseme:") and s.role != chosen)
         return hidden
 

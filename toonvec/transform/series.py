@@ -26,6 +26,8 @@ class PoseSeries:
     points: np.ndarray
     turn: np.ndarray
     roll: np.ndarray
+    #: Each pose's cued viseme letter ("": none), or None when no pose has one (a clip's).
+    visemes: tuple[str, ...] | None = None
 
     def __len__(self) -> int:
         return len(self.times)
@@ -33,7 +35,8 @@ class PoseSeries:
     def pose(self, i: int) -> Pose:
         """Pose ``i`` as the transformer gave it."""
         return Pose(dict(zip(self.names, map(tuple, self.points[i].tolist()))),
-                    turn=float(self.turn[i]), roll=float(self.roll[i]))
+                    turn=float(self.turn[i]), roll=float(self.roll[i]),
+                    viseme="" if self.visemes is None else self.visemes[i])
 
     def nearest(self, times: np.ndarray) -> np.ndarray:
         """For each of ``times``, the pose nearest in time (the earlier one on a tie)."""
@@ -49,6 +52,7 @@ def pose_series(timed: Iterable[TimedPose], names: Sequence[str], count: int) ->
     names = tuple(names)
     times, turn, roll = np.empty(count), np.empty(count), np.empty(count)
     points = np.empty((count, len(names), 2))
+    visemes = [""] * count
     n = 0
     for n, item in enumerate(timed, start=1):
         if n > count:
@@ -56,6 +60,7 @@ def pose_series(timed: Iterable[TimedPose], names: Sequence[str], count: int) ->
         p = item.pose
         times[n - 1], turn[n - 1], roll[n - 1] = item.time, p.turn, p.roll
         points[n - 1] = [p.points[name] for name in names]
+        visemes[n - 1] = p.viseme
     if n != count:
         raise ValueError(f"{n} poses where {count} were announced")
-    return PoseSeries(names, times, points, turn, roll)
+    return PoseSeries(names, times, points, turn, roll, tuple(visemes) if any(visemes) else None)

@@ -178,7 +178,8 @@ def blend(a: Pose, b: Pose, weight: float) -> Pose:
     """``a`` moved towards ``b`` by ``weight`` in [0, 1]."""
     w = min(max(weight, 0.0), 1.0)
     pts = {k: (ax + (b.points[k][0] - ax) * w, ay + (b.points[k][1] - ay) * w) for k, (ax, ay) in a.points.items()}
-    return Pose(pts, turn=a.turn + (b.turn - a.turn) * w, roll=a.roll + (b.roll - a.roll) * w)
+    return Pose(pts, turn=a.turn + (b.turn - a.turn) * w, roll=a.roll + (b.roll - a.roll) * w,
+                viseme=a.viseme if w < 0.5 else b.viseme)
 
 
 def _dist(a: Point, b: Point) -> float:

@@ -5,6 +5,9 @@ so the mouth moves as drawn, not in jumps. With a clip (``mouth="both"``) the tr
 everything but what the voice knows better: the voice's closures close the lips, its rounded
 shapes narrow and push them, its f and v tuck the lower lip; how far the mouth opens stays the
 video's, so a mumbled m still closes and a shout still opens wide.
+
+Each pose carries the letter it shows (``Pose.viseme``), so a rig's viseme layers are chosen by
+the cue; in ``both``, only where the voice sets the shape (closures, rounding, teeth).
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ def voice_poses(model: FaceModel, cues: Sequence[MouthCue], motion: FaceMotion, 
             points[lower] = (neutral[lower][0], neutral[lower][1] - shut)
         for name in BROWS:
             points[name] = (neutral[name][0], neutral[name][1] - brow * rise)
-        pose = Pose(points, turn=model.turn_for_yaw(turn * MAX_YAW), roll=roll)
+        pose = Pose(points, turn=model.turn_for_yaw(turn * MAX_YAW), roll=roll, viseme=reader.letter(t))
         yield TimedPose(k, start + t, pose, True)
 
 
@@ -89,4 +92,4 @@ def voiced_track(timed: Iterable[TimedPose], model: FaceModel, cues: Sequence[Mo
         else:  # the video's opening, at least the teeth's for f and v
             set_opening(points, max(gap / width, shape.gap if letter == "G" else 0.0)
                         * (points["8.3"][0] - points["8.4"][0]), jaw_share)
-        yield TimedPose(item.index, item.time, Pose(points, item.pose.turn, item.pose.roll), item.found)
+        yield TimedPose(item.index, item.time, Pose(points, item.pose.turn, item.pose.roll, viseme=letter), item.found)
