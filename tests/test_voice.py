@@ -206,3 +206,29 @@ def test_a_clip_writes_cues_from_its_tracked_mouth_and_takes_the_voice_with_both
     doc = json.loads(lottie.read_text())
     assert schema_errors(doc) == [] and doc["op"] == 60
     _refused(toonvec("export", obama_clip, "--text", lottie, "-o", tmp_path / "x.json"), 2, "--text")
+
+
+def test_a_long_transcript_is_aligned_in_pieces_cut_at_the_pauses(tmp_path):
+    # 45 s, 96 words, pauses of 0.15 s: one grammar search over all of it finds no path (the
+    # transcript used to be refused as "word 'map' is not heard"); cut at the pauses, it fits.
+    from speech import KEYS, letters_at
+
+    from toonvec.voice.acoustics import measure
+    from toonvec.voice.align_chunks import chunks
+    from toonvec.voice.sound import read_speech
+
+    words = [w for _ in range(8) for w in WORDS]
+    spoken = speak(words, tmp_path, lead=0.3, gap=0.15, name="long.wav")
+    text = tmp_path / "long.txt"
+    text.write_text(" ".join(words) + "\n")
+    assert len(chunks(measure(read_speech(spoken.path)).active)) >= 4
+    heard = listen(spoken.path, text=text)
+    assert heard.method == "aligned"
+    # Where the search loses its way, the rest of that piece follows the phone loop, and says so.
+    assert len(heard.warnings) <= 2 and all("follows phone recognition" in w for w in heard.warnings), heard.warnings
+    hits = [any(x in KEYS[w] for x in letters_at(heard.cues, np.arange(a, b, 0.01))) for w, a, b in spoken.windows]
+    assert sum(hits) >= 0.8 * len(hits), sum(hits)
+    assert rest_share(heard.cues, spoken) >= 0.9
+    # Words shared out wrong are absorbed, not lost: every repeat of the twelve shows most of its shapes.
+    for k in range(8):
+        assert sum(hits[12 * k : 12 * k + 12]) >= 7, (k, hits[12 * k : 12 * k + 12])

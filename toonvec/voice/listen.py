@@ -17,8 +17,9 @@ import numpy as np
 from ..contracts import MouthCue
 from ..errors import UsageError
 from .acoustics import Acoustics, fallback_letters, measure
+from .align_chunks import align_long
 from .motion import FaceMotion, face_motion, seed_of
-from .phones import FRAMES, Mismatch, align, decoder, recognise
+from .phones import FRAMES, Mismatch, decoder, recognise
 from .sound import read_speech
 from .transcript import read_transcript
 from .visemes import cues_from_frames, letter_frames
@@ -61,12 +62,14 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
         d = decoder(words=True)
         transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
         try:
-            phones = align(local, transcript.words, transcript.spelled)
-            _check_cover(phones, acoustics)
+            aligned = align_long(local, acoustics.active, transcript.words, transcript.spelled)
+            _check_cover(aligned.phones, acoustics)
         except Mismatch as exc:
             raise UsageError(f"does not match the speech in {name}: {exc}", path=text) from None
-        return Heard(speech.path, duration, cues_from_frames(letter_frames(phones, duration), duration), motion,
-                     "aligned")
+        lost = tuple(f"{name}: the transcript's words are not heard from {a:.2f} to {b:.2f} s; the mouth there "
+                     "follows phone recognition" for a, b in aligned.failed)
+        return Heard(speech.path, duration, cues_from_frames(letter_frames(aligned.phones, duration), duration),
+                     motion, "aligned", lost)
     phones = recognise(local)
     return Heard(speech.path, duration, cues_from_frames(letter_frames(phones, duration, acoustics.active), duration),
                  motion, "recognised")
