@@ -9,9 +9,14 @@ so every word's window is known. Printed:
 * silence rest rate: the share of the silences' frames at rest (X), 0.1 s in from each end;
 * boundary timing: how far the mouth's first shape and its return to rest are from each word's
   start and end, in frames at 30 fps (median and the share within 2 frames);
-* speed: a whole ``toonvec export`` (Lottie) of a minute of speech against decoding its audio alone.
+* speed: a whole ``toonvec export`` (Lottie) of a minute of speech against decoding its audio alone;
+* with ``--clip``: on a clip with a face and a voice (default the shared obama2s), the mouth's
+  opening frame by frame, as ``--mouth video``, ``both`` and ``voice`` draw it (the built-in model's
+  inner-lip gap over its width), against the tracked opening (the tracked inner-lip gap over the
+  mouth's width): Spearman's rank correlation, and for ``both`` how often the voice shut the lips
+  where the tracked mouth was open. The issue's bar: ``both`` not worse than ``video``.
 
-    python3 benchmarks/bench_voice.py [--minute]
+    python3 benchmarks/bench_voice.py [--minute] [--clip [CLIP]]
 """
 
 from __future__ import annotations
@@ -69,10 +74,59 @@ def speed(folder: Path) -> None:
               f"real time (decoding the audio alone: {decode:.3f} s)")
 
 
+def spearman(a, b) -> float:
+    """Rank correlation (ties get their mean rank)."""
+    from scipy.stats import spearmanr
+
+    return float(spearmanr(a, b).statistic)
+
+
+def clip_opening(clip: Path) -> None:
+    import numpy as np
+
+    from toonvec.model import load_model
+    from toonvec.pipeline import load_source
+    from toonvec.tracker.measures import mouth_ratio
+    from toonvec.transform import TransformSettings, track_poses
+    from toonvec.transform.series import pose_series
+    from toonvec.voice.poses import voice_poses, voiced_track
+
+    model = load_model("male")
+    names = tuple(model.points)
+    i22, i23, i83, i84 = (names.index(n) for n in ("2.2", "2.3", "8.3", "8.4"))
+    track = load_source(clip)
+    heard = listen(clip)
+    found = np.array([o.found for o in track.frames])
+    tracked = np.array([mouth_ratio(o.points) if o.found else np.nan for o in track.frames])
+    start, count = track.frames[0].time, len(track.frames)
+    jaw = TransformSettings().jaw_share
+
+    def opening(timed) -> np.ndarray:
+        p = pose_series(timed, names, count).points
+        return (p[:, i23, 1] - p[:, i22, 1]) / np.maximum(p[:, i83, 0] - p[:, i84, 0], 1e-9)
+
+    video = opening(track_poses(track, model))
+    both = opening(voiced_track(track_poses(track, model), model, heard.cues, jaw_share=jaw, start=start))
+    fps = track.clip.fps
+    voice = opening(voice_poses(model, heard.cues, heard.motion, fps, count, jaw_share=jaw, start=start))
+    print(f"{clip.name}: {count} frames at {fps:g} fps, face in {found.sum()}, voice {heard.method}, "
+          f"cues {' '.join(c.value for c in heard.cues)}")
+    for label, drawn in (("video", video), ("both", both), ("voice", voice)):
+        print(f"  --mouth {label:5s} opening against the tracked: Spearman {spearman(drawn[found], tracked[found]):.4f}")
+    changed = np.flatnonzero(found & (np.abs(both - video) > 1e-9))
+    print(f"  both changed the opening of {len(changed)} frames (tracked median {np.median(tracked[found]):.3f}): "
+          + ", ".join(f"{k} tracked {tracked[k]:.3f} video {video[k]:.3f} both {both[k]:.3f}" for k in changed))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minute", action="store_true", help="also time the export of a minute of speech")
+    parser.add_argument("--clip", nargs="?", const=Path("/work/shared/data/obama2s.mp4"), type=Path,
+                        help="only compare the video's, both's and the voice's mouth opening on a clip")
     args = parser.parse_args()
+    if args.clip is not None:
+        clip_opening(args.clip)
+        return
     if espeak() is None:
         sys.exit("bench_voice: needs Debian's espeak-ng (apt-get install espeak-ng)")
     with tempfile.TemporaryDirectory() as tmp:

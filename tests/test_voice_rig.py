@@ -133,22 +133,34 @@ def test_without_a_cue_the_mouths_shape_chooses_and_a_cue_overrides_it() -> None
 
 
 def test_both_cues_the_voices_closures_rounding_and_teeth_on_the_tracked_mouth(obama_track) -> None:
+    from toonvec.tracker.measures import mouth_ratio
+
     model = toonvec.load_model(RIGS / "animator-face.svg")
     role_of = {s.shape.name: s.role for s in model.artwork.shapes}
     heard = listen(obama_track.clip.path)
-    video = list(animation_from_track(obama_track, model).frames())
-    both = animation_from_track(obama_track, model, voice=heard)
+    video = [_visible(d, role_of) for d in animation_from_track(obama_track, model).frames()]
+    both = [_visible(d, role_of) for d in animation_from_track(obama_track, model, voice=heard).frames()]
     start = obama_track.frames[0].time
-    cued = letters_at(heard.cues, [f.time - start + 1e-6 for f in obama_track.frames])
-    expected = {"A": "viseme:m", "E": "viseme:oh", "F": "viseme:oh"}  # the sample has no W-Oo nor F layer
-    swapped = 0
-    for k, (drawing, plain, letter) in enumerate(zip(both.frames(), video, cued)):
-        if letter in expected:
-            assert _visible(drawing, role_of) == expected[letter], (k, letter)
-            swapped += 1
-        elif letter != "G":  # the video's frame: its shape chooses, as without the voice
-            assert _visible(drawing, role_of) == _visible(plain, role_of), (k, letter)
-    assert swapped >= 3, cued  # obama2s closes his lips for m, b and p
+    times = [f.time - start + 1e-6 for f in obama_track.frames]
+    cued = letters_at(heard.cues, times)
+    # The voice's closure (A) keeps its length, but lands where the tracked lips come closest,
+    # within 0.12 s of where the recogniser put it (obama2s: three frames early of it).
+    closure = next(c for c in heard.cues if c.value == "A")
+    voiced = [k for k, letter in enumerate(cued) if letter == "A"]
+    near = [k for k, t in enumerate(times) if closure.start - 0.12 <= t < closure.end + 0.12]
+    tracked = [mouth_ratio(o.points) if o.found else 1.0 for o in obama_track.frames]
+    n = len(voiced)
+    first = min(near[: len(near) - n + 1], key=lambda j: sum(tracked[j : j + n]))
+    shut = set(range(first, first + n))
+    assert shut != set(voiced) and max(tracked[k] for k in shut) < min(tracked[k] for k in voiced), (shut, voiced)
+    rounded = {"E": "viseme:oh", "F": "viseme:oh"}  # the sample has no W-Oo layer
+    for k, letter in enumerate(cued):
+        if k in shut:
+            assert both[k] == "viseme:m", k
+        elif letter in rounded:
+            assert both[k] == rounded[letter], (k, letter)
+        elif letter != "G":  # the video's frame (and one the closure left): its shape chooses, as without the voice
+            assert both[k] == video[k], (k, letter)
 
 
 def _visible(drawing, role_of) -> str:

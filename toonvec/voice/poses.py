@@ -4,7 +4,8 @@ A shape is reached over ``TRANSITION`` after its cue starts (the cues already le
 so the mouth moves as drawn, not in jumps. With a clip (``mouth="both"``) the tracked pose keeps
 everything but what the voice knows better: the voice's closures close the lips, its rounded
 shapes narrow and push them, its f and v tuck the lower lip; how far the mouth opens stays the
-video's, so a mumbled m still closes and a shout still opens wide.
+video's, so a mumbled m still closes and a shout still opens wide. A closure shuts the lips where
+the video's come closest, near the voice's (:mod:`toonvec.voice.closures`).
 
 Each pose carries the letter it shows (``Pose.viseme``), so a rig's viseme layers are chosen by
 the cue; in ``both``, only where the voice sets the shape (closures, rounding, teeth).
@@ -20,11 +21,17 @@ from ..contracts import MouthCue, Pose
 from ..model.facemodel import MAX_YAW, FaceModel
 from ..transform.sequence import TimedPose
 from ..transform.transformer import set_opening
+from .closures import placed_closures
+from .letters import SHUT
 from .motion import BROW, FaceMotion
 from .shapes import SHAPES, MouthShape, mixed, rest_gap, shape_mouth
 
 #: Time to reach a cue's shape from the one before (seconds).
 TRANSITION = 0.06
+#: A closure over a clip (``both``) brings the lips this near (share of the mouth's width): under what
+#: toonvec reads as shut (``letters.SHUT``; the lips' lines meet); a video's mouth already as shut keeps
+#: its own opening, the video's amplitude (shutting it to 0 put obama2s's m below his resting lips).
+CLOSED = 0.9 * SHUT
 BROWS = ("4.1", "4.2", "4.3", "4.4", "4.3a", "4.4a", "4.5", "4.6")
 LIDS = (("3.2", "3.4"), ("3.1", "3.3"))
 
@@ -77,9 +84,8 @@ def voiced_track(timed: Iterable[TimedPose], model: FaceModel, cues: Sequence[Mo
     """The tracked poses with the voice's closures, rounding and teeth (``mouth="both"``)."""
     neutral = model.points
     reader = CueReader(cues, rest_gap(neutral))
-    for item in timed:
-        letter = reader.letter(item.time - start)
-        if letter not in "AEFG":
+    for item, letter in placed_closures(timed, reader.letter, cues, start):
+        if not letter or letter not in "AEFG":
             yield item
             continue
         points = dict(item.pose.points)
@@ -87,9 +93,9 @@ def voiced_track(timed: Iterable[TimedPose], model: FaceModel, cues: Sequence[Mo
         width = max(points["8.3"][0] - points["8.4"][0], 1e-9)
         shape = SHAPES[letter]
         shape_mouth(points, neutral, shape, jaw_share)
-        if letter == "A":
-            set_opening(points, 0.0, jaw_share)
+        if letter == "A":  # shut: what reads as shut, or the video's opening if it is less
+            share = min(gap / width, CLOSED)
         else:  # the video's opening, at least the teeth's for f and v
-            set_opening(points, max(gap / width, shape.gap if letter == "G" else 0.0)
-                        * (points["8.3"][0] - points["8.4"][0]), jaw_share)
+            share = max(gap / width, shape.gap if letter == "G" else 0.0)
+        set_opening(points, share * (points["8.3"][0] - points["8.4"][0]), jaw_share)
         yield TimedPose(item.index, item.time, Pose(points, item.pose.turn, item.pose.roll, viseme=letter), item.found)
