@@ -19,7 +19,8 @@ from ..errors import UsageError
 from .acoustics import Acoustics, fallback_letters, measure
 from .align_chunks import align_long
 from .motion import FaceMotion, face_motion, seed_of
-from .phones import FRAMES, Mismatch, decoder, recognise
+from .phones import FRAMES, Mismatch, decoder
+from .recognise_chunks import recognise_long
 from .sound import read_speech
 from .transcript import read_transcript
 from .visemes import cues_from_frames, letter_frames
@@ -70,7 +71,7 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
                      "follows phone recognition" for a, b in aligned.failed)
         return Heard(speech.path, duration, cues_from_frames(letter_frames(aligned.phones, duration), duration),
                      motion, "aligned", lost)
-    phones = recognise(local)
+    phones = recognise_long(local, acoustics.active)
     return Heard(speech.path, duration, cues_from_frames(letter_frames(phones, duration, acoustics.active), duration),
                  motion, "recognised")
 

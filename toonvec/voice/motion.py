@@ -5,8 +5,8 @@ the same animation, byte for byte, and two files do not blink in step.
 
 * Blinks come at natural intervals (2-6 s apart, about one every 4 s), each shutting the lids
   for about 0.15 s; a pause after speech is a likelier moment, so one falls there when it can.
-* The head sways and turns slowly (a few slow sines of seeded phases), a little more while
-  speaking.
+* The head holds a pose for 1-3 s, then moves to another over 0.8-1.2 s (eased in and out),
+  farther while speaking.
 * The brows rise on stressed syllables (the loudest voiced peaks) and settle again.
 """
 
@@ -24,6 +24,10 @@ BLINK_EVERY = (2.0, 6.0)
 BLINK_SECONDS = 0.16
 #: Head motion: largest roll (degrees) and turn (share of the model's largest).
 ROLL, TURN = 2.5, 0.12
+#: The head's holds and each step of its moves, in tenths of a second (numpy's low, high), and
+#: how far each of a move's steps goes.
+HOLD, STEP = (8, 31), (2, 4)
+STEPS = (1.0, 2.0, 2.0, 1.0)
 #: Brow rise (share of the eye distance), its attack and its decay (seconds).
 BROW, BROW_UP, BROW_DOWN = 0.06, 0.08, 0.35
 
@@ -38,8 +42,17 @@ class FaceMotion:
     turn: np.ndarray
 
     def at(self, t: float) -> tuple[float, float, float, float]:
-        i = min(max(round(t * FRAMES), 0), len(self.closure) - 1)
-        return float(self.closure[i]), float(self.brows[i]), float(self.roll[i]), float(self.turn[i])
+        """The lids and brows of the nearest frame; the head between the two nearest (its moves are
+        straight steps that keyframes follow exactly only if read at the output frame's time)."""
+        last = len(self.closure) - 1
+        i = min(max(round(t * FRAMES), 0), last)
+        f = min(max(t * FRAMES, 0.0), float(last))
+        j = min(int(f), max(last - 1, 0))
+        w = f - j if last > 0 else 0.0
+        k = min(j + 1, last)
+        roll = self.roll[j] + (self.roll[k] - self.roll[j]) * w
+        turn = self.turn[j] + (self.turn[k] - self.turn[j]) * w
+        return float(self.closure[i]), float(self.brows[i]), float(roll), float(turn)
 
 
 def seed_of(samples: np.ndarray) -> int:
@@ -82,10 +95,32 @@ def _brows(acoustics: Acoustics, count: int) -> np.ndarray:
 
 
 def _head(acoustics: Acoustics, rng: np.random.Generator, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    talking = np.convolve(acoustics.active.astype(float), np.ones(FRAMES) / FRAMES, mode="same")
+    """Roll and turn: the head holds a pose, then moves to the next, and holds.
+
+    A move is four straight steps, slow, fast, fast, slow (an ease in and out drawn with four
+    lines), each lasting a whole number of tenths of a second (whole frames at 30, 60 or 10 fps),
+    so the keyframe reducer (straight spans, for a group's transform) keeps five keys a move and
+    two a hold, where a head that swayed all the time kept one every two or three frames (three
+    quarters of a minute's keyframe planning). Poses are farther apart while speaking.
+    """
+    # How much of the last second or two was speech, through a smooth window.
+    window = np.hanning(2 * FRAMES + 1)
+    talking = np.convolve(acoustics.active.astype(float), window / window.sum(), mode="same")
+    count = len(t)
+    steps = np.cumsum((0.0, *STEPS)) / sum(STEPS)
     out = []
     for _ in range(2):
-        periods, phases = rng.uniform(2.5, 7.0, 3), rng.uniform(0, 2 * np.pi, 3)
-        wave = sum(np.sin(2 * np.pi * t / p + f) for p, f in zip(periods, phases)) / 3.0
-        out.append(wave * (0.5 + 0.5 * talking))
+        wave = np.zeros(count)
+        value, at = float(rng.uniform(-0.3, 0.3)), 0
+        while at < count:
+            hold = int(rng.integers(*HOLD)) * FRAMES // 10
+            step = int(rng.integers(*STEP)) * FRAMES // 10
+            start = at + hold
+            target = float(rng.uniform(-1.0, 1.0)) * (0.5 + 0.5 * talking[min(start, count - 1)])
+            frames = np.arange(start, start + len(STEPS) * step)
+            moved = np.interp(frames, start + step * np.arange(len(STEPS) + 1), value + (target - value) * steps)
+            wave[at:start] = value
+            wave[start : start + len(frames)] = moved[: max(0, count - start)]
+            value, at = target, start + len(frames)
+        out.append(wave)
     return out[0] * ROLL, out[1] * TURN

@@ -83,9 +83,9 @@ def _name(phone: str) -> str:
     return "SIL" if phone.startswith("+") or phone in ("SIL", "<sil>") else phone
 
 
-def recognise(speech: Speech) -> tuple[Phone, ...]:
-    """The phones the loop hears."""
-    d = decoder(words=False)
+def recognise(speech: Speech, d: Any = None) -> tuple[Phone, ...]:
+    """The phones the loop hears (``d``: a phone-loop decoder to reuse; loading one takes 0.2 s)."""
+    d = decoder(words=False) if d is None else d
     _decode(d, speech.pcm())
     return tuple(Phone(_name(seg.word), speech.start + seg.start_frame / FRAMES,
                        speech.start + (seg.end_frame + 1) / FRAMES) for seg in (d.seg() or ()))
