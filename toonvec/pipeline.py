@@ -189,8 +189,21 @@ def animation_from_voice(heard: Heard, model: FaceModel, *, size: int | None = N
     timed = voice_poses(model, heard.cues, heard.motion, rate, timeline.frame_count,
                         jaw_share=(settings or TransformSettings()).jaw_share, start=start)
     poses = pose_series(timed, tuple(model.points), timeline.frame_count)
-    return animation_of(poses, list(range(timeline.frame_count)), model, timeline, size=size, clip=heard.path,
-                        cues=heard.cues)
+    return animation_of(poses, held_poses(poses), model, timeline, size=size, clip=heard.path, cues=heard.cues)
+
+
+def held_poses(poses: PoseSeries) -> list[int]:
+    """Each frame's pose, or the frame before's where the two are the same: a face holding still
+    (a pause, with the head between moves) is drawn once, not once a frame (a fifth of a minute's
+    speech)."""
+    same = ((poses.points[1:] == poses.points[:-1]).all(axis=(1, 2)) & (poses.turn[1:] == poses.turn[:-1])
+            & (poses.roll[1:] == poses.roll[:-1]))
+    if poses.visemes is not None:
+        same &= np.array([a == b for a, b in zip(poses.visemes[1:], poses.visemes[:-1], strict=True)], dtype=bool)
+    shown = list(range(len(poses)))
+    for k in np.flatnonzero(same).tolist():
+        shown[k + 1] = shown[k]
+    return shown
 
 
 def _source_frames(track: Track, timeline: Timeline) -> Iterator[np.ndarray]:
