@@ -9,7 +9,8 @@ so every word's window is known. Printed:
 * silence rest rate: the share of the silences' frames at rest (X), 0.1 s in from each end;
 * boundary timing: how far the mouth's first shape and its return to rest are from each word's
   start and end, in frames at 30 fps (median and the share within 2 frames);
-* speed: a whole ``toonvec export`` (Lottie) of a minute of speech against decoding its audio alone;
+* speed: a whole ``toonvec export`` (Lottie) of a minute of speech (144 words, 0.15 s pauses) against
+  decoding its audio alone, with and without its transcript, and the minute's hit rate per word;
 * with ``--clip``: on a clip with a face and a voice (default the shared obama2s), the mouth's
   opening frame by frame, as ``--mouth video``, ``both`` and ``voice`` draw it (the built-in model's
   inner-lip gap over its width), against the tracked opening (the tracked inner-lip gap over the
@@ -33,7 +34,16 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from speech import WORDS, boundary_errors, espeak, rest_share, speak, word_hits
+from speech import (
+    KEYS,
+    WORDS,
+    boundary_errors,
+    espeak,
+    letters_at,
+    rest_share,
+    speak,
+    word_hits,
+)
 
 from toonvec.voice.listen import listen
 
@@ -72,6 +82,12 @@ def speed(folder: Path) -> None:
         took = time.perf_counter() - start
         print(f"export{label:7s} of {spoken.duration:.1f} s of speech: {took:.2f} s, {spoken.duration / took:.1f}x "
               f"real time (decoding the audio alone: {decode:.3f} s)")
+    for label, transcript in (("with --text", folder / "minute.txt"), ("without --text", None)):
+        heard = listen(spoken.path, text=transcript)
+        hits = [any(x in KEYS[w] for x in letters_at(heard.cues, [a + k / 100 for k in range(int((b - a) * 100))]))
+                for w, a, b in spoken.windows]
+        print(f"the minute {label:15s} words with their key shape {sum(hits)}/{len(hits)} ({sum(hits) / len(hits):.0%}), "
+              f"silence at rest {rest_share(heard.cues, spoken):.1%}, {len(heard.warnings)} stretches left to the phone loop")
 
 
 def spearman(a, b) -> float:
