@@ -80,7 +80,7 @@ def _check_cover(phones: tuple, acoustics: Acoustics) -> None:
     """The words must cover the speech heard, and lie on speech, or they are another text's."""
     spoken = np.zeros(len(acoustics.active), dtype=bool)
     for p in phones:
-        if p.name != "SIL":
+        if p.name != "SIL" and p.word >= 0:  # the words placed, not the phone loop where they were lost
             spoken[int(p.start * FRAMES) : int(p.end * FRAMES)] = True
     heard = acoustics.active
     covered = np.count_nonzero(spoken & heard) / max(np.count_nonzero(heard), 1)
