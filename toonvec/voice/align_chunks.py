@@ -92,12 +92,14 @@ def shares(active: np.ndarray, pieces: Sequence[tuple[int, int]], phone_counts: 
     return out
 
 
-def align_long(speech: Speech, active: np.ndarray, words: Sequence[str], pronounce: dict[str, str]) -> Aligned:
-    """The transcript's ``words`` aligned chunk by chunk (one piece when the sound is short)."""
+def align_long(speech: Speech, active: np.ndarray, words: Sequence[str], pronounce: dict[str, str],
+               d: Any = None) -> Aligned:
+    """The transcript's ``words`` aligned chunk by chunk (one piece when the sound is short); ``d``: a
+    dictionary decoder to reuse (loading one takes 0.2 s)."""
     pieces = chunks(active)
     if len(pieces) == 1:
         return Aligned(align(speech, words, pronounce), ())
-    d = decoder(words=True)
+    d = decoder(words=True) if d is None else d
     for word, spelling in pronounce.items():
         d.add_word(word, spelling, update=True)
     counts = [len((pronounce.get(w) or d.lookup_word(w) or "x").split()) for w in words]

@@ -63,7 +63,7 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
         d = decoder(words=True)
         transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
         try:
-            aligned = align_long(local, acoustics.active, transcript.words, transcript.spelled)
+            aligned = align_long(local, acoustics.active, transcript.words, transcript.spelled, d)
             _check_cover(aligned.phones, acoustics)
         except Mismatch as exc:
             raise UsageError(f"does not match the speech in {name}: {exc}", path=text) from None
