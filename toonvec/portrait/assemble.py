@@ -71,12 +71,15 @@ class PortraitReport:
     grey: bool
     #: The similarity from photo pixels to model units, as a 2x3 matrix's rows: where each point came from.
     photo_to_canvas: tuple[tuple[float, float, float], tuple[float, float, float]]
+    #: The parts drawn from what the photo shows beyond the 72 points (the model's extras' parts).
+    parts: tuple[str, ...] = ()
 
     def summary(self) -> str:
         x0, y0, x1, y1 = (round(v) for v in self.box)
         colours = ", ".join(f"{k} {v}" for k, v in self.colours.items())
         line = (f"face at {x0},{y0}-{x1},{y1} ({x1 - x0} px wide, eyes {self.eye_distance:.0f} px apart); "
                 f"{'grey ' if self.grey else ''}colours: {colours}{'; bald' if self.bald else ''}")
+        line += f"; drawn: {', '.join(self.parts)}" if self.parts else ""
         return line + (f"; warnings: {'; '.join(self.warnings)}" if self.warnings else "")
 
 
@@ -171,7 +174,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     shift = base_mid + k * (regions.matrix[:, 2] - work_mid)
     matrix = tuple(tuple(float(v) for v in (*linear[i], shift[i])) for i in range(2))
     report = PortraitReport(sitting.path, sitting.box, sitting.eye_distance, palette, tuple(warnings),
-                            outline.bald, sitting.grey, matrix)
+                            outline.bald, sitting.grey, matrix, tuple(dict.fromkeys(e.part for e in model.extras)))
     return model, report
 
 
