@@ -64,7 +64,7 @@ def test_a_style_key_dresses_a_builtin_and_nothing_else_changes():
 def test_glasses_sit_on_the_eyes_and_keep_still_when_the_mouth_opens():
     model = _wearing()
     lens = _vertices(_shape(draw_face(model), "glasses-right-lens"))
-    (x8, y8), (x12, y12) = model.points["3.8"], model.points["3.12"]
+    (x8, y8), (x12, _) = model.points["3.8"], model.points["3.12"]
     assert lens[:, 0].min() < x8 and lens[:, 0].max() > x12  # round the whole eye
     assert lens[:, 1].min() < y8 < lens[:, 1].max()
     opened = draw_face(model, _moved(model, **{"2_3": (0, 30), "8_2": (0, 30), "2_1": (0, 20)}))

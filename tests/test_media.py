@@ -26,7 +26,7 @@ from imaging import png_to_rgba
 from players import BROWSER_TIMEOUT, JS_DIR, NODE_MODULES, require_chromium
 
 from toonvec.cli import main
-from toonvec.errors import ClipError, ExportError, UsageError
+from toonvec.errors import ExportError, UsageError
 from toonvec.formats import ffmpeg
 from toonvec.tracker import save_track
 
