@@ -19,7 +19,6 @@ import sys
 import zipfile
 from pathlib import Path
 
-import pytest
 from conftest import REPO_ROOT
 from players import missing
 
@@ -171,7 +170,7 @@ def test_the_site_builds_strictly(tmp_path):
 
 
 def test_docs_pages_exist_for_the_nav():
-    nav = re.findall(r":\s*([\w/-]+\.md)\s*$", (REPO_ROOT / "mkdocs.yml").read_text(), re.M)
+    nav = re.findall(r":\s*([\w/-]+\.md)\s*$", (REPO_ROOT / "mkdocs.yml").read_text(), re.MULTILINE)
     assert len(nav) >= 15
     assert [n for n in nav if not (DOCS / n).is_file()] == []
     assert Path(DOCS / "examples" / "recolour.html").is_file()

@@ -97,7 +97,7 @@ def test_container_follows_dotlottie_2(exported):
     _, folder, report, _ = exported
     entries = _archive(folder)
     manifest = json.loads(entries["manifest.json"])
-    assert list(entries)[0] == "manifest.json"
+    assert next(iter(entries)) == "manifest.json"
     assert manifest["version"] == "2" and manifest["generator"].startswith("toonvec ")
     (animation,) = manifest["animations"]
     themes = [t["id"] for t in manifest["themes"]]
@@ -245,6 +245,7 @@ def test_other_models_keep_their_colours_by_default(exported, model, tmp_path):
     colours): the slotted animation is the plain one plus slots, and rlottie (which ignores slots) and
     lottie-web (which applies them) draw it pixel for pixel as the plain one."""
     from conftest import REPO_ROOT
+
     from toonvec.model import load_model
     from toonvec.pipeline import animation_from_track
 

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from toonvec.formats.themes import Slot, for_dark_background, grey, luminance, plan_slots, role, themes
+from toonvec.formats.themes import (
+    Slot,
+    for_dark_background,
+    grey,
+    luminance,
+    plan_slots,
+    role,
+    themes,
+)
 
 
 def test_the_roles_a_person_looks_for():
