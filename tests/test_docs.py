@@ -174,3 +174,24 @@ def test_docs_pages_exist_for_the_nav():
     assert len(nav) >= 15
     assert [n for n in nav if not (DOCS / n).is_file()] == []
     assert Path(DOCS / "examples" / "recolour.html").is_file()
+
+
+#: The two commands the README opens with, run verbatim by CI (.ci/run runs the second).
+README_COMMANDS = (
+    "pip install -e . && toonvec export samples/talking.mp4 --format lottie --model female -o talking.json --force",
+    "bash scripts/test.sh",
+)
+#: A front page a newcomer reads in two minutes (#28); the rest is in docs/.
+README_LIMIT = 10 * 1024
+
+
+def test_the_readme_is_a_short_front_page():
+    text = (REPO_ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.encode("utf-8")) <= README_LIMIT
+    first_section = text[: text.index("\n## ")]
+    blocks = re.findall(r"```sh\n(.*?)\n```", first_section, re.S)
+    assert tuple(blocks[:2]) == README_COMMANDS
+    links = re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", text)
+    local = [link for link in links if "://" not in link]
+    assert any(link.startswith("docs/") for link in local)
+    assert [link for link in local if not (REPO_ROOT / link).exists()] == []
