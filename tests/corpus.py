@@ -5,6 +5,7 @@ Nothing here is committed as data; every clip is written into the test's tmp fol
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -109,4 +110,19 @@ def rotated(path: Path, clip: Path) -> Path | None:
     ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
     cmd = [ffmpeg, "-y", "-loglevel", "error", "-display_rotation", "90", "-i", str(raw), "-c", "copy", str(path)]
     subprocess.run(cmd, check=True, capture_output=True)
+    return path
+
+
+def sparse(folder: Path, name: str, size: int) -> Path:
+    """A file of ``size`` zero bytes that takes no disk (a hole)."""
+    path = folder / name
+    with open(path, "wb") as handle:
+        handle.truncate(size)
+    return path
+
+
+def fifo(folder: Path, name: str) -> Path:
+    """A named pipe with no writer, where a file is expected."""
+    path = folder / name
+    os.mkfifo(path)
     return path

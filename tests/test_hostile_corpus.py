@@ -102,19 +102,6 @@ def _text(folder: Path, name: str, text: str | bytes) -> Path:
     return path
 
 
-def _sparse(folder: Path, name: str, size: int) -> Path:
-    path = folder / name
-    with open(path, "wb") as handle:
-        handle.truncate(size)
-    return path
-
-
-def _fifo(folder: Path, name: str) -> Path:
-    path = folder / name
-    os.mkfifo(path)
-    return path
-
-
 def _export_clip(*extra: str) -> Callable[[Path, Inputs], list[str]]:
     return lambda f, i: ["export", str(_clip(f, i)), "-o", str(f / "out.json"), *extra]
 
@@ -239,11 +226,11 @@ PATHS = [
 ]
 
 SPECIAL = [
-    Case("FIFO as a track", lambda f, i: ["export", str(_fifo(f, "t.json")), "-o", str(f / "o.json")], TRACK,
+    Case("FIFO as a track", lambda f, i: ["export", str(corpus.fifo(f, "t.json")), "-o", str(f / "o.json")], TRACK,
          ("regular file",)),
-    Case("FIFO as a model", lambda f, i: ["draw", "--model", str(_fifo(f, "m.json")), "-o", str(f / "d.svg")], MODEL,
+    Case("FIFO as a model", lambda f, i: ["draw", "--model", str(corpus.fifo(f, "m.json")), "-o", str(f / "d.svg")], MODEL,
          ("regular file",)),
-    Case("FIFO as a clip", lambda f, i: ["export", str(_fifo(f, "c.mp4")), "-o", str(f / "o.json")], CLIP,
+    Case("FIFO as a clip", lambda f, i: ["export", str(corpus.fifo(f, "c.mp4")), "-o", str(f / "o.json")], CLIP,
          ("regular file",)),
     Case("/dev/zero as a model", lambda f, i: ["draw", "--model", "/dev/zero", "-o", str(f / "d.svg")], MODEL,
          ("regular file",)),
@@ -252,9 +239,9 @@ SPECIAL = [
          MODEL, ("directory",)),
     Case("a folder as a track", lambda f, i: ["export", str(_mkdir(f / "t.json")), "-o", str(f / "o.json")], TRACK,
          ("directory",)),
-    Case("a sparse 200 MB track", lambda f, i: ["export", str(_sparse(f, "t.json", 200_000_000)), "-o",
+    Case("a sparse 200 MB track", lambda f, i: ["export", str(corpus.sparse(f, "t.json", 200_000_000)), "-o",
                                                 str(f / "o.json")], TRACK, ("at most",)),
-    Case("a sparse 5 MB model", lambda f, i: ["draw", "--model", str(_sparse(f, "m.json", 5_000_000)), "-o",
+    Case("a sparse 5 MB model", lambda f, i: ["draw", "--model", str(corpus.sparse(f, "m.json", 5_000_000)), "-o",
                                               str(f / "d.svg")], MODEL, ("at most",)),
 ]
 

@@ -141,19 +141,6 @@ def _bad_crc(inp: Inputs) -> bytes:
     return png[:29] + b"\0\0\0\0" + png[33:]
 
 
-def _sparse(folder: Path, name: str, size: int) -> Path:
-    path = folder / name
-    with open(path, "wb") as handle:
-        handle.truncate(size)
-    return path
-
-
-def _fifo(folder: Path, name: str) -> Path:
-    path = folder / name
-    os.mkfifo(path)
-    return path
-
-
 def _mkdir(path: Path) -> Path:
     path.mkdir()
     return path
@@ -218,10 +205,10 @@ PHOTOS = [
     Case("photo: truncated BMP", _photo(_file("p.bmp", lambda i: _encoded(i.frames[0], ".bmp")[:1000])), CLIP,
          ("p.bmp",)),
     Case("photo: a directory", _photo(lambda f, i: _mkdir(f / "p.jpg")), CLIP, ("directory",)),
-    Case("photo: a FIFO", _photo(lambda f, i: _fifo(f, "p.jpg")), CLIP, ("regular file",)),
+    Case("photo: a FIFO", _photo(lambda f, i: corpus.fifo(f, "p.jpg")), CLIP, ("regular file",)),
     Case("photo: /dev/zero", lambda f, i: ["model", "/dev/zero", "-o", str(f / "me.json")], CLIP, ("regular file",)),
     Case("photo: a symlink to itself", _photo(lambda f, i: _loop(f, "p.jpg")), CLIP, ("p.jpg",)),
-    Case("photo: 2 GB of zeros", _photo(lambda f, i: _sparse(f, "p.jpg", 2_000_000_000)), CLIP, ("p.jpg",)),
+    Case("photo: 2 GB of zeros", _photo(lambda f, i: corpus.sparse(f, "p.jpg", 2_000_000_000)), CLIP, ("p.jpg",)),
     Case("photo: unreadable", _photo(lambda f, i: _unreadable(f, i, "p.jpg")), CLIP, ("permission denied",),
          unprivileged=True),
     Case("photo: a video with no face named .jpg", _photo(lambda f, i: _write(
@@ -365,14 +352,14 @@ RIG_CASES = [
          MODEL, ("entities",)),
     Case("rig: an external entity, exported", _export(lambda t: t.replace(
         "<svg", '<!DOCTYPE svg [<!ENTITY x SYSTEM "file:///etc/passwd">]><svg', 1)), MODEL, ("entities",)),
-    Case("rig: a FIFO", lambda f, i: ["draw", "--model", str(_fifo(f, "rig.svg")), "-o", str(f / "d.svg")], MODEL,
+    Case("rig: a FIFO", lambda f, i: ["draw", "--model", str(corpus.fifo(f, "rig.svg")), "-o", str(f / "d.svg")], MODEL,
          ("regular file",)),
     Case("rig: a FIFO, exported", lambda f, i: ["export", str(_write(f, "t.json", i.track.read_bytes())), "--model",
-                                                str(_fifo(f, "rig.svg")), "-o", str(f / "x.json")], MODEL,
+                                                str(corpus.fifo(f, "rig.svg")), "-o", str(f / "x.json")], MODEL,
          ("regular file",)),
     Case("rig: a directory", lambda f, i: ["draw", "--model", str(_mkdir(f / "rig.svg")), "-o", str(f / "d.svg")],
          MODEL, ("directory",)),
-    Case("rig: 6 MB of zeros", lambda f, i: ["draw", "--model", str(_sparse(f, "rig.svg", 6_000_000)), "-o",
+    Case("rig: 6 MB of zeros", lambda f, i: ["draw", "--model", str(corpus.sparse(f, "rig.svg", 6_000_000)), "-o",
                                              str(f / "d.svg")], MODEL, ("larger than",)),
     Case("rig: unreadable", lambda f, i: ["draw", "--model", str(_unreadable(f, i, "rig.svg", i.rig.encode())), "-o",
                                           str(f / "d.svg")], MODEL, ("ermission denied",), unprivileged=True),

@@ -132,7 +132,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     extras += facial_hair_extras(facial.parts, canvas)
     if glasses and worn is not None:
         extras += glasses_extras(worn, canvas)
-    marks = mark_extras(detect_age_marks(regions), canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
+    found_marks = detect_age_marks(regions, facial=facial, glasses=worn is not None)
+    marks = mark_extras(found_marks, canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
     extras += marks
     measured = dict(points) | _nose_bones(points, base_model.points)
     _neutralise(points, base_model)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..contracts import Point
 from .checks import glasses_suspected
-from .facial_hair import detect_facial_hair, outline, polygon_mask
+from .facial_hair import FacialHair, detect_facial_hair, outline, polygon_mask
 from .segment import WORK_EYES, Regions
 
 #: The Hessian's scale (work pixels) for folds and bags, and for the thinner forehead lines.
@@ -115,14 +115,17 @@ def _smoothest(values: np.ndarray) -> np.ndarray:
     return out
 
 
-def detect_age_marks(regions: Regions) -> AgeMarks:
-    """The smile's folds, the bags under the eyes and the forehead lines the photo shows."""
+def detect_age_marks(regions: Regions, *, facial: FacialHair | None = None, glasses: bool | None = None) -> AgeMarks:
+    """The smile's folds, the bags under the eyes and the forehead lines the photo shows.
+
+    ``facial`` (the facial hair found) and ``glasses`` (whether glasses were found) are detected
+    here when not given; a caller that has them already passes them instead of detecting twice."""
     p, u = regions.points, WORK_EYES
     light = cv2.cvtColor(regions.image, cv2.COLOR_BGR2LAB)[..., 0].astype(np.float32)
     broad = valleys(light, SCALE)
     skin = regions.skin & regions.valid
     hair = np.zeros_like(skin)  # a fold under a beard or a moustache's edge is not a mark
-    for kind, part in detect_facial_hair(regions).parts.items():
+    for kind, part in (facial if facial is not None else detect_facial_hair(regions)).parts.items():
         if kind in ("beard", "moustache", "goatee"):  # stubble and sideburns hide no fold
             hair |= polygon_mask(hair.shape, part)
     bare = (1 - cv2.dilate(hair, np.ones((3, 3), np.uint8), iterations=2)) & regions.valid
@@ -138,7 +141,8 @@ def detect_age_marks(regions: Regions) -> AgeMarks:
         end = (p[corner][0] + s * 0.14 * u, p[corner][1] + 0.12 * u)
         bow = ((top[0] + end[0]) / 2 + s * 0.06 * u, (top[1] + end[1]) / 2)
         keep(f"fold-{side}", trace(broad, [top, bow, end], 0.12 * u, bare), STRONG["fold"])
-    rim = RIM if glasses_suspected(regions) else np.inf
+    worn = glasses_suspected(regions) if glasses is None else glasses
+    rim = RIM if worn else np.inf
     for side, outer, inner, lid in (("right", "3.8", "3.12", "3.4"), ("left", "3.7", "3.11", "3.3")):
         depth = p[lid][1] - (p[outer][1] + p[inner][1]) / 2.0
         guide = [(p[inner][0], p[inner][1] + 0.2 * u), (p[lid][0], p[lid][1] + 0.22 * u),
