@@ -372,16 +372,21 @@ def test_a_preview_that_cannot_be_written_leaves_no_model_either(photos, tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["me.png"]  # no model, no preview, no temporaries
 
 
-def test_a_photo_cut_through_the_hair_gets_the_fitted_default(photos, tmp_path):
-    """The head runs off the photo's top: the hair cannot be traced, so the base model's hair is
-    fitted to the face, and the summary says so."""
+def test_a_photo_cut_through_the_hair_continues_the_head_past_its_edge(photos, tmp_path):
+    """The head runs off the photo's top: the hair is traced down from the photo's edge and a
+    dome continues it above (no flat top along the cut), and the summary says it was guessed."""
     cut = tmp_path / "cut.png"
     cv2.imwrite(str(cut), cv2.imread(str(photos["astronaut"]))[60:, 100:400])
     model, report = toonvec.build_model(cut, tmp_path / "cut.json")
-    assert any("hair region uncertain" in w for w in report.warnings)
+    assert any("the head leaves the photo" in w for w in report.warnings)
+    assert not any("hair region uncertain" in w for w in report.warnings)
     hair = _hair_mask(load_model(tmp_path / "cut.json"))
     above = round(model.points["11.1"][1])
     assert hair[:above].sum() > 0.5 * model.inter_ocular ** 2  # a head of hair over the forehead
+    silhouette = next(e for e in model.extras if e.name == "hair-silhouette")
+    (a, b, c), (d, e, f) = report.photo_to_canvas
+    edge_y = [d * x + f for x in (0.0, 300.0)]  # the photo's top edge on the canvas (roll is small)
+    assert min(y for _, y in silhouette.points) < min(edge_y) - 0.1 * model.inter_ocular
 
 
 def test_exaggerate_moves_every_point_away_from_the_mean_face(photos, tmp_path, capsys):

@@ -38,6 +38,9 @@ HAIRLINE = ("11.2", "11.2a", "11.1", "11.3a", "11.3")
 GAP = 0.12
 #: Head top farther than this above the eyes (eye distances) means the background leaked in.
 TALLEST_HEAD = 2.3
+#: A ray that leaves the photo in the head within this many times the template head's reach is
+#: a head the photo cuts; farther, background taken for the head.
+CUT_REACH = 1.15
 #: Share of hair pixels in the head's outline region below which the head is bald.
 BALD_SHARE = 0.04
 #: How far past the landmark face (eye distances) the hairline search starts: the brows' upper edge.
@@ -84,7 +87,11 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
     head = cv2.morphologyEx(head, cv2.MORPH_CLOSE, np.ones((size, size), np.uint8))
     notes: list[str] = []
     hairline = _hairline(regions, mid, base, base_unit)
-    hair, certain = _hair(regions, head, mid)
+    fit = fit_similarity(np.array([base[n] for n in ANCHORS]), np.array([pts[n] for n in ANCHORS]))
+    fitted = tuple(fit.apply(base[f"hair.{i}"]) for i in range(1, 17))
+    hair, certain, cut = _hair(regions, head, mid, fitted)
+    if cut and certain:
+        notes.append("the head leaves the photo (the hair past its edge is guessed)")
     hair_share = float(regions.hair.sum()) / max(float(head[: round(mid[1])].sum()), 1.0)
     skull = mid[1] - min(y for _, y in hair[2:14])  # the head's top above the eyes
     bald = certain and (hair_share < BALD_SHARE or bare_scalp(regions))
@@ -94,8 +101,7 @@ def head_outline(regions: Regions, base: Mapping[str, Point], base_unit: float) 
         bald, certain = False, False
     if not certain:
         notes.append("hair region uncertain (a default outline was fitted)")
-        fit = fit_similarity(np.array([base[n] for n in ANCHORS]), np.array([pts[n] for n in ANCHORS]))
-        hair = tuple(fit.apply(base[f"hair.{i}"]) for i in range(1, 17))
+        hair = fitted
     ears, offset, hidden = _ears(regions, mid, base, base_unit)
     if hidden:
         notes.append("ears hidden (drawn as the base model's)")
@@ -176,23 +182,44 @@ def _hairline(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base
 
 
 def _ray(head: np.ndarray, valid: np.ndarray, start: np.ndarray, direction: np.ndarray, reach: float
-         ) -> tuple[float, bool]:
-    """Distance to the farthest head pixel along a ray (gaps under GAP crossed), and whether the
-    ray ran off the photo or the work frame while still in the head."""
+         ) -> tuple[float, str]:
+    """Distance to the farthest head pixel along a ray (gaps under GAP crossed), and where it
+    ended while still in the head: "frame" (off the work frame: taller than any head), "photo"
+    (off the photo: the head leaves it), or "" (the head ended)."""
     gap = GAP * WORK_EYES
     last, missing = 0.0, 0.0
     for step in range(1, round(reach)):
         p = start + direction * step
         x, y = int(round(p[0])), int(round(p[1]))
-        if not (0 <= y < head.shape[0] and 0 <= x < head.shape[1]) or not valid[y, x]:
-            return last, missing < gap
+        if not (0 <= y < head.shape[0] and 0 <= x < head.shape[1]):
+            return last, "frame" if missing < gap else ""
+        if not valid[y, x]:
+            return last, "photo" if missing < gap else ""
         if head[y, x]:
             last, missing = float(step), 0.0
         else:
             missing += 1.0
             if missing > gap:
                 break
-    return last, False
+    return last, ""
+
+
+def _distance_to(ring: Sequence[Point], start: np.ndarray, direction: np.ndarray) -> float:
+    """How far along a ray from ``start`` (inside ``ring``) the closed polygon ``ring`` is crossed
+    last: the template head's reach in that direction."""
+    best = 0.0
+    closed = [*ring, ring[0]]
+    for a, b in zip(closed, closed[1:]):
+        e = np.subtract(b, a)
+        det = direction[0] * -e[1] + e[0] * direction[1]
+        if abs(det) < 1e-9:
+            continue
+        rel = np.subtract(a, start)
+        t = (rel[0] * -e[1] + e[0] * rel[1]) / det
+        s = (direction[0] * rel[1] - direction[1] * rel[0]) / det
+        if t > 0 and 0 <= s <= 1:
+            best = max(best, float(t))
+    return best
 
 
 def _row_extent(head: np.ndarray, y: float, x_from: float, side: int) -> float:
@@ -222,22 +249,35 @@ def _contour_x(pts: Mapping[str, Point], y: float, side: int) -> float:
     return float(np.interp(y, ys, xs))
 
 
-def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray) -> tuple[tuple[Point, ...], bool]:
+def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray, fitted: Sequence[Point]
+          ) -> tuple[tuple[Point, ...], bool, bool]:
+    """hair.1-16, whether they can be trusted, and whether the head leaves the photo. A ray that
+    runs off the photo in the head before the template head ``fitted`` ends is a head the photo
+    cuts: it reaches at least as far as the template's; one that runs off past
+    :data:`CUT_REACH` times the template's, or off the work frame, is background taken for the head."""
     pts = regions.points
     u = WORK_EYES
     centre = mid - (0, 0.35 * u)
-    edge_hits = 0
-    directions, distances = [], []
-    for k in range(12):  # hair.3 (image left, level) over the top to hair.14 (image right, level)
-        angle = math.pi + math.pi * k / 11.0
-        directions.append(np.array([math.cos(angle), math.sin(angle)]))
-        distance, off = _ray(head, regions.valid, centre, directions[-1], 3.0 * u)
+    directions = [np.array([math.cos(a), math.sin(a)]) for a in (math.pi + math.pi * k / 11.0 for k in range(12))]
+    # hair.3 (image left, level) over the top to hair.14 (image right, level)
+    rays = [_ray(head, regions.valid, centre, d, 3.0 * u) for d in directions]
+    templates = [_distance_to(fitted, centre, d) for d in directions]
+    # The template head, grown or shrunk to the rays that ended in the photo (a child's head is
+    # larger for its eyes than the base model's).
+    seen = [r / t for (r, off), t in zip(rays, templates) if not off and t > 0 and r > 0]
+    grown = float(np.median(seen)) if seen else 1.0
+    edge_hits, cut = 0, [False] * 12
+    distances = []
+    for k, ((distance, off), template) in enumerate(zip(rays, templates)):
+        if off == "photo" and distance <= CUT_REACH * grown * template:
+            distance, off, cut[k] = max(distance, grown * template), "", True
         distances.append(max(distance, 0.9 * u))
-        edge_hits += off
+        edge_hits += bool(off)
     # One ray stopped short by a strand the segmentation missed is a notch, not the head's shape.
     steady = [distances[0]] + [float(np.median(distances[k - 1:k + 2])) for k in range(1, 11)] + [distances[11]]
     top = [(float(q[0]), float(q[1])) for q in (centre + d * r for d, r in zip(directions, steady))]
-    head_top = centre[1] - min(p[1] for p in top)
+    # how tall the head is where the photo shows its top (a guessed top is no leak)
+    head_top = centre[1] - min((p[1] for p, guessed in zip(top, cut) if not guessed), default=centre[1])
     certain = edge_hits <= 2 and head_top + 0.35 * u <= TALLEST_HEAD * u
     sides: dict[int, list[Point]] = {}
     hair_y, hair_x = np.nonzero(regions.hair)
@@ -247,7 +287,7 @@ def _hair(regions: Regions, head: np.ndarray, mid: np.ndarray) -> tuple[tuple[Po
         bottom = min(max(lowest, centre[1] + 0.3 * u), regions.hair.shape[0] - 2.0)
         rows = (bottom, (bottom + centre[1]) / 2.0)
         sides[side] = [(_row_extent(head, y, _contour_x(pts, y, side), side), y) for y in rows]
-    return tuple(sides[-1] + top + sides[1][::-1]), certain  # hair.1 .. hair.16
+    return tuple(sides[-1] + top + sides[1][::-1]), certain, any(cut)  # hair.1 .. hair.16
 
 
 def _ears(regions: Regions, mid: np.ndarray, base: Mapping[str, Point], base_unit: float

@@ -118,10 +118,12 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
                       (mid_x + TORSO_WIDTH * half, height), (mid_x - TORSO_WIDTH * half, height)]).astype(np.int32)
     cv2.fillPoly(mask, [torso], cv2.GC_PR_FGD)
     edge = max(2, round(0.06 * u))
-    mask[:edge, :] = cv2.GC_BGD
+    border = np.zeros((height, width), bool)
+    border[:edge, :] = True
     side_rows = slice(0, max(edge, round(chin_y - 0.3 * u)))
-    mask[side_rows, :edge] = cv2.GC_BGD
-    mask[side_rows, -edge:] = cv2.GC_BGD
+    border[side_rows, :edge] = True
+    border[side_rows, -edge:] = True
+    mask[border] = cv2.GC_BGD
     inner = cv2.erode(face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.05 * u)))
     mask[inner > 0] = cv2.GC_FGD
     # The skull is always the person, under hair or bare: a cap over the brows no narrower than
@@ -130,6 +132,8 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
     skull = np.zeros_like(mask)
     cv2.ellipse(skull, (round(mid_x), round(brow_y)), (round(SKULL[0] * half), round(SKULL[1] * u)), 0, 180, 360, 1, -1)
     mask[(skull > 0) & (valid > 0)] = cv2.GC_FGD
+    work = _outside_filled(work, valid, border)
+    mask[valid == 0] = cv2.GC_BGD
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
     cv2.setRNGSeed(0)  # GrabCut's colour models start from k-means: the same photo, the same regions
     cv2.grabCut(work, mask, None, bgd, fgd, 5, cv2.GC_INIT_WITH_MASK)
@@ -140,6 +144,20 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
         keep = labels[round(pts["9.3"][1]), round(pts["9.3"][0])]
         person = (labels == keep).astype(np.uint8) if keep else person
     return person
+
+
+def _outside_filled(work: np.ndarray, valid: np.ndarray, border: np.ndarray) -> np.ndarray:
+    """The frame with what lies outside the photo in one colour, the photo's own border background's
+    median, and no sure background of its own: the warp's replicated edge repeats whatever the
+    photo's edge shows, and where a head leaves the photo that is hair, which as "background"
+    taught GrabCut to cut the hair away."""
+    if valid.all():
+        return work
+    seen = border & (valid > 0)
+    sample = work[seen] if seen.sum() >= 8 else work[valid > 0]
+    out = work.copy()
+    out[valid == 0] = np.median(sample, axis=0).astype(work.dtype) if len(sample) else 0
+    return out
 
 
 def cheek_patches(pts: dict[str, Point]) -> list[tuple[float, float, float]]:

@@ -35,6 +35,8 @@ SMOOTH = 0.035
 SIDE_HAIR = 0.06
 #: The envelope hair is looked for in: half its width and its height over the eyes (eye distances).
 REACH, CROWN = 1.75, 2.4
+#: The dome over a head the photo cuts: its height as a share of its half width.
+DOME = 0.45
 #: Half the neck's width under the chin (eye distances), where hair never is.
 NECK = 0.45
 #: How far the face is shrunk before it is joined to the head (eye distances), so the hair's
@@ -74,7 +76,7 @@ def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
     hair[round(chin_y):, max(0, round(chin_x - NECK * u)):max(0, round(chin_x + NECK * u))] = 0
     inner = cv2.erode(regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(UNDER_FACE * u)))
     joined = ((head | hair) & _envelope(pts, head.shape) | inner) & regions.valid | inner
-    joined = _clean(joined, round(0.06 * u))
+    joined = _clean(joined | _past_the_edge(joined, regions.valid, pts), round(0.06 * u))
     outline = _outline(joined, _seed(pts))
     if outline is None:
         return None
@@ -188,6 +190,25 @@ def _envelope(pts: dict[str, Point], shape: tuple[int, ...]) -> np.ndarray:
     skull = ((cols - mid_x) / (REACH * u)) ** 2 + ((rows - eye_y) / (CROWN * u)) ** 2 <= 1.0
     band = (rows >= eye_y) & (np.abs(cols - mid_x) <= REACH * u)
     return (skull | band).astype(np.uint8)
+
+
+def _past_the_edge(head: np.ndarray, valid: np.ndarray, pts: dict[str, Point]) -> np.ndarray:
+    """Where the head runs off the photo above the eyes, a dome over the cut (as wide as the cut,
+    :data:`DOME` of that high): the photo does not show the crown, and a head drawn flat along
+    the photo's edge is no head. Empty where the head stays inside the photo."""
+    eye_y = (pts["3.8"][1] + pts["3.7"][1]) / 2.0
+    outside = (valid == 0).astype(np.uint8)
+    touching = cv2.dilate(head.astype(np.uint8), np.ones((3, 3), np.uint8)) & outside
+    touching[round(eye_y):, :] = 0
+    ys, xs = np.nonzero(touching)
+    if len(xs) < 0.2 * WORK_EYES:
+        return np.zeros_like(outside)
+    half = (float(xs.max()) - float(xs.min())) / 2.0
+    dome = np.zeros_like(outside)
+    centre = (round((float(xs.max()) + float(xs.min())) / 2.0), round(float(np.median(ys))))
+    cv2.ellipse(dome, centre, (max(1, round(half)), max(1, round(DOME * half))), 0, 0, 360, 1, -1)
+    dome[round(eye_y):, :] = 0
+    return dome & outside
 
 
 def _seed(pts: dict[str, Point]) -> tuple[int, int]:
