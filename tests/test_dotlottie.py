@@ -3,9 +3,10 @@
 The container is held to dotLottie 2.0 as dotlottie-rs reads it (manifest version "2", ``a/<id>.json``,
 ``t/<id>.json``, every entry deflated) and played by dotlottie-web (thorvg in WASM) in headless
 Chromium on the docs' own page, docs/examples/recolour.html, whose buttons switch the theme with
-the player's ``setTheme``. The animation inside is the plain Lottie plus ``sid``/``slots`` (it
-validates against the lottie-spec schema); rlottie, which knows no slots, and lottie-web, which
-applies them, both draw the model's colours. Every capture is held to the OpenCV reference raster
+the player's ``setTheme``. The animation inside is the plain ``.json`` Lottie byte for byte, which
+carries ``sid``/``slots`` too (it validates against the lottie-spec schema); rlottie, which knows no
+slots, and lottie-web, which applies them, both draw the model's colours, and lottie-web draws a
+page's own slot values. Every capture is held to the OpenCV reference raster
 (IoU >= 0.97 and colour agreement, tests/players.check_capture); a themed one to the reference
 drawn in the theme's colours.
 """
@@ -107,11 +108,13 @@ def test_container_follows_dotlottie_2(exported):
     assert report.bytes < 0.25 * (folder / "talk.json").stat().st_size  # deflated: 22 KB against 157 KB
 
 
-def test_animation_is_the_plain_lottie_with_slots(exported):
+def test_animation_is_the_plain_lottie_and_both_carry_slots(exported):
     _, folder, _, _ = exported
+    entries = _archive(folder)
+    (name,) = [n for n in entries if n.startswith("a/")]
+    assert entries[name] == (folder / "talk.json").read_bytes()  # the .json is the same document
     doc = _animation(folder)
     assert schema_errors(doc) == []
-    assert _without_slots(doc) == json.loads((folder / "talk.json").read_text())
     paints = _slotted_paints(doc)
     assert set(paints.values()) == set(doc["slots"])
     for want in ("skin", "hair", "brows", "iris", "lips", "clothes", "outline"):
@@ -254,20 +257,40 @@ def test_other_models_keep_their_colours_by_default(exported, model, tmp_path):
     anim = animation_from_track(source, load_model(name), size=512)
     export_dotlottie(anim, tmp_path / "talk.lottie")
     export_lottie(anim, tmp_path / "talk.json")
-    doc = _animation(tmp_path)
+    doc = json.loads((tmp_path / "talk.json").read_text())
+    assert doc == _animation(tmp_path)
     assert schema_errors(doc) == []
-    plain = json.loads((tmp_path / "talk.json").read_text())
-    assert _without_slots(doc) == plain
+    plain = _without_slots(doc)
     assert set(_slotted_paints(doc).values()) == set(doc["slots"]) != set()
     shown = rlottie_frame(doc, THEMED_FRAME, 512, 512)
     assert abs(shown - rlottie_frame(plain, THEMED_FRAME, 512, 512)).max() == 0  # the slots change nothing
-    (tmp_path / "slotted.json").write_text(json.dumps(doc))
+    (tmp_path / "plain.json").write_text(json.dumps(plain))
     run = run_browser({name: {"kind": "lottie", "file": str(tmp_path / f"{name}.json"), "frames": [THEMED_FRAME]}
-                       for name in ("slotted", "talk")}, tmp_path / "web", 512, 512)
+                       for name in ("talk", "plain")}, tmp_path / "web", 512, 512)
     assert run.errors == []
-    web = [png_file(run.captures[name][0], 512, 512) for name in ("slotted", "talk")]
+    web = [png_file(run.captures[name][0], 512, 512) for name in ("talk", "plain")]
     assert abs(web[0] - web[1]).max() == 0  # lottie-web applies the slots: their values are the colours
     if model == "female":  # (the test reader knows no gradients: the rigs' reference is their own Lottie's)
         failing: dict = {}
         check_capture(failing, f"{model}/rlottie", shown, lottie_drawing(plain, THEMED_FRAME), whole=True)
         assert not failing
+
+
+def test_a_page_recolours_the_plain_json_through_its_slots(exported):
+    """lottie-web reads ``slots`` when it loads the document: a page that sets the skin's slot before
+    ``loadAnimation`` gets a skin of that colour (rlottie, which ignores slots, keeps the model's)."""
+    _, folder, _, _ = exported
+    doc = json.loads((folder / "talk.json").read_text())
+    green = [0.1, 0.8, 0.2, 1]
+    doc["slots"]["skin"]["p"]["k"] = green
+    (folder / "green.json").write_text(json.dumps(doc))
+    run = run_browser({"green": {"kind": "lottie", "file": str(folder / "green.json"), "frames": [THEMED_FRAME]}},
+                      folder / "green-web", 512, 512)
+    assert run.errors == []
+    capture = png_file(run.captures["green"][0], 512, 512)
+    plain = _without_slots(doc)
+    colours = {"skin": "#" + "".join(f"{round(c * 255):02x}" for c in green[:3])}
+    themed = render_rgba(_in_theme(lottie_drawing(plain, THEMED_FRAME), _slotted_paints(doc), colours))
+    assert _same_colour(capture, themed) >= THEMED_COLOURS
+    assert _same_colour(capture, render_rgba(lottie_drawing(plain, THEMED_FRAME))) < 0.8  # the skin did change
+    assert abs(rlottie_frame(doc, THEMED_FRAME, 512, 512) - rlottie_frame(plain, THEMED_FRAME, 512, 512)).max() == 0

@@ -10,7 +10,7 @@ to change carry a ``sid`` and the document a top-level ``slots`` object whose va
 model's own colours (:mod:`.themes` decides which). A player without slots (rlottie) reads the
 colour beside the ``sid``; one with them (lottie-web, dotlottie-web) reads the same colour from
 ``slots``, until a theme (``rules`` of ``Color`` values) replaces it. The plain ``.json`` Lottie
-carries no slots: it stays what it was.
+carries the same slots (:mod:`.slots`); the container adds the themes.
 """
 
 from __future__ import annotations
@@ -19,16 +19,16 @@ import dataclasses
 import re
 import zipfile
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..atomic import atomic_path
 from ..contracts import Animation, ExportReport, ProgressCallback
 from .lottie import lottie_composition
-from .lottie_objects import Composition, Fill, Group, Static, Stroke, colour, iter_json
-from .plan import KeyframeOptions, KeyframePlan, plan_keyframes, plan_report
-from .themes import THEME_NAMES, SlotPlan, plan_slots, rgb, themes
+from .lottie_objects import iter_json
+from .plan import KeyframeOptions, plan_keyframes, plan_report
+from .slots import slot_plan
+from .themes import THEME_NAMES, rgb, themes
 from .tracks import read_tracks
 
 #: The dotLottie version written in the manifest.
@@ -42,67 +42,9 @@ ENTRY_TIME = (1980, 1, 1, 0, 0, 0)
 _ID_UNSAFE = re.compile(r"[^A-Za-z0-9_-]+")
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SlotColour:
-    """A static colour that a slot may replace: its own value stays for players without slots."""
-
-    animated: int = 0
-    value: Any
-    slot_id: str
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SlotValue:
-    """One entry of ``slots``: the property a slotted one takes (``p``)."""
-
-    property: Static
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SlottedComposition(Composition):
-    """A composition with lottie-spec's top-level ``slots`` (slot id -> ``{"p": property}``)."""
-
-    slots: Mapping[str, SlotValue]
-
-
 def animation_id(title: str) -> str:
     """The id of the animation inside the container: its title (the clip's name), made safe for a file name."""
     return _ID_UNSAFE.sub("-", title).strip("-") or "animation"
-
-
-def slot_plan(plan: KeyframePlan) -> SlotPlan:
-    """The slots of the planned shapes, in painting order (gradient paints keep their colours)."""
-    shapes = []
-    for keys in plan.shapes:
-        s = keys.track.shape
-        stroke = s.stroke if s.stroke and s.stroke_width > 0 and s.stroke_gradient is None else None
-        shapes.append((s.part, s.name, None if s.fill_gradient is not None else s.fill, stroke))
-    return plan_slots(shapes)
-
-
-def _slotted(item: Any, name: str, slots: SlotPlan) -> Any:
-    """A shape group's item with its colour slotted, when its paint has a slot."""
-    if isinstance(item, (Fill, Stroke)):
-        slot_id = slots.paints.get((name, "fill" if isinstance(item, Fill) else "stroke"))
-        if slot_id is not None:
-            return dataclasses.replace(item, colour=SlotColour(value=item.colour.value, slot_id=slot_id))
-    return item
-
-
-def slotted_composition(plan: KeyframePlan, slots: SlotPlan) -> SlottedComposition:
-    """The plan's Lottie composition with the slots' ``sid`` on their paints and the ``slots`` object."""
-    base = lottie_composition(plan)
-    layers = []
-    for layer in base.layers:
-        parts = []
-        for part in layer.shapes:
-            items = [dataclasses.replace(g, items=[_slotted(i, g.name, slots) for i in g.items])
-                     if isinstance(g, Group) else g for g in part.items]
-            parts.append(dataclasses.replace(part, items=items))
-        layers.append(dataclasses.replace(layer, shapes=parts))
-    fields = {f.name: getattr(base, f.name) for f in dataclasses.fields(base)}
-    values = {s.id: SlotValue(property=colour(s.colour)) for s in slots.slots}
-    return SlottedComposition(**{**fields, "layers": layers}, slots=values)
 
 
 def theme_document(colours: Mapping[str, str], animation: str) -> dict[str, Any]:
@@ -163,6 +105,6 @@ def export_dotlottie(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=True, easing=True)
     slots = slot_plan(plan)
     ident = animation_id(animation.title)
-    write_container(Path(path), ident, iter_json(slotted_composition(plan, slots)), themes(slots.slots))
+    write_container(Path(path), ident, iter_json(lottie_composition(plan)), themes(slots.slots))
     size = Path(path).stat().st_size
     return dataclasses.replace(plan_report("dotlottie", path, plan, size, 0), gzipped_bytes=None)

@@ -37,6 +37,7 @@ from .lottie_objects import (
 from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs, written_pivot
 from .reduction import rounded
+from .slots import slot_plan, slotted
 from .tracks import ShapeTrack, split_contours
 
 #: Decimal places of a gradient's end points (the head's pivot is the plan's: plan.written_pivot).
@@ -149,7 +150,8 @@ def _head_transform(plan: KeyframePlan) -> LayerTransform:
 
 
 def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
-    """The plan as a Lottie composition (bottom shapes last, as Lottie paints)."""
+    """The plan as a Lottie composition (bottom shapes last, as Lottie paints), its colours in
+    slots a page can recolour (:mod:`.slots`); a Telegram sticker's carry none."""
     tracks = plan.tracks
     groups = [
         Group(name=part, items=[*(_shape_group(s, plan.places) for s in reversed(members)), GroupTransform()])
@@ -158,7 +160,7 @@ def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
     layer = ShapeLayer(
         name=tracks.title or "face", out_point=tracks.frame_count, shapes=groups, transform=_head_transform(plan)
     )
-    return Composition(
+    composition = Composition(
         tgs=1 if tgs else None,
         name=tracks.title or "toonvec",
         fps=tracks.fps,
@@ -167,6 +169,7 @@ def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
         height=tracks.height,
         layers=[layer],
     )
+    return composition if tgs else slotted(composition, slot_plan(plan))
 
 
 def lottie_bytes(plan: KeyframePlan, *, tgs: bool = False) -> bytes:

@@ -56,6 +56,8 @@ def to_json(value: Any) -> Any:
             if item is not None:
                 out[LOTTIE_KEYS[f.name]] = to_json(item)
         return out
+    if isinstance(value, Mapping):  # keyed by name (slots by id), the values Lottie objects
+        return {key: to_json(v) for key, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [to_json(v) for v in value]
     if isinstance(value, np.ndarray):
