@@ -41,6 +41,8 @@ NECK_SHADE, SHEEN = 0.9, 0.22
 SKIN_LIT = (35, 85)
 #: The hair as it shows: its lit middle (the shadows between strands and the sheen left out).
 HAIR_LIT = (40, 90)
+#: Hair lighter than its backdrop by more than SKIN_LIKE: its strands are the light end of the region.
+LIGHT_HAIR_LIT = (85, 100)
 #: The skin locus (CIELAB hue angle in degrees, least chroma): skin of every shade lies in it, red-orange
 #: to yellow. A balance that leaves a graded photo's skin outside it (mauve, grey-green) is met at its edge.
 SKIN_HUE, SKIN_CHROMA = (28.0, 68.0), 15.0
@@ -167,7 +169,14 @@ def _hair(img: np.ndarray, lab_img: np.ndarray, regions: Regions, hairline: Mapp
           skin: np.ndarray) -> np.ndarray | None:
     """The hair region's lit middle, without the skin it took in; the temples' when a hat covers the crown."""
     u, pts = WORK_EYES, regions.points
-    hair = (regions.hair > 0) & (np.linalg.norm(lab_img - lab(skin[None])[0], axis=2) > SKIN_LIKE)
+    skin_lab = lab(skin[None])[0]
+    skin_like = np.linalg.norm(lab_img - skin_lab, axis=2) <= SKIN_LIKE
+    if np.hypot(*skin_lab[1:]) >= GREY_HAIR:  # a coloured skin: what has no colour is not it (white or grey hair)
+        skin_like &= np.hypot(lab_img[..., 1], lab_img[..., 2]) >= GREY_HAIR
+    else:  # a grey photo's skin is known by the regions alone: white hair is as light as it
+        skin_like[:] = False
+    hair = (regions.hair > 0) & ~skin_like
+    window = _hair_window(lab_img, regions, hair)
     rows = np.arange(img.shape[0])[:, None]
     brow_y = min(pts["4.4"][1], pts["4.3"][1])
     eye_y = (pts["3.6"][1] + pts["3.5"][1]) / 2.0
@@ -184,26 +193,43 @@ def _hair(img: np.ndarray, lab_img: np.ndarray, regions: Regions, hairline: Mapp
     middle = {}
     for name, zone in (("crown", crown), ("temples", temples)):
         if zone.sum() >= enough:
-            middle[name] = _middle(img[zone], lab_img[zone][:, 0], *HAIR_LIT)
+            middle[name] = _middle(img[zone], lab_img[zone][:, 0], *window)
     if not middle:
         whole = hair if hair.sum() >= 20 else None
-        return None if whole is None else _middle(img[whole], lab_img[whole][:, 0], *HAIR_LIT)
+        return None if whole is None else _middle(img[whole], lab_img[whole][:, 0], *window)
     if len(middle) == 2:
         apart = float(np.linalg.norm(lab(middle["crown"][None])[0] - lab(middle["temples"][None])[0]))
         if apart <= HAT:
             both = crown | temples
-            return _middle(img[both], lab_img[both][:, 0], *HAIR_LIT)
+            return _middle(img[both], lab_img[both][:, 0], *window)
         return middle["temples"]
     return next(iter(middle.values()))
 
 
+def _hair_window(lab_img: np.ndarray, regions: Regions, hair: np.ndarray) -> tuple[float, float]:
+    """The percentiles of lightness that are the hair itself: its lit middle, or, for hair lighter
+    than the backdrop behind it (white wisps on a dark wall), its light end: there the pixels
+    between the strands are the backdrop showing through, not shadow."""
+    backdrop = (regions.person == 0) & (regions.valid > 0)
+    backdrop[round(min(regions.points["3.6"][1], regions.points["3.5"][1])):] = False
+    if hair.sum() < 20 or backdrop.sum() < 20:
+        return HAIR_LIT
+    apart = float(np.median(lab_img[hair][:, 0]) - np.median(lab_img[backdrop][:, 0]))
+    return LIGHT_HAIR_LIT if apart > SKIN_LIKE else HAIR_LIT
+
+
 def _kept_grey(colour: np.ndarray) -> np.ndarray:
-    """Grey or white hair with its chroma held to GREY_CHROMA (the photo's residual cast would tint it)."""
+    """Grey or white hair with its chroma held to GREY_CHROMA (the photo's residual cast would tint
+    it), and none at all unless warm: grey hair yellows with age, it is never blue or green (that is
+    the backdrop showing through it)."""
     lightness, a, b = lab(colour[None])[0]
     chroma = float(np.hypot(a, b))
-    if chroma >= GREY_HAIR or lightness <= GREY_HAIR_LIGHT or chroma <= GREY_CHROMA:
+    if chroma >= GREY_HAIR or lightness <= GREY_HAIR_LIGHT:
         return colour
-    k = GREY_CHROMA / chroma
+    warm = SKIN_HUE[0] <= float(np.degrees(np.arctan2(b, a))) % 360 <= 110.0
+    if warm and chroma <= GREY_CHROMA:
+        return colour
+    k = GREY_CHROMA / chroma if warm else 0.0
     return cv2.cvtColor(np.float32([[[lightness, a * k, b * k]]]), cv2.COLOR_LAB2BGR)[0, 0].astype(float) * 255.0
 
 
