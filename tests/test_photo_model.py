@@ -384,8 +384,8 @@ def test_a_photo_cut_through_the_hair_continues_the_head_past_its_edge(photos, t
     above = round(model.points["11.1"][1])
     assert hair[:above].sum() > 0.5 * model.inter_ocular ** 2  # a head of hair over the forehead
     silhouette = next(e for e in model.extras if e.name == "hair-silhouette")
-    (a, b, c), (d, e, f) = report.photo_to_canvas
-    edge_y = [d * x + f for x in (0.0, 300.0)]  # the photo's top edge on the canvas (roll is small)
+    _, (dx, _, dy) = report.photo_to_canvas
+    edge_y = [dx * x + dy for x in (0.0, 300.0)]  # the photo's top edge (y = 0) on the canvas
     assert min(y for _, y in silhouette.points) < min(edge_y) - 0.1 * model.inter_ocular
 
 

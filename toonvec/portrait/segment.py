@@ -147,10 +147,10 @@ def _person(work: np.ndarray, valid: np.ndarray, face: np.ndarray, pts: dict[str
 
 
 def _outside_filled(work: np.ndarray, valid: np.ndarray, border: np.ndarray) -> np.ndarray:
-    """The frame with what lies outside the photo in one colour, the photo's own border background's
-    median, and no sure background of its own: the warp's replicated edge repeats whatever the
-    photo's edge shows, and where a head leaves the photo that is hair, which as "background"
-    taught GrabCut to cut the hair away."""
+    """The frame with what lies outside the photo in one colour, the median of the photo's own
+    border background (the caller makes it sure background): the warp's replicated edge repeats
+    whatever the photo's edge shows, and where a head leaves the photo that is hair, which as
+    "background" taught GrabCut to cut the hair away."""
     if valid.all():
         return work
     seen = border & (valid > 0)

@@ -25,6 +25,9 @@ import numpy as np
 from ..contracts import Point
 from .segment import WORK_EYES, Regions
 
+#: What covers the head above a line: the line's two ends and the cover's outline (a hat's brim and crown).
+Cover = tuple[tuple[Point, Point], tuple[Point, ...]]
+
 #: Distance between outline points, in eye distances.
 SPACING = 0.09
 #: Fewest and most points an outline gets.
@@ -62,10 +65,40 @@ class HairShape:
     strands: tuple[tuple[Point, ...], ...] = ()
 
 
-def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
-    """The head's outline (and side hair when ``bald``), or None when nothing usable was found."""
+def trace_hair(regions: Regions, *, bald: bool, cover: Cover | None = None) -> HairShape | None:
+    """The head's outline (and side hair when ``bald``), or None when nothing usable was found.
+    Under a ``cover`` (a hat) the head above its line is the cover's outline: what the photo
+    shows there is cloth, and a badge or the backdrop it took in is no hair."""
     pts, u = regions.points, WORK_EYES
-    height, width = regions.person.shape
+    joined = head_region(regions)
+    if cover is not None:
+        joined = _under(joined, cover)
+    outline = ring(joined, _seed(pts))
+    if outline is None:
+        return None
+    inner = cv2.erode(regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(UNDER_FACE * u)))
+    sides: list[tuple[Point, ...]] = []
+    if bald:
+        side_hair = _clean(regions.hair & (1 - cv2.dilate(inner, np.ones((3, 3), np.uint8))), round(0.04 * u))
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(side_hair, connectivity=8)
+        for k in np.argsort(-stats[1:, cv2.CC_STAT_AREA])[:2] + 1:
+            if stats[k, cv2.CC_STAT_AREA] < SIDE_HAIR * u * u:
+                continue
+            # joined to the face, so the patch's inner edge hides under it like the outline's
+            patch = _clean(((labels == k).astype(np.uint8) | inner), round(0.03 * u))
+            traced = ring(patch, _seed(pts))
+            if traced is not None:
+                sides.append(traced)
+        sides.sort(key=lambda o: float(np.mean([x for x, _ in o])))
+    bare = cv2.dilate(regions.skin | regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.06 * u)))
+    strands = () if bald else hair_strands(regions, joined & (1 - bare))
+    return HairShape(outline, tuple(sides), bald, strands)
+
+
+def head_region(regions: Regions) -> np.ndarray:
+    """The head as drawn (uint8 0/1): the person above the ear lobes, long hair below them, the
+    face shrunk under it, inside the envelope, cleaned, and continued past a photo's edge."""
+    pts, u = regions.points, WORK_EYES
     lobes = max(pts["9.15"][1], min(pts["2.14"][1], pts["2.13"][1]) - 0.1 * u)
     head = regions.person.copy()
     head[round(lobes):, :] = 0
@@ -76,26 +109,7 @@ def trace_hair(regions: Regions, *, bald: bool) -> HairShape | None:
     hair[round(chin_y):, max(0, round(chin_x - NECK * u)):max(0, round(chin_x + NECK * u))] = 0
     inner = cv2.erode(regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(UNDER_FACE * u)))
     joined = ((head | hair) & _envelope(pts, head.shape) | inner) & regions.valid | inner
-    joined = _clean(joined | _past_the_edge(joined, regions.valid, pts), round(0.06 * u))
-    outline = _outline(joined, _seed(pts))
-    if outline is None:
-        return None
-    sides: list[tuple[Point, ...]] = []
-    if bald:
-        side_hair = _clean(regions.hair & (1 - cv2.dilate(inner, np.ones((3, 3), np.uint8))), round(0.04 * u))
-        count, labels, stats, _ = cv2.connectedComponentsWithStats(side_hair, connectivity=8)
-        for k in np.argsort(-stats[1:, cv2.CC_STAT_AREA])[:2] + 1:
-            if stats[k, cv2.CC_STAT_AREA] < SIDE_HAIR * u * u:
-                continue
-            # joined to the face, so the patch's inner edge hides under it like the outline's
-            patch = _clean(((labels == k).astype(np.uint8) | inner), round(0.03 * u))
-            traced = _outline(patch, _seed(pts))
-            if traced is not None:
-                sides.append(traced)
-        sides.sort(key=lambda o: float(np.mean([x for x, _ in o])))
-    bare = cv2.dilate(regions.skin | regions.face, np.ones((3, 3), np.uint8), iterations=max(1, round(0.06 * u)))
-    strands = () if bald else hair_strands(regions, joined & (1 - bare))
-    return HairShape(outline, tuple(sides), bald, strands)
+    return _clean(joined | _past_the_edge(joined, regions.valid, pts), round(0.06 * u))
 
 
 def hair_strands(regions: Regions, hair: np.ndarray) -> tuple[tuple[Point, ...], ...]:
@@ -211,6 +225,17 @@ def _past_the_edge(head: np.ndarray, valid: np.ndarray, pts: dict[str, Point]) -
     return dome & outside
 
 
+def _under(head: np.ndarray, cover: Cover) -> np.ndarray:
+    """``head`` with what lies above the cover's line replaced by the cover's own outline."""
+    ((x0, y0), (x1, y1)), outline = cover
+    slope = (y1 - y0) / max(x1 - x0, 1e-6)
+    rows, cols = np.mgrid[0:head.shape[0], 0:head.shape[1]]
+    above = rows < y0 + slope * (cols - x0)
+    cloth = np.zeros_like(head)
+    cv2.fillPoly(cloth, [np.round(np.asarray(outline)).astype(np.int32)], 1)
+    return np.where(above, cloth, head).astype(np.uint8)
+
+
 def _seed(pts: dict[str, Point]) -> tuple[int, int]:
     """A pixel surely inside the head: the nose's bridge."""
     return round(pts["9.3"][0]), round(pts["9.3"][1])
@@ -226,7 +251,7 @@ def _clean(mask: np.ndarray, radius: int) -> np.ndarray:
     return (blurred > 0.5).astype(np.uint8)
 
 
-def _outline(mask: np.ndarray, seed: tuple[int, int]) -> tuple[Point, ...] | None:
+def ring(mask: np.ndarray, seed: tuple[int, int]) -> tuple[Point, ...] | None:
     """The outer boundary of the component at ``seed`` (holes filled), resampled by arc length,
     clockwise on screen from its lowest point on the image's left."""
     count, labels = cv2.connectedComponents(mask, connectivity=8)
