@@ -29,9 +29,10 @@ from ..model import FaceModel, builtin_names, load_model, model_from_dict, model
 from .checks import SMILE_LIFT, brow_thickness, expression_warnings, lid_gap, mouth_gap, smile_lift
 from .colours import build_style, darker, sample_palette
 from .extras import (carried, facial_hair_extras, facial_hair_style, glasses_extras, glasses_style, hair_extras,
-                     mark_extras)
+                     hat_extras, hat_style, mark_extras)
 from .facial_hair import detect_facial_hair
 from .glasses import detect_glasses
+from .hat import detect_hat
 from .marks import detect_age_marks
 from .occlusion import occlusion_warnings
 from .outline import HAIRLINE, hair_points, head_outline
@@ -126,12 +127,16 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points.update({name: canvas(p) for name, p in outline.hairline.items()})
     points.update({name: canvas(p) for name, p in outline.ears.items()})
     points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
-    shape = None if outline.uncertain else trace_hair(regions, bald=outline.bald)
+    hat = None if outline.uncertain else detect_hat(regions)
+    shape = None if outline.uncertain else trace_hair(regions, bald=outline.bald,
+                                                            cover=None if hat is None else (hat.brim, hat.outline))
     extras = hair_extras(shape, canvas) if shape is not None else []
     facial = detect_facial_hair(regions)
     extras += facial_hair_extras(facial.parts, canvas)
     if glasses and worn is not None:
         extras += glasses_extras(worn, canvas)
+    if hat is not None:
+        extras += hat_extras(hat, canvas)
     found_marks = detect_age_marks(regions, facial=facial, glasses=worn is not None)
     marks = mark_extras(found_marks, canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
     extras += marks
@@ -168,6 +173,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
                                   "width": MARK_WIDTH * base_unit / 96.0}
     if glasses and worn is not None:
         data["style"]["glasses"] = glasses_style(worn, k)
+    if hat is not None:
+        data["style"]["hat"] = hat_style(hat, data["style"])
     if extras:
         data["extras"] = extras
     model = model_from_dict(data, source="")

@@ -21,6 +21,7 @@ from ..model.facemodel import FOLLOW
 from .colours import darker
 from .facial_hair import FacialHair
 from .glasses import Glasses
+from .hat import Hat
 from .marks import AgeMarks
 from .silhouette import HairShape
 
@@ -63,6 +64,16 @@ def hair_extras(shape: HairShape, canvas: Canvas) -> list[dict[str, Any]]:
                 for i, side in enumerate(shape.sides)]
     return out
 
+
+
+def hat_extras(hat: Hat, canvas: Canvas) -> list[dict[str, Any]]:
+    """The hat over everything, held in the head's frame like the hair it covers."""
+    return [extra("hat", "hat-crown", "hat", "fill", "front", "head", [canvas(p) for p in hat.outline])]
+
+
+def hat_style(hat: Hat, style: Mapping[str, Any]) -> dict[str, Any]:
+    """The cloth's colour, outlined darker at the hair's width."""
+    return {"fill": hat.colour, "stroke": darker(hat.colour, 0.6), "width": style["hair"]["width"]}
 
 
 def facial_hair_extras(parts: Mapping[str, tuple[Point, ...]], canvas: Canvas) -> list[dict[str, Any]]:
