@@ -57,6 +57,9 @@ SEG_SIDE = 320
 HEAD_PARTS = ("hair", "fringe", "face", "right-ear", "left-ear", "hat")
 #: The IoU window, in eye distances: above the eye line up to UP, and SIDE each way of the eyes' middle.
 UP, SIDE = 4.0, 3.5
+#: The head's envelope for the second IoU (eye distances from the eyes' middle: to each side, up):
+#: an ellipse wider and taller than any head of the set (toonvec looks for hair within 1.75 x 2.4).
+ENVELOPE = (2.2, 2.8)
 #: Detection kinds: the model's parts that count, and the traits that make them right.
 KINDS = {"glasses": ({"glasses"}, {"glasses"}),
          "facial hair": ({"beard", "moustache", "goatee", "stubble"}, {"beard", "moustache", "goatee"}),
@@ -69,6 +72,9 @@ TILE = 200
 class Result:
     portrait: portrait_set.Portrait
     iou: float
+    #: The IoU with the reference kept to the head's envelope (ENVELOPE): a raised hand or a
+    #: neighbour's arm that the segmentation takes in left out.
+    iou_head: float
     #: The mean distance between the two outlines (each one's points to the other, both ways), in eye distances.
     outline: float
     detected: frozenset[str]
@@ -123,8 +129,10 @@ def head_mask(model, to_canvas: np.ndarray, shape: tuple[int, int]) -> np.ndarra
     return mask.astype(bool)
 
 
-def window(model, to_canvas: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Above the eye line (rolled with the head), at most UP eye distances up and SIDE to each side."""
+def window(model, to_canvas: np.ndarray, shape: tuple[int, int], reach: tuple[float, float] | None = None
+           ) -> np.ndarray:
+    """Above the eye line (rolled with the head), at most UP eye distances up and SIDE to each side;
+    with ``reach`` (side, up) only the ellipse of those half axes (eye distances) about the eyes' middle."""
     linear, shift = to_canvas[:, :2], to_canvas[:, 2]
     back = np.linalg.inv(linear)
     eyes = {n: (np.asarray(model.points[n]) - shift) @ back.T for n in EYES}
@@ -136,7 +144,10 @@ def window(model, to_canvas: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     ys, xs = np.mgrid[0:shape[0], 0:shape[1]]
     rel = np.dstack([xs - middle[0], ys - middle[1]])
     height, side = rel @ up, rel @ along
-    return (height >= 0) & (height <= UP * unit) & (np.abs(side) <= SIDE * unit)
+    inside = (height >= 0) & (height <= UP * unit) & (np.abs(side) <= SIDE * unit)
+    if reach is not None:
+        inside &= (side / (reach[0] * unit)) ** 2 + (height / (reach[1] * unit)) ** 2 <= 1.0
+    return inside
 
 
 def outline_gap(a: np.ndarray, b: np.ndarray, inside: np.ndarray, unit: float) -> float:
@@ -173,13 +184,16 @@ def measure(portrait: portrait_set.Portrait, net: cv2.dnn.Net, cache: Path, exag
     cartoon, person = head_mask(model, to_canvas, shape) & inside, person_mask(net, image, cache, portrait.label) & inside
     union = int((cartoon | person).sum())
     iou = int((cartoon & person).sum()) / union if union else 0.0
+    head = person & window(model, to_canvas, shape, ENVELOPE)
+    union_head = int((cartoon | head).sum())
+    iou_head = int((cartoon & head).sum()) / union_head if union_head else 0.0
     gap = outline_gap(cartoon, person, inside, report.eye_distance)
     overlay = image.copy()
     overlay[~inside] = overlay[~inside] // 2
     for mask, colour in ((person, (0, 200, 0)), (cartoon, (0, 0, 255))):
         outline, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(overlay, outline, -1, colour, max(1, round(image.shape[1] / 300)))
-    return Result(portrait, iou, gap, detections(model, report), report.warnings,
+    return Result(portrait, iou, iou_head, gap, detections(model, report), report.warnings,
                   head_crop(image, report.box, TILE), render_bgr(draw_face(model, size=TILE)), overlay)
 
 
@@ -250,9 +264,11 @@ def main() -> None:
     seed = args.seed if args.seed is not None else random.SystemRandom().randrange(1_000_000)
     net = segmenter(args.cache)
     print(f"reference segmentation: {SEGMENTER[2]} from {SEGMENTER[0]} {SEGMENTER[1]} (U^2-Net small), OpenCV DNN")
-    print(f"IoU window: above the eye line, up to {UP:g} eye distances, {SIDE:g} to each side\n")
-    print("| photo | traits | IoU | outline gap (IOD) | detected | false alarms | misses | warnings |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"IoU window: above the eye line, up to {UP:g} eye distances, {SIDE:g} to each side; "
+          f"head envelope {ENVELOPE[0]:g} to each side, {ENVELOPE[1]:g} up\n")
+    print("| photo | traits | IoU | IoU, reference in the head envelope | outline gap (IOD) | detected | false alarms "
+          "| misses | warnings |")
+    print("|---|---|---|---|---|---|---|---|---|")
     results, alarms, misses = [], 0, 0
     for portrait in portraits:
         r = measure(portrait, net, args.cache, args.exaggerate)
@@ -261,11 +277,13 @@ def main() -> None:
         missed = sorted(k for k, (_, traits) in KINDS.items() if traits & portrait.traits and k not in r.detected)
         alarms, misses = alarms + len(false), misses + len(missed)
         warnings = "; ".join(w.split(" (")[0] for w in r.warnings) or "-"
-        print(f"| {portrait.label} | {', '.join(sorted(portrait.traits))} | {r.iou:.3f} | {r.outline:.3f} | "
+        print(f"| {portrait.label} | {', '.join(sorted(portrait.traits))} | {r.iou:.3f} | {r.iou_head:.3f} | {r.outline:.3f} | "
               f"{', '.join(sorted(r.detected)) or '-'} | {', '.join(false) or '-'} | {', '.join(missed) or '-'} | {warnings} |")
     ious = [r.iou for r in results]
+    heads = [r.iou_head for r in results]
     gaps = [r.outline for r in results]
     print(f"\nmean IoU {np.mean(ious):.3f} (median {np.median(ious):.3f}, worst {min(ious):.3f}) over {len(ious)} portraits; "
+          f"reference in the head envelope {np.mean(heads):.3f} (worst {min(heads):.3f}); "
           f"mean outline gap {np.nanmean(gaps):.3f} eye distances (worst {np.nanmax(gaps):.3f}); "
           f"{alarms} false alarms, {misses} misses")
     for kind, (_, traits) in KINDS.items():
