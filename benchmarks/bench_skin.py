@@ -14,7 +14,7 @@ The photo's raw L* is what the camera recorded, exposure and all: a brightly lit
 (obama's teeth at L* 90) raises it, a dim one (biden's face) lowers it. So a second order is
 printed beside it: ``VIEWER``, the lightness of skin as a person ranks it looking at the
 photos (tiers set by looking, like the set's traits, never from the numbers), and the
-Spearman of the cartoons' L* against it.
+Spearman of the cartoons' L* against it; and ``BLIND``, the scores of a viewer blind to the project.
 """
 
 from __future__ import annotations
@@ -40,6 +40,12 @@ VIEWER = {"obama": 1, "brown-skin": 1,
           "biden": 2, "young-man": 2, "takeo": 2, "bald-older": 2, "bald-glasses": 2,
           "astronaut": 3, "grace-hopper": 3, "long-hair": 3, "bob": 3, "full-beard": 3, "blonde": 3,
           "einstein": 3, "child-girl": 3, "child-boy": 3, "beard-glasses": 3}
+#: A second viewer, blind to the project (a fresh helper session shown only the 17 photos, numbered,
+#: asked for each person's own skin tone discounting light and exposure, 1 darkest to 10 palest;
+#: 2026-12-24). It saw three black-and-white photos and said so: they are left out of its Spearman.
+BLIND = {"astronaut": 8, "grace-hopper": 9, "obama": 3, "biden": 9, "long-hair": 8, "bob": 7, "young-man": 6,
+         "full-beard": 8, "blonde": 8, "bald-older": 6, "child-girl": 7, "child-boy": 8, "brown-skin": 4,
+         "beard-glasses": 8}
 #: The cheek discs' radius in eye distances; the percentile of L* taken; a clipped channel.
 DISC, LIT, CLIPPED = 0.2, 75, 250
 
@@ -97,6 +103,11 @@ def main() -> None:
           f"mean |dL*| {diff.mean():.1f} (worst {diff.max():.1f}); "
           f"Spearman (cartoon L* vs the viewer's tiers) {spearman(cartoon, viewer):.3f}, "
           f"(photo L* vs the viewer's tiers) {spearman(photo, viewer):.3f}")
+    blind = [(c, ph, BLIND[p.label]) for c, ph, p in zip(cartoon, photo, portraits) if p.label in BLIND]
+    if len(blind) > 2:
+        c, ph, b = (list(x) for x in zip(*blind))
+        print(f"the blind viewer's scores ({len(b)} colour photos): Spearman cartoon L* {spearman(c, b):.3f}, "
+              f"photo L* {spearman(ph, b):.3f}")
     dark = [c for c, v in zip(cartoon, viewer) if v == 1]
     others = [c for c, v in zip(cartoon, viewer) if v > 1]
     if dark and others:
