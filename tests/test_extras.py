@@ -180,6 +180,11 @@ def test_worn_parts_are_labelled_layers_an_svg_rig_drives(tmp_path):
     done = subprocess.run([sys.executable, "-m", "toonvec", "draw", "--model", str(model_file), "-o", str(svg)],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+    import re
+    from collections import Counter
+
+    ids = Counter(re.findall(r' id="([^"]+)"', svg.read_text()))
+    assert [i for i, n in ids.items() if n > 1] == []  # the beard shape is not id'd like its layer
     rig = load_model(svg)
     assert rig.warnings == ()
     neutral, turned = draw_face(rig), draw_face(rig, neutral_pose(rig, turn=rig.parameters.max_turn))

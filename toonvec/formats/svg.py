@@ -169,6 +169,12 @@ def svg_start(drawing: Drawing) -> str:
     return XML_DECLARATION + start_tag("svg", attrs, 0) + title
 
 
+def shape_id(shape: Shape) -> str:
+    """A path's id: the shape's name, unless that is its part's name, which the part's group has
+    (a model's ``beard`` shape in the ``beard`` part would give the document two ``id="beard"``)."""
+    return f"{shape.name}-shape" if shape.name == shape.part else shape.name
+
+
 def part_attributes(part: str) -> dict[str, str]:
     """A group that vector editors (Inkscape, Illustrator via id) show as a named layer."""
     return {"id": part, "inkscape:groupmode": "layer", "inkscape:label": part}
@@ -192,7 +198,7 @@ def drawing_to_svg(drawing: Drawing) -> bytes:
     """The drawing as a standalone SVG document."""
     parts: dict[str, list[Element]] = {}  # a part split by another part is still one group
     for shape in drawing.shapes:
-        attrs = {"id": shape.name, "d": path_data(shape.path), **shape_attributes(shape)}
+        attrs = {"id": shape_id(shape), "d": path_data(shape.path), **shape_attributes(shape)}
         parts.setdefault(shape.part, []).extend([*paint_servers(shape), Element("path", attrs)])
     groups = tuple(Element("g", part_attributes(part), tuple(members)) for part, members in parts.items())
     head = "".join(xml_lines(Element("g", head_attributes(drawing), groups), 1))

@@ -29,6 +29,7 @@ from .svg import (
     part_attributes,
     rotate_value,
     shape_attributes,
+    shape_id,
     start_tag,
     svg_start,
     xml_lines,
@@ -116,7 +117,7 @@ def _shape_lines(keys: ShapeKeys, places: int, timing: dict[str, str], frame_cou
         animations.append(_animate("animate", {"attributeName": "d", **timing}, keys.frames, values, frame_count))
     for server in paint_servers(shape):
         yield from xml_lines(server, 3)
-    path = {"id": shape.name, "d": values[0], **shape_attributes(shape)}
+    path = {"id": shape_id(shape), "d": values[0], **shape_attributes(shape)}
     yield from xml_lines(Element("path", path, tuple(animations)), 3)
 
 
