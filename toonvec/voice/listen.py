@@ -2,7 +2,8 @@
 
 The recogniser chosen by what is known: the transcript's words aligned when one is given, the
 phone loop otherwise, and the language-independent fallback (the sound's energy and spectrum)
-for speech in another language. Speech is where the acoustics hear it: the loop's phones in
+for speech in another language: asked for (``language``), or heard (the phone loop's vowels match
+the English model poorly, :mod:`toonvec.voice.language`). Speech is where the acoustics hear it: the loop's phones in
 silence or noise are rest, and a sound with no speech at all is a resting mouth and a warning.
 A transcript is checked against the speech: its words must cover the speech heard and lie on it.
 """
@@ -18,6 +19,7 @@ from ..contracts import MouthCue
 from ..errors import UsageError
 from .acoustics import Acoustics, fallback_letters, measure
 from .align_chunks import align_long
+from .language import likely_english
 from .motion import FaceMotion, face_motion, seed_of
 from .phones import FRAMES, Mismatch, decoder
 from .recognise_chunks import recognise_long
@@ -55,10 +57,9 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
         return Heard(speech.path, duration, (MouthCue(0.0, round(duration, 2), "X"),), motion, "silence",
                      (f"no speech heard in {name}: the mouth rests",))
     if language.lower().split("-")[0] not in KNOWN_LANGUAGES:
-        letters = fallback_letters(acoustics)
-        return Heard(speech.path, duration, cues_from_frames(letters, duration), motion, "sound",
-                     ((f"{name}: toonvec's recogniser knows English only; the mouth follows the sound's energy and "
-                      "spectrum"),))
+        return _fallback(speech.path, duration, acoustics, motion,
+                         f"{name}: toonvec's recogniser knows English only; the mouth follows the sound's energy and "
+                         "spectrum")
     if text is not None:
         d = decoder(words=True)
         transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
@@ -72,8 +73,18 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
         return Heard(speech.path, duration, cues_from_frames(letter_frames(aligned.phones, duration), duration),
                      motion, "aligned", lost)
     phones = recognise_long(local, acoustics.active)
+    if not likely_english(phones, acoustics.active):
+        return _fallback(speech.path, duration, acoustics, motion,
+                         f"{name}: the speech sounds like another language than English (its vowels match the English "
+                         "model poorly); the mouth follows the sound's energy and spectrum")
     return Heard(speech.path, duration, cues_from_frames(letter_frames(phones, duration, acoustics.active), duration),
                  motion, "recognised")
+
+
+def _fallback(path: str, duration: float, acoustics: Acoustics, motion: FaceMotion, warning: str) -> Heard:
+    """The language-independent mouth, from the sound's energy and spectrum, and why."""
+    letters = fallback_letters(acoustics)
+    return Heard(path, duration, cues_from_frames(letters, duration), motion, "sound", (warning,))
 
 
 def _check_cover(phones: tuple, acoustics: Acoustics) -> None:

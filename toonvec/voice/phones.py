@@ -14,6 +14,7 @@ Two ways, both offline:
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,17 +29,22 @@ FRAMES = 100
 PHONE_WEIGHT = 2.0
 #: Alignment passes for words the search left over.
 PASSES = 4
+#: The log base of pocketsphinx's scores (its ``logbase``).
+LOG_BASE = math.log(1.0001)
 
 
 @dataclass(frozen=True, slots=True)
 class Phone:
     """One phone (ARPAbet, ``SIL`` for silence) from ``start`` to ``end`` seconds; ``word`` is the
-    transcript word it belongs to (-1 when recognised without one)."""
+    transcript word it belongs to (-1 when recognised without one); ``fit``: the phone loop's
+    acoustic score of it, summed over its frames (log base 1.0001, each frame's best senone 0;
+    0 when aligned), which says how well the English model's phone matches the sound."""
 
     name: str
     start: float
     end: float
     word: int = -1
+    fit: float = 0.0
 
 
 class Mismatch(Exception):
@@ -88,7 +94,12 @@ def recognise(speech: Speech, d: Any = None) -> tuple[Phone, ...]:
     d = decoder(words=False) if d is None else d
     _decode(d, speech.pcm())
     return tuple(Phone(_name(seg.word), speech.start + seg.start_frame / FRAMES,
-                       speech.start + (seg.end_frame + 1) / FRAMES) for seg in (d.seg() or ()))
+                       speech.start + (seg.end_frame + 1) / FRAMES, fit=_log(seg.ascore)) for seg in (d.seg() or ()))
+
+
+def _log(probability: float) -> float:
+    """pocketsphinx's score back in its own units (the binding hands it over as a probability)."""
+    return math.log(max(probability, 1e-300)) / LOG_BASE
 
 
 def align(speech: Speech, words: Sequence[str], pronounce: dict[str, str]) -> tuple[Phone, ...]:
