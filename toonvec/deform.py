@@ -25,8 +25,8 @@ def mls_weights(vertices: np.ndarray, controls: np.ndarray) -> tuple[np.ndarray,
     v = np.asarray(vertices, dtype=float).reshape(-1, 2)
     p = np.asarray(controls, dtype=float).reshape(-1, 2)
     n, k = len(v), len(p)
-    if k == 0:
-        raise ValueError("a deformation needs at least one control point")
+    if k == 0:  # bound to nothing: the vertices stay put (a body part, drawn level)
+        return np.zeros((n, 0)), v.copy()
     if k == 1:
         return np.ones((n, 1)), v - p[0]
     d2 = ((v[:, None, :] - p[None, :, :]) ** 2).sum(-1)

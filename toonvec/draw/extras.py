@@ -17,6 +17,7 @@ from functools import partial
 import numpy as np
 
 from ..contracts import Point
+from ..geometry import Affine
 from ..model.facemodel import FOLLOW, Extra
 from .curves import through_bezier
 from .features import line, polyline
@@ -30,13 +31,15 @@ STRAND_TIP = 0.25
 
 def posed(extra: Extra, pts: Mapping[str, Point]) -> list[Point]:
     """The extra's vertices for the posed (and turned) model points ``pts``."""
-    controls = np.array([pts[n] for n in FOLLOW[extra.follow]], dtype=float)
+    controls = np.array([pts[n] for n in FOLLOW[extra.follow]], dtype=float).reshape(-1, 2)
     moved = extra.weights @ controls + extra.offsets
     return [(float(x), float(y)) for x, y in moved]
 
 
-def draw_extras(painter: Painter, extras: tuple[Extra, ...], layer: str, pts: Mapping[str, Point]) -> None:
-    """Paint the extras of one layer, in the model's order."""
+def draw_extras(painter: Painter, extras: tuple[Extra, ...], layer: str, pts: Mapping[str, Point], *,
+                through: Affine | None = None) -> None:
+    """Paint the extras of one layer, in the model's order; ``through`` moves them first (the
+    body's layer is drawn against the head's roll, as the clothes are)."""
     for extra in extras:
         if extra.layer != layer or extra.style not in painter.style:
             continue
@@ -44,12 +47,15 @@ def draw_extras(painter: Painter, extras: tuple[Extra, ...], layer: str, pts: Ma
         if extra.kind == "line":
             line(painter, extra.part, extra.name, extra.style, vertices, start=STRAND_TIP, end=STRAND_TIP)
         elif extra.kind == "stroke":
-            painter.add(extra.part, extra.name, extra.style, partial(_open_curve, points=vertices), fill=False)
+            painter.add(extra.part, extra.name, extra.style, partial(_open_curve, points=vertices), fill=False,
+                        through=through)
         elif extra.smooth:
             loop = through_bezier(vertices, closed=True)
-            painter.add(extra.part, extra.name, extra.style, partial(draw_segments, segments=loop, closed=True))
+            painter.add(extra.part, extra.name, extra.style, partial(draw_segments, segments=loop, closed=True),
+                        through=through)
         else:
-            painter.add(extra.part, extra.name, extra.style, partial(polyline, points=vertices, closed=True))
+            painter.add(extra.part, extra.name, extra.style, partial(polyline, points=vertices, closed=True),
+                        through=through)
 
 
 def _open_curve(pen: Pen, points: list[Point]) -> None:

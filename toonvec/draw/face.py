@@ -85,6 +85,7 @@ def draw_face(model: FaceModel, pose: Pose | None = None, *, size: int | None = 
         _neck(painter, model, pts, level)
     if painter.has("clothes"):
         _clothes(painter, model, level)
+    draw_extras(painter, extras, "body", pts, through=level)  # a shirt, a collar, a tie: level, like the clothes
     if any(e.layer == "hair" for e in extras):  # the hair's own silhouette, in place of the 23 points'
         draw_extras(painter, extras, "hair", pts)
     else:

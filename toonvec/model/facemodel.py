@@ -44,11 +44,15 @@ FOLLOW: Mapping[str, tuple[str, ...]] = MappingProxyType({
     "chin": ("2.1", "2.13", "2.14", "8.2", "8.3", "8.4", "2.3"),
     "cheeks": ("9.4", "9.5", "8.3", "8.4", "10.9", "10.10", "3.7", "3.8", "3.11", "3.12", "3.3", "3.4"),
     "forehead": ("11.1", "11.2", "11.3", "11.2a", "11.3a", "4.1", "4.2", "4.3", "4.4", "4.5", "4.6"),
+    # No points: the body's own shapes (a shirt, a tie) stay where they are drawn, level, as the
+    # built-in clothes do, whatever the head does.
+    "body": (),
 })
-#: Where an extra is painted: ``back`` under the body (long hair behind the shoulders), ``hair``
+#: Where an extra is painted: ``back`` under the body (long hair behind the shoulders), ``body``
+#: over the clothes and under the head (a shirt, a collar, a tie; kept level like the clothes), ``hair``
 #: in place of the 23-point hair, ``face`` over the face (stubble, a beard, age marks), ``front``
 #: over everything (a moustache, glasses, a hat's brim).
-LAYERS = ("back", "hair", "face", "front")
+LAYERS = ("back", "body", "hair", "face", "front")
 #: ``fill``: a closed outline, filled and stroked as its style says; ``line``: a tapered stroke
 #: through its points; ``stroke``: an open path stroked at the style's width.
 KINDS = ("fill", "line", "stroke")
