@@ -23,12 +23,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import cv2
 import numpy as np
 
 from ..contracts import Point
-from .balance import is_grey, lab, white_balance
+from .balance import Balance, is_grey, lab, white_balance
 from .segment import WORK_EYES, Regions, cheek_patches, patch_pixels
 
 #: Least of the torso that must show: eye distances under the chin, and the share of the box
@@ -61,13 +62,14 @@ KINDS = ("round", "v", "collar", "high")
 class Clothes:
     """The garment under the chin, in work-frame pixels.
 
-    ``neck`` is the skin column's middle x, half width and the neckline's y (where the garment
+    ``chin`` is 2.1, where the garment is placed from; ``neck`` the skin column's middle x, half width and the neckline's y (where the garment
     starts at the neck's sides); ``v`` the skin V under it (empty when none); ``shirt`` the
     inner layer's outline, ``collar`` its two points round the neck, ``tie`` the tie's outline.
     """
 
     kind: str
     colour: str
+    chin: Point
     neck: tuple[float, float, float]
     v: tuple[Point, ...] = ()
     shirt: tuple[Point, ...] = ()
@@ -131,13 +133,18 @@ def detect_clothes(regions: Regions, *, photo: np.ndarray | None = None,
     v = _v_outline(v_rows, u)
     kind = "high" if neck is None or neckline - chin < HIGH * u else ("v" if v else "round")
     if inner is None:
-        return Clothes(kind, colour, (float(neck_x), float(half), float(neckline)), v)
+        return Clothes(kind, colour, (float(cx), float(chin)), (float(neck_x), float(half), float(neckline)), v)
     lateral = inner & (np.abs(cols - neck_x) >= 0.15 * u) & (rows <= neckline + 0.35 * u)
     shirt_lab = np.median(lab_img[lateral] if lateral.sum() > 8 else lab_img[inner], axis=0)
     shirt = inner & (_delta(lab_img, shirt_lab) < max(15.0, 0.5 * float(np.min([_delta(shirt_lab[None, None], c)
                                                                                   for c in centres]))))
     shirt_colour = _colour(regions.image, balance, shirt)
     tie_rows = _tie_rows(shirt, skin, usable, neck_x, u)
+    if tie_rows:  # the knot: from under the collar (the neckline) down to where the band shows
+        first = min(tie_rows)
+        a, b = tie_rows[first]
+        middle, knot = (a + b) / 2.0, 0.4 * (b - a + 1)
+        tie_rows.update({y: (round(middle - knot), round(middle + knot)) for y in range(round(neckline), first)})
     tie = _band_outline(tie_rows) if tie_rows else ()
     tie_colour = None
     if tie:
@@ -145,12 +152,12 @@ def detect_clothes(regions: Regions, *, photo: np.ndarray | None = None,
         for y, (x0, x1) in tie_rows.items():
             band[y, x0:x1 + 1] = True
         tie_colour = _colour(regions.image, balance, band & usable)
-    spans = _spans(shirt | _filled(tie_rows, shirt.shape), neck_x, u)
+    spans = {y: r for y, r in _spans(shirt | _filled(tie_rows, shirt.shape), neck_x, u).items() if y >= neckline}
     wraps = _wraps(spans, neck_x, half, neckline, u)
     if tie or wraps:
         kind = "collar"
     collar = _collar(spans, neck_x, half, neckline, tie_rows, v_rows, u) if kind == "collar" else ()
-    return Clothes(kind, colour, (float(neck_x), float(half), float(neckline)), v, _band_outline(spans), shirt_colour,
+    return Clothes(kind, colour, (float(cx), float(chin)), (float(neck_x), float(half), float(neckline)), v, _band_outline(spans), shirt_colour,
                    collar, tie, tie_colour)
 
 
@@ -249,10 +256,10 @@ def _nearest(lab_img: np.ndarray, centres: list[np.ndarray]) -> np.ndarray:
     return np.argmin([_delta(lab_img, c) for c in centres], axis=0)
 
 
-def _colour(image: np.ndarray, balance, mask: np.ndarray) -> str:
+def _colour(image: np.ndarray, balance: Balance, mask: np.ndarray) -> str:
     """The balanced median colour of the pixels in ``mask``, as #rrggbb."""
     pixels = balance.apply(image[mask]) if mask.any() else np.zeros((1, 3))
-    b, g, r = (int(round(min(max(float(v), 0.0), 255.0))) for v in np.median(pixels, axis=0))
+    b, g, r = (round(min(max(float(v), 0.0), 255.0)) for v in np.median(pixels, axis=0))
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
@@ -263,7 +270,7 @@ def _inner(candidate: np.ndarray, cx: float, neckline: float, u: float) -> np.nd
     rows = np.arange(height)[:, None]
     mask = candidate & (np.abs(cols - cx) <= INNER_HALF * u) & (rows >= neckline - 0.15 * u)
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    count, labels = cv2.connectedComponents(mask, connectivity=8)
+    _, labels = cv2.connectedComponents(mask, connectivity=8)
     seed = (np.abs(cols - cx) <= 0.5 * u) & (rows >= neckline - 0.2 * u) & (rows <= neckline + 0.5 * u)
     keep = np.unique(labels[seed & (mask > 0)])
     keep = keep[keep > 0]
@@ -307,7 +314,7 @@ def _tie_rows(shirt: np.ndarray, skin: np.ndarray, usable: np.ndarray, cx: float
 def _gaps(row: np.ndarray) -> list[tuple[int, int]]:
     """Runs of unset pixels with set pixels on both sides (first, last index)."""
     on = np.flatnonzero(row)
-    return [(int(p) + 1, int(q) - 1) for p, q in zip(on[:-1], on[1:]) if q - p > 1]
+    return [(int(p) + 1, int(q) - 1) for p, q in pairwise(on) if q - p > 1]
 
 
 def _filled(rows: dict[int, tuple[int, int]], shape: tuple[int, ...]) -> np.ndarray:
@@ -318,13 +325,20 @@ def _filled(rows: dict[int, tuple[int, int]], shape: tuple[int, ...]) -> np.ndar
 
 
 def _spans(mask: np.ndarray, cx: float, u: float) -> dict[int, tuple[int, int]]:
-    """Each row's leftmost and rightmost set pixel within INNER_HALF of the middle."""
+    """Each row's run of set pixels round the middle (followed down from the neck), within
+    INNER_HALF of it: the shirt between the lapels, not a light patch beside them."""
+    closed = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((1, 5), np.uint8)) > 0
     out = {}
-    x0 = max(0, round(cx - INNER_HALF * u))
+    lo, hi = round(cx - INNER_HALF * u), round(cx + INNER_HALF * u)
+    x = round(cx)
     for y in range(mask.shape[0]):
-        xs = np.flatnonzero(mask[y, x0:round(cx + INNER_HALF * u) + 1])
-        if len(xs) >= 2:
-            out[y] = (x0 + int(xs[0]), x0 + int(xs[-1]))
+        run = _run(closed[y], x, round(0.3 * u))
+        if run is None or run[1] - run[0] < 2:
+            continue
+        a, b = max(run[0], lo), min(run[1], hi)
+        if b > a:
+            out[y] = (a, b)
+            x = (a + b) // 2
     return out
 
 
@@ -361,7 +375,8 @@ def _collar(spans: dict[int, tuple[int, int]], neck_x: float, half: float, neckl
     near = [s for y, s in spans.items() if neckline <= y <= neckline + 0.25 * u]
     if not near:
         return ()
-    outer_l, outer_r = min(a for a, _ in near), max(b for _, b in near)
+    outer_l = max(min(a for a, _ in near), neck_x - 1.3 * half)
+    outer_r = min(max(b for _, b in near), neck_x + 1.3 * half)
     depth = neckline + 0.45 * u
     inner_l = inner_r = neck_x
     if tie:
