@@ -27,9 +27,10 @@ from ..errors import OptionError, UsageError
 from ..geometry import fit_similarity
 from ..model import FaceModel, builtin_names, load_model, model_from_dict, model_to_dict
 from .checks import SMILE_LIFT, brow_thickness, expression_warnings, lid_gap, mouth_gap, smile_lift
+from .clothes import detect_clothes
 from .colours import build_style, darker, sample_palette
-from .extras import (carried, facial_hair_extras, facial_hair_style, glasses_extras, glasses_style, hair_extras,
-                     hat_extras, hat_style, mark_extras)
+from .extras import (carried, clothes_extras, clothes_style, facial_hair_extras, facial_hair_style, glasses_extras,
+                     glasses_style, hair_extras, hat_extras, hat_style, mark_extras)
 from .facial_hair import detect_facial_hair
 from .glasses import detect_glasses
 from .hat import detect_hat
@@ -155,6 +156,11 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points = {n: _clamped(shrunk(p), base_model) for n, p in points.items()}
     extras = [e | {"points": [list(_on_canvas(shrunk(p), base_model)) for p in e["points"]]} for e in extras]
     k = scale * fit
+    dressed = detect_clothes(regions, photo=sitting.image, covered=[facial.parts[n] for n in ("beard", "goatee")
+                                                                     if n in facial.parts])
+    if dressed is not None:  # the body's own shapes, placed on the drawn body after the fit
+        extras += [e | {"points": [list(_on_canvas(p, base_model)) for p in e["points"]]}
+                   for e in clothes_extras(dressed, points, base_model.height, k)]
     palette = sample_palette(regions, outline.hairline, bald=outline.bald, photo=sitting.image)
     brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
     data = model_to_dict(base_model)
@@ -175,6 +181,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
         data["style"]["glasses"] = glasses_style(worn, k)
     if hat is not None:
         data["style"]["hat"] = hat_style(hat, data["style"])
+    if dressed is not None:
+        data["style"].update(clothes_style(dressed, data["style"]))
     if extras:
         data["extras"] = extras
     model = model_from_dict(data, source="")

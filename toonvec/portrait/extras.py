@@ -17,7 +17,9 @@ import numpy as np
 
 from ..contracts import Point
 from ..deform import mls_weights
+from ..draw.face import NECK_WIDTH, SHOULDER_LINE
 from ..model.facemodel import FOLLOW
+from .clothes import Clothes
 from .colours import darker
 from .facial_hair import FacialHair
 from .glasses import Glasses
@@ -74,6 +76,56 @@ def hat_extras(hat: Hat, canvas: Canvas) -> list[dict[str, Any]]:
 def hat_style(hat: Hat, style: Mapping[str, Any]) -> dict[str, Any]:
     """The cloth's colour, outlined darker at the hair's width."""
     return {"fill": hat.colour, "stroke": darker(hat.colour, 0.6), "width": style["hair"]["width"]}
+
+
+def body_map(found: Clothes, points: Mapping[str, Point], scale: float) -> Canvas:
+    """Work-frame pixels to the model's body, ``scale`` model units a pixel: the garment as far
+    under the chin as in the photo, centred under the face (the body does not turn)."""
+    cx = (points["3.5"][0] + points["3.6"][0]) / 2.0
+    nx, _, _ = found.neck
+    _, chin_y = found.chin
+    return lambda p: (float(cx + (p[0] - nx) * scale), float(points["2.1"][1] + (p[1] - chin_y) * scale))
+
+
+def clothes_extras(found: Clothes, points: Mapping[str, Point], height: float, scale: float
+                   ) -> list[dict[str, Any]]:
+    """The neckline's skin V, the shirt between the lapels, the tie and the collar's points (in
+    that painting order), or a high collar over the neck: all held level with the body."""
+    to_body = body_map(found, points, scale)
+
+    def shape(part: str, name: str, style: str, outline: Iterable[Point]) -> dict[str, Any]:
+        return extra(part, name, style, "fill", "body", "body", [to_body(p) for p in outline], smooth=False)
+
+    out = []
+    if found.kind == "high":  # a stand collar, a turtle neck: the garment up the neck to under the jaw
+        half = 1.1 * NECK_WIDTH * (points["2.13"][0] - points["2.14"][0]) / 2.0
+        cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+        top, bottom = chin - 0.1 * (height - chin), chin + (SHOULDER_LINE + 0.1) * (height - chin)
+        return [extra("collar", "collar-high", "clothes", "fill", "body", "body",
+                      [(cx - half, top), (cx + half, top), (cx + 1.15 * half, bottom), (cx - 1.15 * half, bottom)],
+                      smooth=False)]
+    if found.v:
+        out.append(shape("neckline", "neckline-v", "neck", found.v))
+    if found.shirt:
+        out.append(shape("shirt", "shirt", "shirt", found.shirt))
+    if found.tie:
+        out.append(shape("tie", "tie", "tie", found.tie))
+    for side, point in zip(("right", "left"), found.collar):
+        out.append(shape("collar", f"collar-{side}", "collar", point))
+    return out
+
+
+def clothes_style(found: Clothes, style: Mapping[str, Any]) -> dict[str, Any]:
+    """The jacket's (or top's) colour for the built-in clothes; the shirt's for the shirt and its
+    collar, the tie's for the tie, each outlined darker at the clothes' width."""
+    width = style.get("clothes", {}).get("width", 2.5)
+    out = {"clothes": {"fill": found.colour, "stroke": darker(found.colour, 0.5), "width": width}}
+    if found.shirt_colour is not None:
+        out["shirt"] = {"fill": found.shirt_colour, "stroke": None, "width": 0.0}
+        out["collar"] = {"fill": found.shirt_colour, "stroke": darker(found.shirt_colour, 0.6), "width": 0.6 * width}
+    if found.tie_colour is not None:
+        out["tie"] = {"fill": found.tie_colour, "stroke": darker(found.tie_colour, 0.6), "width": 0.6 * width}
+    return out
 
 
 def facial_hair_extras(parts: Mapping[str, tuple[Point, ...]], canvas: Canvas) -> list[dict[str, Any]]:
@@ -142,6 +194,6 @@ def carried(extras: list[dict[str, Any]], before: Mapping[str, Point], after: Ma
     for e in extras:
         names = FOLLOW[e["follow"]]
         weights, offsets = mls_weights(np.array(e["points"], float), np.array([before[n] for n in names], float))
-        moved = weights @ np.array([after[n] for n in names], float) + offsets
+        moved = weights @ np.array([after[n] for n in names], float).reshape(-1, 2) + offsets
         out.append(e | {"points": [[float(x), float(y)] for x, y in moved]})
     return out
