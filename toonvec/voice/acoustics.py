@@ -32,7 +32,8 @@ MIN_VOICED = 15
 
 @dataclass(frozen=True, slots=True)
 class Acoustics:
-    """Per 10 ms frame: level (dBFS), voicing (0..1), spectral centroid (Hz), and whether it is speech."""
+    """Per 10 ms frame: level (dBFS), voicing (0..1), spectral centroid (Hz), and whether it is speech
+    (voicing and centroid are measured on speech only, 0 elsewhere)."""
 
     level: np.ndarray
     voicing: np.ndarray
@@ -46,16 +47,40 @@ class Acoustics:
 
 def measure(speech: Speech) -> Acoustics:
     """The frames' measures and where speech is."""
+    frames = framed(speech)
+    level, active = loudness(frames)
+    voicing, centroid = spectral(frames, active)
+    return Acoustics(level, voicing, centroid, active)
+
+
+def framed(speech: Speech) -> np.ndarray:
+    """The sound's 10 ms frames, each ``WINDOW`` samples, their mean taken off (a view where it can be)."""
     x = speech.samples.astype(np.float64) / 32768.0
     count = max(1, (len(x) - WINDOW) // HOP + 1)
     padded = np.pad(x, (0, max(0, (count - 1) * HOP + WINDOW - len(x))))
     frames = np.lib.stride_tricks.sliding_window_view(padded, WINDOW)[::HOP][:count]
-    frames = frames - frames.mean(axis=1, keepdims=True)
+    return frames - frames.mean(axis=1, keepdims=True)
+
+
+def loudness(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each frame's level (dBFS) and whether it is speech: all that cutting the sound into pieces
+    needs, so the recogniser can start while :func:`spectral` runs on another core."""
     level = 10.0 * np.log10(np.mean(frames**2, axis=1) + 1e-12)
-    windowed = frames * np.hanning(WINDOW)
+    floor = float(np.percentile(level, 10))
+    return level, _cleaned(level > max(floor + ABOVE_FLOOR_DB, SILENT_DB))
+
+
+def spectral(frames: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Voicing (0..1) and spectral centroid (Hz) of the speech's frames (0 elsewhere: nothing reads
+    them outside speech, and a minute's pauses are a quarter of its frames)."""
+    voicing, centroid = np.zeros(len(frames)), np.zeros(len(frames))
+    on = np.flatnonzero(active)
+    if not on.size:
+        return voicing, centroid
+    windowed = frames[on] * np.hanning(WINDOW)
     spectrum = np.abs(np.fft.rfft(windowed, n=512, axis=1)) ** 2
     freqs = np.fft.rfftfreq(512, 1.0 / RATE)
-    centroid = (spectrum @ freqs) / (spectrum.sum(axis=1) + 1e-12)
+    centroid[on] = (spectrum @ freqs) / (spectrum.sum(axis=1) + 1e-12)
     # Autocorrelation from the power spectrum (Wiener-Khinchin), normalised by the zero lag and by
     # the window's own (whose taper halves a 100 Hz voice's peak: a man's voiced frames read as
     # unvoiced, and a read sentence of LibriVox's as no speech at all).
@@ -63,11 +88,8 @@ def measure(speech: Speech) -> Acoustics:
     lo, hi = RATE // 400, RATE // 60
     taper = np.correlate(np.hanning(WINDOW), np.hanning(WINDOW), mode="full")[WINDOW - 1 :]
     taper = np.maximum(taper[lo:hi] / taper[0], TAPER_FLOOR)
-    voicing = (auto[:, lo:hi] / taper).max(axis=1) / (auto[:, 0] + 1e-12)
-    floor = float(np.percentile(level, 10))
-    active = (level > max(floor + ABOVE_FLOOR_DB, SILENT_DB))
-    active = _cleaned(active)
-    return Acoustics(level, np.clip(voicing, 0.0, 1.0), centroid, active)
+    voicing[on] = np.clip((auto[:, lo:hi] / taper).max(axis=1) / (auto[:, 0] + 1e-12), 0.0, 1.0)
+    return voicing, centroid
 
 
 def _cleaned(active: np.ndarray) -> np.ndarray:

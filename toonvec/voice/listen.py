@@ -17,11 +17,18 @@ import numpy as np
 
 from ..contracts import MouthCue
 from ..errors import UsageError
-from .acoustics import Acoustics, fallback_letters, measure
+from .acoustics import (
+    MIN_VOICED,
+    Acoustics,
+    fallback_letters,
+    framed,
+    loudness,
+    spectral,
+)
 from .align_chunks import align_long
 from .language import likely_english
 from .motion import FaceMotion, face_motion, seed_of
-from .phones import FRAMES, Mismatch, decoder
+from .phones import FRAMES, Mismatch, Phone, decoder
 from .recognise_chunks import recognise_long
 from .sound import read_speech
 from .transcript import read_transcript
@@ -49,30 +56,47 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
            text: str | os.PathLike[str] | None = None, language: str = "en") -> Heard:
     """The mouth cues and face motion of the sound of ``path`` (from ``start`` to ``end`` seconds)."""
     speech = read_speech(path, start, end)
-    acoustics = measure(speech)
-    motion = face_motion(acoustics, seed_of(speech.samples))
+    frames = framed(speech)
+    level, active = loudness(frames)
     name, duration = os.path.basename(os.fspath(path)), speech.duration
     local = type(speech)(speech.path, speech.samples, 0.0)  # times from the window's start
+    english = language.lower().split("-")[0] in KNOWN_LANGUAGES
+    phones: tuple[Phone, ...] = ()
+    failed: tuple[tuple[float, float], ...] = ()
+    mismatch = None
+    if np.count_nonzero(active) < MIN_VOICED or not english:  # no speech, or no recogniser for it
+        spectrum = spectral(frames, active)
+    elif text is not None:
+        d = decoder(words=True)
+        transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
+        spectrum = spectral(frames, active)
+        try:  # (its spectrum is a tenth of the aligner's time, which runs on one core)
+            aligned = align_long(local, active, transcript.words, transcript.spelled, d)
+            phones, failed = aligned.phones, aligned.failed
+        except Mismatch as exc:
+            mismatch = exc
+    else:  # the spectrum worked out beside the phone loop's pieces, on another core
+        phones, spectrum = recognise_long(local, active, lambda: spectral(frames, active))
+    acoustics = Acoustics(level, *spectrum, active)
+    motion = face_motion(acoustics, seed_of(speech.samples))
     if not acoustics.has_speech:
         return Heard(speech.path, duration, (MouthCue(0.0, round(duration, 2), "X"),), motion, "silence",
                      (f"no speech heard in {name}: the mouth rests",))
-    if language.lower().split("-")[0] not in KNOWN_LANGUAGES:
+    if not english:
         return _fallback(speech.path, duration, acoustics, motion,
                          f"{name}: toonvec's recogniser knows English only; the mouth follows the sound's energy and "
                          "spectrum")
     if text is not None:
-        d = decoder(words=True)
-        transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
         try:
-            aligned = align_long(local, acoustics.active, transcript.words, transcript.spelled, d)
-            _check_cover(aligned.phones, acoustics)
+            if mismatch is not None:
+                raise mismatch
+            _check_cover(phones, acoustics)
         except Mismatch as exc:
             raise UsageError(f"does not match the speech in {name}: {exc}", path=text) from None
         lost = tuple(f"{name}: the transcript's words are not heard from {a:.2f} to {b:.2f} s; the mouth there "
-                     "follows phone recognition" for a, b in aligned.failed)
-        return Heard(speech.path, duration, cues_from_frames(letter_frames(aligned.phones, duration), duration),
+                     "follows phone recognition" for a, b in failed)
+        return Heard(speech.path, duration, cues_from_frames(letter_frames(phones, duration), duration),
                      motion, "aligned", lost)
-    phones = recognise_long(local, acoustics.active)
     if not likely_english(phones, acoustics.active):
         return _fallback(speech.path, duration, acoustics, motion,
                          f"{name}: the speech sounds like another language than English (its vowels match the English "
