@@ -131,7 +131,10 @@ def detect_clothes(regions: Regions, *, photo: np.ndarray | None = None,
     far = np.min([_delta(lab_img, c) for c in centres], axis=0) > INNER_DELTA
     inner = _inner(garment & far, neck_x, neckline, u)
     v = _v_outline(v_rows, u)
-    kind = "high" if neck is None or neckline - chin < HIGH * u else ("v" if v else "round")
+    if neck is None:  # no skin under the chin: a high collar, or a beard over a neckline not seen
+        kind = "round" if covered else "high"
+    else:
+        kind = "high" if neckline - chin < HIGH * u else ("v" if v else "round")
     if inner is None:
         return Clothes(kind, colour, (float(cx), float(chin)), (float(neck_x), float(half), float(neckline)), v)
     lateral = inner & (np.abs(cols - neck_x) >= 0.15 * u) & (rows <= neckline + 0.35 * u)
