@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..forked import cores, forked_map
 from .phones import FRAMES, Mismatch, Phone, align, decoder, recognise
 from .sound import RATE, Speech
 
@@ -104,20 +105,35 @@ def align_long(speech: Speech, active: np.ndarray, words: Sequence[str], pronoun
         d.add_word(word, spelling, update=True)
     counts = [len((pronounce.get(w) or d.lookup_word(w) or "x").split()) for w in words]
     expected = np.cumsum(shares(active, pieces, counts))
-    out: list[Phone] = []
-    failed: list[tuple[float, float]] = []
-    placed = 0
-    for k, (a, b) in enumerate(pieces):
-        piece = _piece(speech, a, b)
-        last = k == len(pieces) - 1
-        want = len(words) - placed if last else int(expected[k]) - placed
-        phones, count, lost = _align_piece(d, piece, active[a:b], words, placed, want, last)
-        out.extend(phones)
-        placed += count
-        if lost is not None:  # the rest of the piece: recognised, its words given up
-            failed.append(((a + lost) / FRAMES, b / FRAMES))
-            out.extend(_recognised(_piece(speech, a + lost, b), active[a + lost : b], a + lost))
-            placed = max(placed, int(expected[k]))
+
+    def run(first: int, stop: int, placed: int) -> tuple[list[Phone], list[tuple[float, float]], int]:
+        """Pieces ``first``..``stop - 1``, from word ``placed``: their phones, failed stretches, words placed."""
+        out: list[Phone] = []
+        failed: list[tuple[float, float]] = []
+        for k in range(first, stop):
+            a, b = pieces[k]
+            last = k == len(pieces) - 1
+            want = len(words) - placed if last else int(expected[k]) - placed
+            phones, count, lost = _align_piece(d, _piece(speech, a, b), active[a:b], words, placed, want, last)
+            out.extend(phones)
+            placed += count
+            if lost is not None:  # the rest of the piece: recognised, its words given up
+                failed.append(((a + lost) / FRAMES, b / FRAMES))
+                out.extend(_recognised(_piece(speech, a + lost, b), active[a + lost : b], a + lost))
+                placed = max(placed, int(expected[k]))
+        return out, failed, placed
+
+    # A piece's alignment depends on the word it starts from alone (every decode starts afresh), so
+    # the second half is aligned on the other core from the word its share expects, while the first
+    # half is; where the first half ends elsewhere, the second is aligned again from there.
+    middle = len(pieces) // 2 if len(pieces) >= 4 and cores() > 1 else len(pieces)
+    guess = int(expected[middle - 1])
+    halves = forked_map(lambda half: run(0, middle, 0) if half == 0 else run(middle, len(pieces), guess),
+                        [0, 1] if middle < len(pieces) else [0], cores())
+    out, failed, placed = halves[0]
+    if middle < len(pieces):
+        second = halves[1] if placed == guess else run(middle, len(pieces), placed)
+        out, failed = out + second[0], failed + second[1]
     lost_share = sum(b - a for a, b in failed) * FRAMES / max(len(active), 1)
     if lost_share > LOST:
         raise Mismatch(f"its words are not heard in {lost_share:.0%} of the sound")
@@ -144,6 +160,7 @@ def _align_piece(d: Any, piece: Speech, active: np.ndarray, words: Sequence[str]
     out: list[Phone] = []
     at, offset, losses, limit = 0, 0, 0, len(words)
     step = RATE // FRAMES
+    d.reinit_feat()  # the cepstral mean afresh: a piece's words depend on its sound and first word alone
     for _ in range(PASSES):
         rest = len(words) - placed - at
         left = rest if last else want - at
