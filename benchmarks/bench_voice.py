@@ -15,9 +15,17 @@ so every word's window is known. Printed:
   opening frame by frame, as ``--mouth video``, ``both`` and ``voice`` draw it (the built-in model's
   inner-lip gap over its width), against the tracked opening (the tracked inner-lip gap over the
   mouth's width): Spearman's rank correlation, and for ``both`` how often the voice shut the lips
-  where the tracked mouth was open. The issue's bar: ``both`` not worse than ``video``.
+  where the tracked mouth was open. The issue's bar: ``both`` not worse than ``video``;
+* with ``--language``: whether speech in another language is heard as such without ``--language``
+  (toonvec.voice.language: the phone loop's vowels' score per frame), on espeak-ng sentences in six
+  English voices and eighteen other languages and on the English recordings pocketsphinx's sdist
+  ships: how many other languages are caught, and that no English input is;
+* with ``--real``: pocketsphinx's own test recordings (its sdist, fetched with pip into a cache:
+  tests/recordings.py; BSD-2-Clause, the LibriVox sentences public domain): the transcript's key
+  shapes (closures of m b p, teeth of f v, rounding of w oo o) shown in order, with the transcript
+  and without it.
 
-    python3 benchmarks/bench_voice.py [--minute] [--clip [CLIP]]
+    python3 benchmarks/bench_voice.py [--minute] [--clip [CLIP]] [--language] [--real]
 """
 
 from __future__ import annotations
@@ -90,6 +98,92 @@ def speed(folder: Path) -> None:
               f"silence at rest {rest_share(heard.cues, spoken):.1%}, {len(heard.warnings)} stretches left to the phone loop")
 
 
+#: One sentence a voice (written for this benchmark): six English voices, eighteen other languages.
+SENTENCES = {
+    "en-us": "The weather was warm this morning, so we walked to the market and bought fresh bread and apples.",
+    "en-gb": "My brother fixed the old bicycle in the garden before the rain started again in the afternoon.",
+    "en-gb-scotland": "Please remember to close the window when you leave the office tonight, because it gets cold.",
+    "en-us-nyc": "We watched a movie about a family who moved to a farm and learned to grow their own food.",
+    "en-029": "Five people from the village went fishing on Monday and came back with a boat full of fish.",
+    "en-gb-x-rp": "Would you mind passing me the book on the top shelf, the blue one next to the map of Paris.",
+    "fr-fr": "Ce matin il faisait beau, alors nous sommes allés au marché acheter du pain frais et des pommes.",
+    "de": "Mein Bruder hat gestern das alte Fahrrad im Garten repariert, bevor es wieder zu regnen begann.",
+    "es": "Por favor, recuerda cerrar la ventana cuando salgas de la oficina esta noche, porque hace frío.",
+    "it": "Abbiamo visto un film su una famiglia che si è trasferita in campagna per coltivare il proprio cibo.",
+    "pt": "Cinco pessoas da aldeia foram pescar na segunda-feira e voltaram com um barco cheio de peixes.",
+    "nl": "Zou je mij het boek op de bovenste plank willen geven, het blauwe naast de kaart van Parijs.",
+    "pl": "Dzisiaj rano było ciepło, więc poszliśmy na targ kupić świeży chleb i kilka jabłek.",
+    "ru": "Сегодня утром было тепло, поэтому мы пошли на рынок и купили свежий хлеб и яблоки.",
+    "cmn": "今天早上天气很暖和，所以我们走到市场买了新鲜的面包和苹果。",
+    "ja": "今朝は暖かかったので、市場まで歩いて新しいパンとりんごを買いました。",
+    "hi": "आज सुबह मौसम गर्म था, इसलिए हम बाज़ार गए और ताज़ी रोटी और सेब खरीदे।",
+    "ar": "كان الجو دافئا هذا الصباح فذهبنا إلى السوق واشترينا خبزا طازجا وتفاحا.",
+    "tr": "Bu sabah hava sıcaktı, bu yüzden pazara yürüdük ve taze ekmek ile elma aldık.",
+    "fi": "Tänä aamuna oli lämmintä, joten kävelimme torille ja ostimme tuoretta leipää ja omenoita.",
+    "sv": "I morse var det varmt, så vi gick till torget och köpte färskt bröd och äpplen.",
+    "sw": "Asubuhi ya leo hali ya hewa ilikuwa ya joto, kwa hiyo tulitembea sokoni na kununua mkate na matunda.",
+    "vi": "Sáng nay trời ấm, nên chúng tôi đi bộ ra chợ và mua bánh mì tươi với táo.",
+    "ko": "오늘 아침은 날씨가 따뜻해서 시장에 걸어가서 신선한 빵과 사과를 샀어요.",
+}
+
+
+def languages(folder: Path) -> None:
+    from recordings import fetch
+
+    from toonvec.voice.acoustics import measure
+    from toonvec.voice.language import likely_english, vowel_fit
+    from toonvec.voice.recognise_chunks import recognise_long
+    from toonvec.voice.sound import read_speech
+
+    inputs = []
+    for voice, text in SENTENCES.items():
+        path = folder / f"say-{voice}.wav"
+        subprocess.run([espeak(), "-v", voice, "-w", str(path), text], check=True, capture_output=True)
+        inputs.append((voice, voice.startswith("en"), path))
+    inputs += [("12 words", True, speak(WORDS, folder).path)]
+    real = fetch()
+    inputs += [] if isinstance(real, str) else [(name, True, path) for name, path in real.items()]
+    if isinstance(real, str):
+        print(f"(no real recordings: {real})")
+    caught = {True: 0, False: 0}
+    for label, english, path in inputs:
+        speech = read_speech(path)
+        active = measure(speech).active
+        phones, _ = recognise_long(speech, active, lambda: None)
+        fit, frames = vowel_fit(phones, active)
+        other = not likely_english(phones, active)
+        caught[english] += other
+        print(f"  {label:16s} {'English' if english else 'other':7s} vowels {fit:6.1f} a frame over {frames:4d} frames: "
+              f"{'taken for another language' if other else 'English'}")
+    others = sum(not e for _, e, _ in inputs)
+    print(f"other languages caught {caught[False]}/{others}; English inputs taken for another language "
+          f"{caught[True]}/{len(inputs) - others}")
+
+
+def real_speech(folder: Path) -> None:
+    from recordings import RECORDINGS, fetch, in_order, key_letters
+
+    got = fetch()
+    if isinstance(got, str):
+        sys.exit(f"bench_voice: {got}")
+    totals = {"with --text": [0, 0], "without --text": [0, 0]}
+    for name, path in got.items():
+        text = RECORDINGS[name][1]
+        keys = key_letters(text)
+        transcript = folder / f"{name}.txt"
+        transcript.write_text(text + "\n")
+        row = []
+        for label, given in (("with --text", transcript), ("without --text", None)):
+            heard = listen(path, text=given)
+            shown = in_order(heard.cues, keys)
+            totals[label][0] += shown
+            totals[label][1] += len(keys)
+            row.append(f"{label} {shown}/{len(keys)} ({heard.method})")
+        print(f"  {name:12s} {''.join(k[0] for k in keys):10s} " + ", ".join(row) + f"   '{text[:40]}'")
+    for label, (shown, count) in totals.items():
+        print(f"key shapes in transcript order {label}: {shown}/{count} ({shown / count:.0%})")
+
+
 def spearman(a, b) -> float:
     """Rank correlation (ties get their mean rank)."""
     from scipy.stats import spearmanr
@@ -139,13 +233,22 @@ def main() -> None:
     parser.add_argument("--minute", action="store_true", help="also time the export of a minute of speech")
     parser.add_argument("--clip", nargs="?", const=Path("/work/shared/data/obama2s.mp4"), type=Path,
                         help="only compare the video's, both's and the voice's mouth opening on a clip")
+    parser.add_argument("--language", action="store_true", help="only check which speech is taken for another language")
+    parser.add_argument("--real", action="store_true", help="only check pocketsphinx's recordings' key shapes")
     args = parser.parse_args()
     if args.clip is not None:
         clip_opening(args.clip)
         return
+    if args.real:
+        with tempfile.TemporaryDirectory() as tmp:
+            real_speech(Path(tmp))
+        return
     if espeak() is None:
         sys.exit("bench_voice: needs Debian's espeak-ng (apt-get install espeak-ng)")
     with tempfile.TemporaryDirectory() as tmp:
+        if args.language:
+            languages(Path(tmp))
+            return
         quality(Path(tmp))
         if args.minute:
             speed(Path(tmp))

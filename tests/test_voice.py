@@ -150,6 +150,12 @@ def test_bad_sounds_get_one_line_and_leave_nothing(tmp_path, spoken):
     short = _wav(tmp_path / "short.wav", np.zeros(1600))
     corrupt = tmp_path / "corrupt.mp3"
     corrupt.write_bytes(b"ID3" + bytes(range(256)) * 40)
+    damaged = tmp_path / "damaged.mp3"  # a real MP3 whose frames from a third of the way in are garbage
+    subprocess.run([_ffmpeg(), "-v", "error", "-f", "lavfi", "-i", "sine=f=220:d=3", "-c:a", "libmp3lame", str(damaged)],
+                   check=True)
+    data = bytearray(damaged.read_bytes())
+    data[len(data) // 3 : -100] = bytes((i * 37) & 255 for i in range(len(data) // 3, len(data) - 100))
+    damaged.write_bytes(bytes(data))
     mute = tmp_path / "mute.mp4"
     subprocess.run([_ffmpeg(), "-v", "error", "-f", "lavfi", "-i", "color=c=gray:s=64x64:d=1", "-c:v", "libx264",
                     "-pix_fmt", "yuv420p", str(mute)], check=True)
@@ -165,6 +171,7 @@ def test_bad_sounds_get_one_line_and_leave_nothing(tmp_path, spoken):
     cases = [
         (short, (), 3, "lasts 0.10 s"),
         (corrupt, (), 3, "cannot be read as sound"),
+        (damaged, (), 3, "its sound does not decode"),
         (mute, ("--mouth", "voice"), 3, "has no audio stream"),
         (long, (), 2, "at most 36000"),
     ]
