@@ -95,6 +95,11 @@ def test_a_round_neck_has_no_shirt_and_no_tie(found):
         assert worn.kind in ("round", "high"), label
 
 
+def test_a_beard_is_no_shirt(found):
+    """Under a full beard the neck does not show; the beard's lower fringe is not an inner layer."""
+    assert found["full-beard"] is not None and not found["full-beard"].shirt and not found["full-beard"].has_tie
+
+
 def test_the_space_suit_has_no_tie(found):
     assert found["astronaut"] is not None and not found["astronaut"].has_tie
 

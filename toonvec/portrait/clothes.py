@@ -48,7 +48,7 @@ TIE_WIDTH, TIE_LENGTH, TIE_SKIN = (0.07, 0.8), 0.35, 0.3
 #: A V: skin going on down the middle at least this far under the neckline (eye distances).
 V_DEPTH = 0.3
 #: A high collar (turtle, stand, a suit's ring): the neck shows less than this under the chin.
-HIGH = 0.2
+HIGH = 0.12
 #: Skin in shadow: its chroma between these shares of the face's, in the face's hue.
 SHADOW = (0.35, 1.4)
 #: The neck's width, as a share of the jaw's (2.14 to 2.13), as the built-in body draws it.
@@ -129,10 +129,11 @@ def detect_clothes(regions: Regions, *, photo: np.ndarray | None = None,
     balance = white_balance(regions, photo, skin_lightness=float(np.median(lab(cheeks)[:, 0])))  # as the palette's
     colour = _colour(regions.image, balance, side & (_nearest(lab_img, centres) == 0))
     far = np.min([_delta(lab_img, c) for c in centres], axis=0) > INNER_DELTA
-    inner = _inner(garment & far, neck_x, neckline, u)
+    # An inner layer is read only under a neck that shows: under a beard its lower fringe looked like one.
+    inner = None if neck is None else _inner(garment & far, neck_x, neckline, u)
     v = _v_outline(v_rows, u)
-    if neck is None:  # no skin under the chin: a high collar, or a beard over a neckline not seen
-        kind = "round" if covered else "high"
+    if neck is None:  # no skin under the chin: a turtle neck, or a beard or a deep shadow over a neckline
+        kind = "round"  # not seen; the built-in's round neckline (a false high collar was worse than none)
     else:
         kind = "high" if neckline - chin < HIGH * u else ("v" if v else "round")
     if inner is None:
