@@ -5,6 +5,7 @@
     phones     pocketsphinx: phone recognition, or the transcript's words aligned to the speech
     align_chunks      a long transcript aligned in pieces cut at the pauses (one search over a minute finds no path)
     recognise_chunks  the phone loop over a long sound, its pieces shared between the cores
+    language   whether the speech is English: the phone loop's vowels against the English model
     transcript Rhubarb's dialog file read into dictionary words
     visemes    phones to mouth shapes, with co-articulation (shapes lead the sound)
     shapes     each mouth shape as a pose of the model's mouth points
