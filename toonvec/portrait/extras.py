@@ -78,40 +78,43 @@ def hat_style(hat: Hat, style: Mapping[str, Any]) -> dict[str, Any]:
     return {"fill": hat.colour, "stroke": darker(hat.colour, 0.6), "width": style["hair"]["width"]}
 
 
-def body_map(found: Clothes, points: Mapping[str, Point], scale: float) -> Canvas:
-    """Work-frame pixels to the model's body, ``scale`` model units a pixel: the garment as far
-    under the chin as in the photo, centred under the face (the body does not turn)."""
-    cx = (points["3.5"][0] + points["3.6"][0]) / 2.0
-    nx, _, _ = found.neck
-    _, chin_y = found.chin
-    return lambda p: (float(cx + (p[0] - nx) * scale), float(points["2.1"][1] + (p[1] - chin_y) * scale))
-
-
 def clothes_extras(found: Clothes, points: Mapping[str, Point], height: float, scale: float
                    ) -> list[dict[str, Any]]:
-    """The neckline's skin V, the shirt between the lapels, the tie and the collar's points (in
-    that painting order), or a high collar over the neck: all held level with the body."""
-    to_body = body_map(found, points, scale)
+    """The garment the photo shows, drawn as a cartoonist draws it on the built-in body: a shirt's
+    front between the lapels, its tie (knot and blade) and its two collar points, an open collar's
+    skin V, a V neck's, or a high collar up the neck. The photo decides which and their colours;
+    the shapes are the body's own, sized by its neckline (the traced outlines, a few pixels under
+    the chin, drew crumpled points), and held level with it. (``scale``, model units a photo pixel,
+    placed the traced outlines; the drawn shapes need only the body's own measures.)"""
+    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
+    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+    c = 1.25 * NECK_WIDTH * jaw  # the built-in clothes' neckline half-width
+    top = chin + SHOULDER_LINE * (height - chin)
+    drop = height - top
+
+    def at(dx: float, dy: float) -> Point:
+        return (float(cx + dx * c), float(top + dy * drop))
 
     def shape(part: str, name: str, style: str, outline: Iterable[Point]) -> dict[str, Any]:
-        return extra(part, name, style, "fill", "body", "body", [to_body(p) for p in outline], smooth=False)
+        return extra(part, name, style, "fill", "body", "body", list(outline), smooth=False)
 
-    out = []
     if found.kind == "high":  # a stand collar, a turtle neck: the garment up the neck to under the jaw
-        half = 1.1 * NECK_WIDTH * (points["2.13"][0] - points["2.14"][0]) / 2.0
-        cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
-        top, bottom = chin - 0.1 * (height - chin), chin + (SHOULDER_LINE + 0.1) * (height - chin)
-        return [extra("collar", "collar-high", "clothes", "fill", "body", "body",
-                      [(cx - half, top), (cx + half, top), (cx + 1.15 * half, bottom), (cx - 1.15 * half, bottom)],
-                      smooth=False)]
-    if found.v:
-        out.append(shape("neckline", "neckline-v", "neck", found.v))
+        return [shape("collar", "collar-high", "clothes",
+                      [at(-0.88, -0.1 * height / drop - 0.9), at(0.88, -0.1 * height / drop - 0.9),
+                       at(1.0, 0.18), at(-1.0, 0.18)])]
+    out = []
     if found.shirt:
-        out.append(shape("shirt", "shirt", "shirt", found.shirt))
-    if found.tie:
-        out.append(shape("tie", "tie", "tie", found.tie))
-    for side, point in zip(("right", "left"), found.collar):
-        out.append(shape("collar", f"collar-{side}", "collar", point))
+        out.append(shape("shirt", "shirt", "shirt", [at(-1.0, -0.02), at(1.0, -0.02), at(0.45, 1.0), at(-0.45, 1.0)]))
+        if found.tie:
+            out.append(shape("tie", "tie", "tie", [at(-0.2, 0.03), at(0.2, 0.03), at(0.12, 0.2), at(0.3, 1.0),
+                                                   at(-0.3, 1.0), at(-0.12, 0.2)]))
+        else:  # an open collar: the neck shows down to the first button
+            out.append(shape("neckline", "neckline-v", "neck", [at(-0.55, -0.02), at(0.55, -0.02), at(0.0, 0.42)]))
+        for side, k in (("right", -1.0), ("left", 1.0)):
+            out.append(shape("collar", f"collar-{side}", "collar",
+                             [at(0.9 * k, -0.16), at(0.0, 0.06), at(0.5 * k, 0.42), at(1.05 * k, 0.1)]))
+    elif found.v:
+        out.append(shape("neckline", "neckline-v", "neck", [at(-1.0, 0.0), at(1.0, 0.0), at(0.0, 0.6)]))
     return out
 
 
