@@ -44,6 +44,9 @@ FOLLOW: Mapping[str, tuple[str, ...]] = MappingProxyType({
     "chin": ("2.1", "2.13", "2.14", "8.2", "8.3", "8.4", "2.3"),
     "cheeks": ("9.4", "9.5", "8.3", "8.4", "10.9", "10.10", "3.7", "3.8", "3.11", "3.12", "3.3", "3.4"),
     "forehead": ("11.1", "11.2", "11.3", "11.2a", "11.3a", "4.1", "4.2", "4.3", "4.4", "4.5", "4.6"),
+    # The lid's crease: between the eye's corners and the brow, so it rises part way with a raised
+    # brow, and stays when the lids shut (the lids themselves are not among the points).
+    "lids": ("3.7", "3.8", "3.11", "3.12", "4.1", "4.2", "4.3", "4.4", "4.5", "4.6"),
     # No points: the body's own shapes (a shirt, a tie) stay where they are drawn, level, as the
     # built-in clothes do, whatever the head does.
     "body": (),
