@@ -13,7 +13,7 @@ its words are given up: the mouth still follows the speech there, and the caller
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -94,12 +94,14 @@ def shares(active: np.ndarray, pieces: Sequence[tuple[int, int]], phone_counts: 
 
 
 def align_long(speech: Speech, active: np.ndarray, words: Sequence[str], pronounce: dict[str, str],
-               d: Any = None) -> Aligned:
-    """The transcript's ``words`` aligned chunk by chunk (one piece when the sound is short); ``d``: a
-    dictionary decoder to reuse (loading one takes 0.2 s)."""
+               d: Any = None, also: Callable[[], Any] = lambda: None) -> tuple[Aligned, Any]:
+    """The transcript's ``words`` aligned chunk by chunk (one piece when the sound is short), and what
+    ``also`` gives, worked out beside them (the sound's spectrum); ``d``: a dictionary decoder to
+    reuse (loading one takes 0.2 s). A :class:`Mismatch` is raised once ``also`` is done."""
     pieces = chunks(active)
     if len(pieces) == 1:
-        return Aligned(align(speech, words, pronounce), ())
+        extra = also()
+        return Aligned(align(speech, words, pronounce), ()), extra
     d = decoder(words=True) if d is None else d
     for word, spelling in pronounce.items():
         d.add_word(word, spelling, update=True)
@@ -128,16 +130,20 @@ def align_long(speech: Speech, active: np.ndarray, words: Sequence[str], pronoun
     # half is; where the first half ends elsewhere, the second is aligned again from there.
     middle = len(pieces) // 2 if len(pieces) >= 4 and cores() > 1 else len(pieces)
     guess = int(expected[middle - 1])
-    halves = forked_map(lambda half: run(0, middle, 0) if half == 0 else run(middle, len(pieces), guess),
-                        [0, 1] if middle < len(pieces) else [0], cores())
-    out, failed, placed = halves[0]
-    if middle < len(pieces):
-        second = halves[1] if placed == guess else run(middle, len(pieces), placed)
+    split = middle < len(pieces)
+
+    def work(item: int) -> Any:
+        return also() if item == 2 else run(0, middle, 0) if item == 0 else run(middle, len(pieces), guess)
+
+    done = forked_map(work, [0, 1, 2] if split else [0, 2], cores())
+    out, failed, placed = done[0]
+    if split:
+        second = done[1] if placed == guess else run(middle, len(pieces), placed)
         out, failed = out + second[0], failed + second[1]
     lost_share = sum(b - a for a, b in failed) * FRAMES / max(len(active), 1)
     if lost_share > LOST:
         raise Mismatch(f"its words are not heard in {lost_share:.0%} of the sound")
-    return Aligned(tuple(out), tuple(failed))
+    return Aligned(tuple(out), tuple(failed)), done[-1]
 
 
 def _piece(speech: Speech, a: int, b: int) -> Speech:

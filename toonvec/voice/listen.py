@@ -69,12 +69,13 @@ def listen(path: str | os.PathLike[str], *, start: float | None = None, end: flo
     elif text is not None:
         d = decoder(words=True)
         transcript = read_transcript(text, lambda w: d.lookup_word(w) is not None)
-        spectrum = spectral(frames, active)
-        try:  # (its spectrum is a tenth of the aligner's time, which runs on one core)
-            aligned = align_long(local, active, transcript.words, transcript.spelled, d)
+        try:  # the spectrum worked out beside the aligner
+            aligned, spectrum = align_long(local, active, transcript.words, transcript.spelled, d,
+                                           lambda: spectral(frames, active))
             phones, failed = aligned.phones, aligned.failed
         except Mismatch as exc:
             mismatch = exc
+            spectrum = spectral(frames, active)
     else:  # the spectrum worked out beside the phone loop's pieces, on another core
         phones, spectrum = recognise_long(local, active, lambda: spectral(frames, active))
     acoustics = Acoustics(level, *spectrum, active)
