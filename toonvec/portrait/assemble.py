@@ -30,10 +30,11 @@ from .checks import SMILE_LIFT, brow_thickness, expression_warnings, lid_gap, mo
 from .clothes import detect_clothes
 from .colours import build_style, darker, sample_palette
 from .extras import (carried, clothes_extras, clothes_style, facial_hair_extras, facial_hair_style, glasses_extras,
-                     glasses_style, hair_extras, hat_extras, hat_style, mark_extras)
+                     glasses_style, hair_extras, hat_extras, hat_style, lid_extras, mark_extras)
 from .facial_hair import detect_facial_hair
 from .glasses import detect_glasses
 from .hat import detect_hat
+from .lids import detect_lids
 from .marks import detect_age_marks
 from .occlusion import occlusion_warnings
 from .outline import HAIRLINE, hair_points, head_outline
@@ -141,6 +142,8 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     found_marks = detect_age_marks(regions, facial=facial, glasses=worn is not None)
     marks = mark_extras(found_marks, canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
     extras += marks
+    lids = lid_extras(detect_lids(regions, photo=sitting.image, glasses=worn), canvas)
+    extras += lids
     measured = dict(points) | _nose_bones(points, base_model.points)
     _neutralise(points, base_model)
     points.update(_nose_bones(points, base_model.points))
@@ -177,6 +180,9 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     if marks:  # thin strokes in the skin's own shade
         data["style"]["marks"] = {"fill": None, "stroke": darker(data["style"]["skin"]["fill"] or "#000000", MARK_SHADE),
                                   "width": MARK_WIDTH * base_unit / 96.0}
+    if lids:  # the lids' crease: the marks' shade and width
+        data["style"]["lids"] = {"fill": None, "stroke": darker(data["style"]["skin"]["fill"] or "#000000", MARK_SHADE),
+                                 "width": MARK_WIDTH * base_unit / 96.0}
     if glasses and worn is not None:
         data["style"]["glasses"] = glasses_style(worn, k)
     if hat is not None:

@@ -24,6 +24,7 @@ from .colours import darker
 from .facial_hair import FacialHair
 from .glasses import Glasses
 from .hat import Hat
+from .lids import Lids
 from .marks import AgeMarks
 from .silhouette import HairShape
 
@@ -166,6 +167,13 @@ def mark_extras(marks: AgeMarks, canvas: Canvas, *, smiling: bool) -> list[dict[
         return []
     return [extra("marks", f"marks-{name}", "marks", "line", "face", MARK_FOLLOW[name.split("-")[0]],
                   [canvas(p) for p in line]) for name, line in kept.items()]
+
+
+def lid_extras(found: Lids, canvas: Canvas) -> list[dict[str, Any]]:
+    """Each upper lid's fold (a crease, or a hood drawn low over the outer lid, as traced) as a thin
+    stroke over the face, held between the eye's corners and the brow (it stays when the eye shuts)."""
+    return [extra("lids", f"lids-{side}", "lids", "line", "face", "lids", [canvas(p) for p in fold.points])
+            for side, fold in found.found().items()]
 
 
 def glasses_extras(worn: Glasses, canvas: Canvas) -> list[dict[str, Any]]:
