@@ -199,3 +199,15 @@ def test_the_clothes_are_labelled_layers_in_toonvec_draw(suited, tmp_path):
         assert re.search(f'<g id="{part}" [^>]*inkscape:label="{part}"', text), part
     ids = Counter(re.findall(r' id="([^"]+)"', text))
     assert [i for i, n in ids.items() if n > 1] == []
+    # Loaded back as an SVG rig, the shirt, tie and collar are the body's: level when the head turns.
+    from toonvec.draw import draw_face
+    from toonvec.draw.face import neutral_pose
+    from toonvec.model import load_model
+
+    rig = load_model(svg)
+    assert rig.warnings == ()
+    neutral, turned = draw_face(rig), draw_face(rig, neutral_pose(rig, turn=rig.parameters.max_turn))
+    tie = [s.name for s in neutral.shapes if "tie" in s.name]
+    assert tie and all(s.part == "body" for s in neutral.shapes if s.name in tie)
+    for name in tie:
+        assert np.allclose(_vertices(turned, name), _vertices(neutral, name)), name

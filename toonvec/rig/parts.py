@@ -36,7 +36,7 @@ EXPECTED = ("face", "left-eye", "right-eye", "left-eyebrow", "right-eyebrow", "n
 #: Names of what belongs to no part and stays put (``art`` is the group toonvec writes such shapes in).
 STAY = ("art", "background", "backdrop", "static")
 SYNONYMS = {"face-contour": "face", "neck": "body", "clothes": "body", "torso": "body", "left-brow": "left-eyebrow", "right-brow": "right-eyebrow",
-            "hairs": "hair"}
+            "hairs": "hair", "shirt": "body", "tie": "body", "collar": "body", "neckline": "body"}
 
 
 @dataclass(frozen=True, slots=True)
