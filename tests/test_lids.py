@@ -192,3 +192,20 @@ def test_the_lids_are_a_labelled_layer_in_toonvec_draw(creased, tmp_path):
     text = svg.read_text()
     assert re.search(r'<g id="lids" [^>]*inkscape:label="lids"', text)
     assert 'id="lids-right"' in text and 'id="lids-left"' in text
+
+
+def test_a_fold_found_on_one_eye_is_drawn_on_both(found):
+    """The astronaut's right crease is found, her left is not clear: the model draws both, the
+    left one the right's mirror image about the eyes' midpoint, at the left lid's height."""
+    from toonvec.portrait.lids import Fold, both_eyes
+
+    p = found["blonde", "regions"].points
+    fold = Fold(((100.0, 110.0), (105.0, 109.0), (110.0, 110.0)), "crease", 0.3, 0.1, 20.0, 0.6)
+    paired = both_eyes(Lids(fold, None), p)
+    mid = np.mean([p[n][0] for n in ("3.8", "3.12", "3.7", "3.11")])
+    assert paired.right == fold
+    mirrored = np.asarray(paired.left.points)
+    assert np.allclose(mirrored[:, 0], 2 * mid - np.asarray(fold.points)[:, 0], atol=0.01)
+    assert np.allclose(mirrored[:, 1], np.asarray(fold.points)[:, 1] + p["3.1"][1] - p["3.2"][1], atol=0.01)
+    assert both_eyes(Lids(None, None), p) == Lids(None, None)
+    assert both_eyes(found["blonde"], p) == found["blonde"]  # both found: kept as found

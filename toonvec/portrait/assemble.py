@@ -34,7 +34,7 @@ from .extras import (carried, clothes_extras, clothes_style, facial_hair_extras,
 from .facial_hair import detect_facial_hair
 from .glasses import detect_glasses
 from .hat import detect_hat
-from .lids import detect_lids
+from .lids import both_eyes, detect_lids
 from .marks import detect_age_marks
 from .occlusion import occlusion_warnings
 from .outline import HAIRLINE, hair_points, head_outline
@@ -142,7 +142,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     found_marks = detect_age_marks(regions, facial=facial, glasses=worn is not None)
     marks = mark_extras(found_marks, canvas, smiling=smile_lift(regions.points) > SMILE_LIFT)
     extras += marks
-    lids = lid_extras(detect_lids(regions, photo=sitting.image, glasses=worn), canvas)
+    lids = lid_extras(both_eyes(detect_lids(regions, photo=sitting.image, glasses=worn), regions.points), canvas)
     extras += lids
     measured = dict(points) | _nose_bones(points, base_model.points)
     _neutralise(points, base_model)
@@ -163,7 +163,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
                                                                      if n in facial.parts])
     if dressed is not None:  # the body's own shapes, placed on the drawn body after the fit
         extras += [e | {"points": [list(_on_canvas(p, base_model)) for p in e["points"]]}
-                   for e in clothes_extras(dressed, points, base_model.height, k)]
+                   for e in clothes_extras(dressed, points, base_model.height)]
     palette = sample_palette(regions, outline.hairline, bald=outline.bald, photo=sitting.image)
     brows = brow_thickness(regions, ("4.4", "4.4a")), brow_thickness(regions, ("4.3", "4.3a"))
     data = model_to_dict(base_model)

@@ -115,6 +115,20 @@ def detect_lids(regions: Regions, *, photo: np.ndarray | None = None, glasses: G
     return Lids(*folds)
 
 
+def both_eyes(lids: Lids, points: dict[str, Point]) -> Lids:
+    """The folds to draw: where one eye's fold is found and the other's is not clear, the found one
+    mirrored onto the other eye (about the eyes' midpoint, at that eye's own lid height). A fold
+    found on one side is a shape the face has; a cartoon with a crease over one eye only reads as a
+    wink, not as the person."""
+    if (lids.right is None) == (lids.left is None):
+        return lids
+    found, lid, other = (lids.right, "3.2", "3.1") if lids.right is not None else (lids.left, "3.1", "3.2")
+    mid = float(np.mean([points[n][0] for n in ("3.8", "3.12", "3.7", "3.11")]))
+    drop = points[other][1] - points[lid][1]
+    mirrored = replace(found, points=tuple((round(2 * mid - x, 2), round(y + drop, 2)) for x, y in found.points))
+    return Lids(found, mirrored) if lids.right is not None else Lids(mirrored, found)
+
+
 def _fine(regions: Regions, photo: np.ndarray | None, origin: Point, size: tuple[int, int]
           ) -> tuple[np.ndarray, np.ndarray]:
     """The eyes' band at FINE times the work frame's scale, from the photo when there is one."""
