@@ -228,3 +228,41 @@ def test_extras_play_in_chromium_as_drawn(tmp_path):
                 capture = png_file(run.captures[f"{player}-{part or 'all'}"][i], 512, 512)
                 check_capture(failing, f"{player}/{part or 'all'}/{k}", capture, shown, whole=part is None)
     assert not failing, failing
+
+
+SUITED = {"hat": ("#20304a", "#101828"), "shirt": ("#f2f4f7", "#9aa0a8"), "tie": ("#8a1c2a", "#4a0e16"),
+          "collar": ("#f2f4f7", "#9aa0a8")}
+
+
+def test_a_builtin_wears_a_hat_a_shirt_and_a_tie_by_style_keys():
+    """The photo model's cut of a cap and of a shirt with its collar and tie, on a built-in: the hat
+    over the hair above the brows, turning with the head; the shirt under its tie under its collar,
+    over the clothes and under the face, level whatever the head does."""
+    plain, worn = load_model("male"), _wearing(parts=SUITED)
+    neutral = draw_face(worn)
+    parts = neutral.parts
+    assert parts.index("body") < parts.index("shirt") < parts.index("tie") < parts.index("collar") < parts.index("face")
+    assert parts.index("hair") < parts.index("hat")
+    brows = min(worn.points[n][1] for n in ("4.1", "4.2", "4.3", "4.4", "4.5", "4.6"))
+    assert _vertices(_shape(neutral, "hat-crown"))[:, 1].max() < brows
+    assert tuple(s for s in neutral.shapes if s.part not in SUITED) == draw_face(plain).shapes
+    turned = draw_face(worn, neutral_pose(worn, turn=worn.parameters.max_turn))
+    for name in ("shirt", "tie", "collar-left", "collar-right"):
+        assert np.allclose(_vertices(_shape(turned, name)), _vertices(_shape(neutral, name))), name
+    assert np.abs(_vertices(_shape(turned, "hat-crown")) - _vertices(_shape(neutral, "hat-crown"))).max() > 5.0
+    no_tie = draw_face(_wearing(parts={k: v for k, v in SUITED.items() if k != "tie"}))
+    assert "shirt" in no_tie.parts and "tie" not in no_tie.parts and "collar" in no_tie.parts
+    assert "shirt" not in draw_face(_wearing(parts={"tie": SUITED["tie"]})).parts  # a tie is worn on a shirt
+
+
+def test_the_hat_and_the_suit_play_in_rlottie_as_drawn():
+    model = _wearing(parts=SUITED)
+    animation = _animation(model)
+    tight = json.loads(lottie_bytes(plan_keyframes(read_tracks(animation), 0.02, motion=True, easing=True)))
+    assert schema_errors(tight) == []
+    frames = list(animation.frames())
+    for k in (0, 17, 29):
+        assert agreement(rlottie_frame(tight, k, 512, 512), render_rgba(frames[k])) >= MIN_IOU, k
+        for part in SUITED:
+            shown = rlottie_frame(only_part(tight, part), k, 512, 512)
+            assert agreement(shown, render_rgba(frames[k].only(part))) >= MIN_IOU, (k, part)

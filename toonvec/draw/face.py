@@ -28,7 +28,7 @@ from functools import partial
 
 from ..contracts import Drawing, Point, Pose
 from ..geometry import Affine
-from ..model.facemodel import HAIR_POINTS, FaceModel
+from ..model.facemodel import HAIR_POINTS, NECK_WIDTH, SHOULDER_LINE, SHOULDER_WIDTH, FaceModel
 from . import features
 from .curves import corner_cut, through_bezier
 from .extras import draw_extras
@@ -39,11 +39,6 @@ from .strokes import draw_segments
 from .turn import clamped_turn, ear_anchor, turned_points
 
 CONTOUR = ("11.3", "10.9", "2.13", "2.1", "2.14", "10.10", "11.2", "11.2a", "11.1", "11.3a")
-#: Neck half-width as a share of the jaw's half-width; the top of the shoulders, as a share of
-#: the way from the chin to the canvas's bottom edge; shoulder half-width as a share of the face width.
-NECK_WIDTH = 0.55
-SHOULDER_LINE = 0.55
-SHOULDER_WIDTH = 0.9
 #: Chaikin passes for the fringe.
 FRINGE_PASSES = 3
 #: The ear's crest: from its top point towards A (share of the way) and up (share of the ear's height).

@@ -60,8 +60,15 @@ LAYERS = ("back", "body", "hair", "face", "front")
 #: through its points; ``stroke``: an open path stroked at the style's width.
 KINDS = ("fill", "line", "stroke")
 #: Parts the built-ins (and any model) can wear through a style key of the same name, drawn from
-#: their own points when the model has no extra of that part.
-WEARABLE = ("glasses", "beard", "moustache", "goatee", "stubble")
+#: their own points when the model has no extra of that part (``shirt`` brings its collar; a
+#: ``tie`` is worn on a shirt).
+WEARABLE = ("glasses", "beard", "moustache", "goatee", "stubble", "hat", "shirt", "tie")
+#: The body's proportions (drawn under every face, and what a shirt or tie is cut to): the neck's
+#: half-width as a share of the jaw's half-width; the top of the shoulders, as a share of the way
+#: from the chin to the canvas's bottom edge; the shoulders' half-width as a share of the face width.
+NECK_WIDTH = 0.55
+SHOULDER_LINE = 0.55
+SHOULDER_WIDTH = 0.9
 
 
 def default_oblique_weights() -> dict[str, float]:

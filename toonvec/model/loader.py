@@ -18,7 +18,7 @@ from typing import Any
 from ..errors import ModelError
 from ..jsonio import parse_json, read_json, validate
 from .facemodel import FOLLOW, LAYERS, WEARABLE, Extra, FaceModel, ModelParameters, PartStyle, default_oblique_weights
-from .wearables import MAKERS
+from .wearables import wearable_extras
 
 MAX_MODEL_BYTES = 1_000_000
 SCHEMA = "face-model.schema.json"
@@ -92,7 +92,7 @@ def model_from_dict(data: Any, *, source: str) -> FaceModel:
     worn = {e.part for e in extras}
     for key in WEARABLE:  # a style key alone dresses the model in the plain cut of the part
         if key in style and key not in worn:
-            extras += tuple(bind_extra(e, points) for e in MAKERS[key](points))
+            extras += tuple(bind_extra(e, points) for e in wearable_extras(key, points, height, style))
     return FaceModel(
         name=data["name"],
         description=data.get("description", ""),

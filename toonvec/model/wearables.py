@@ -1,19 +1,22 @@
-"""What any model can wear through a style key: glasses, a beard, a moustache, a goatee, stubble.
+"""What any model can wear through a style key: glasses, a beard, a moustache, a goatee, stubble,
+a hat, a shirt (with its collar) and a tie.
 
 A model that has the style key ``glasses`` (say) and no extra of that part wears these, made
 from its own points on the neutral face: the same shapes a photo model measures, in a plain
-cut, so a built-in can be given glasses or a beard by editing its style alone.
+cut, so a built-in can be given glasses or a beard by editing its style alone. The shirt and
+tie are the photo model's own cut (:func:`suit`), held level with the body.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from dataclasses import replace
+from collections.abc import Collection, Mapping
 
 import numpy as np
 
 from ..contracts import Point
-from .facemodel import Extra
+from .facemodel import NECK_WIDTH, SHOULDER_LINE, Extra
 
 #: Lens half-width as a share of the eye's width, at most this share of the pupils' distance.
 LENS_WIDTH, LENS_MAX = 0.78, 0.47
@@ -118,4 +121,75 @@ def stubble(points: Mapping[str, Point]) -> tuple[Extra, ...]:
     return (Extra("stubble", "stubble", "stubble", "fill", "face", "jaw", tuple(_chin_band(points, True))),)
 
 
-MAKERS = {"glasses": glasses, "beard": beard, "moustache": moustache, "goatee": goatee, "stubble": stubble}
+def hat(points: Mapping[str, Point]) -> tuple[Extra, ...]:
+    """A plain cap: the head's top above a straight brim across the forehead's top, a little
+    fuller than the hair it sits on."""
+    top, side = _p(points, "11.1"), _p(points, "11.2")
+    brim = float(top[1] + 0.15 * (side[1] - top[1]))
+    crown = [_p(points, f"hair.{i}") for i in range(1, 17)]  # up the head's left side, over, down its right
+    middle = np.mean(crown, axis=0)
+    fuller = [middle + 1.04 * (q - middle) for q in crown]
+    over = [(float(q[0]), float(q[1])) for q in fuller if q[1] < brim]
+    ends = []  # where the head's outline rises through the brim's line, each side
+    for run in (fuller, fuller[::-1]):
+        for lower, upper in zip(run, run[1:]):
+            if lower[1] >= brim > upper[1]:
+                t = (lower[1] - brim) / (lower[1] - upper[1])
+                ends.append(float(lower[0] + t * (upper[0] - lower[0])))
+                break
+    if len(over) < 3 or len(ends) < 2:
+        return ()
+    return (Extra("hat", "hat-crown", "hat", "fill", "front", "head", ((ends[0], brim), *over, (ends[1], brim))),)
+
+
+def suit(points: Mapping[str, Point], height: float, *, tie: bool, open_neck: bool = False) -> tuple[Extra, ...]:
+    """A shirt's front between the lapels with its two collar points meeting at the top button,
+    and a tie (knot and blade) or an open neck's skin V, as a cartoonist draws them on the built-in
+    body: sized by its neckline (NECK_WIDTH of the jaw, a quarter wider), from the shoulders'
+    line (SHOULDER_LINE of the way from the chin to the canvas's foot) to that foot; level with it."""
+    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
+    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+    c = 1.25 * NECK_WIDTH * jaw
+    top = chin + SHOULDER_LINE * (height - chin)
+    drop = height - top
+
+    def at(*corners: tuple[float, float]) -> tuple[Point, ...]:
+        return tuple((float(cx + dx * c), float(top + dy * drop)) for dx, dy in corners)
+
+    def body(part: str, name: str, style: str, outline: tuple[Point, ...]) -> Extra:
+        return Extra(part, name, style, "fill", "body", "body", outline, smooth=False)
+
+    out = [body("shirt", "shirt", "shirt", at((-1.0, -0.02), (1.0, -0.02), (0.45, 1.0), (-0.45, 1.0)))]
+    if tie:
+        out.append(body("tie", "tie", "tie", at((-0.2, 0.03), (0.2, 0.03), (0.12, 0.2), (0.3, 1.0), (-0.3, 1.0),
+                                                  (-0.12, 0.2))))
+    elif open_neck:
+        out.append(body("neckline", "neckline-v", "neck", at((-0.55, -0.02), (0.55, -0.02), (0.0, 0.42))))
+    for side, k in (("right", -1.0), ("left", 1.0)):
+        out.append(body("collar", f"collar-{side}", "collar", at((0.9 * k, -0.16), (0.0, 0.06), (0.5 * k, 0.42),
+                                                                  (1.05 * k, 0.1))))
+    return tuple(out)
+
+
+def v_neck(points: Mapping[str, Point], height: float) -> tuple[Extra, ...]:
+    """A V neckline's skin, cut into the built-in body's round one."""
+    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
+    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+    c, top = 1.25 * NECK_WIDTH * jaw, chin + SHOULDER_LINE * (height - chin)
+    drop = height - top
+    outline = ((float(cx - c), float(top)), (float(cx + c), float(top)), (float(cx), float(top + 0.6 * drop)))
+    return (Extra("neckline", "neckline-v", "neck", "fill", "body", "body", outline, smooth=False),)
+
+
+def wearable_extras(key: str, points: Mapping[str, Point], height: float, style: Collection[str]) -> tuple[Extra, ...]:
+    """What the style key ``key`` dresses a model in (a tie only on a shirt; a collar in the
+    shirt's own style unless the model has a ``collar`` key)."""
+    if key == "shirt":
+        made = suit(points, height, tie="tie" in style)
+        return tuple(e if e.style != "collar" or "collar" in style else replace(e, style="shirt") for e in made)
+    if key == "tie":
+        return ()  # worn with the shirt
+    return MAKERS[key](points)
+
+
+MAKERS = {"glasses": glasses, "beard": beard, "moustache": moustache, "goatee": goatee, "stubble": stubble, "hat": hat}

@@ -17,8 +17,8 @@ import numpy as np
 
 from ..contracts import Point
 from ..deform import mls_weights
-from ..draw.face import NECK_WIDTH, SHOULDER_LINE
-from ..model.facemodel import FOLLOW
+from ..model.facemodel import FOLLOW, NECK_WIDTH, SHOULDER_LINE
+from ..model.wearables import suit, v_neck
 from .clothes import Clothes
 from .colours import darker
 from .facial_hair import FacialHair
@@ -79,44 +79,26 @@ def hat_style(hat: Hat, style: Mapping[str, Any]) -> dict[str, Any]:
     return {"fill": hat.colour, "stroke": darker(hat.colour, 0.6), "width": style["hair"]["width"]}
 
 
-def clothes_extras(found: Clothes, points: Mapping[str, Point], height: float, scale: float
-                   ) -> list[dict[str, Any]]:
-    """The garment the photo shows, drawn as a cartoonist draws it on the built-in body: a shirt's
-    front between the lapels, its tie (knot and blade) and its two collar points, an open collar's
-    skin V, a V neck's, or a high collar up the neck. The photo decides which and their colours;
-    the shapes are the body's own, sized by its neckline (the traced outlines, a few pixels under
-    the chin, drew crumpled points), and held level with it. (``scale``, model units a photo pixel,
-    placed the traced outlines; the drawn shapes need only the body's own measures.)"""
-    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
-    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
-    c = 1.25 * NECK_WIDTH * jaw  # the built-in clothes' neckline half-width
-    top = chin + SHOULDER_LINE * (height - chin)
-    drop = height - top
-
-    def at(dx: float, dy: float) -> Point:
-        return (float(cx + dx * c), float(top + dy * drop))
-
-    def shape(part: str, name: str, style: str, outline: Iterable[Point]) -> dict[str, Any]:
-        return extra(part, name, style, "fill", "body", "body", list(outline), smooth=False)
-
+def clothes_extras(found: Clothes, points: Mapping[str, Point], height: float) -> list[dict[str, Any]]:
+    """The garment the photo shows, in the cut any model wears (:mod:`toonvec.model.wearables`): a
+    shirt with its collar points and a tie or an open neck, a V neck's skin, or a high collar up the
+    neck. The photo decides which and their colours; the shapes are the body's own, sized by its
+    neckline and held level with it (the outlines traced a few pixels under the chin drew crumpled
+    collar points and a tie as wide as the shirt)."""
     if found.kind == "high":  # a stand collar, a turtle neck: the garment up the neck to under the jaw
-        return [shape("collar", "collar-high", "clothes",
-                      [at(-0.88, -0.1 * height / drop - 0.9), at(0.88, -0.1 * height / drop - 0.9),
-                       at(1.0, 0.18), at(-1.0, 0.18)])]
-    out = []
+        half = 1.1 * NECK_WIDTH * (points["2.13"][0] - points["2.14"][0]) / 2.0
+        cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+        top, bottom = chin - 0.1 * (height - chin), chin + (SHOULDER_LINE + 0.1) * (height - chin)
+        return [extra("collar", "collar-high", "clothes", "fill", "body", "body",
+                      [(cx - half, top), (cx + half, top), (cx + 1.15 * half, bottom), (cx - 1.15 * half, bottom)],
+                      smooth=False)]
     if found.shirt:
-        out.append(shape("shirt", "shirt", "shirt", [at(-1.0, -0.02), at(1.0, -0.02), at(0.45, 1.0), at(-0.45, 1.0)]))
-        if found.tie:
-            out.append(shape("tie", "tie", "tie", [at(-0.2, 0.03), at(0.2, 0.03), at(0.12, 0.2), at(0.3, 1.0),
-                                                   at(-0.3, 1.0), at(-0.12, 0.2)]))
-        else:  # an open collar: the neck shows down to the first button
-            out.append(shape("neckline", "neckline-v", "neck", [at(-0.55, -0.02), at(0.55, -0.02), at(0.0, 0.42)]))
-        for side, k in (("right", -1.0), ("left", 1.0)):
-            out.append(shape("collar", f"collar-{side}", "collar",
-                             [at(0.9 * k, -0.16), at(0.0, 0.06), at(0.5 * k, 0.42), at(1.05 * k, 0.1)]))
+        shapes = suit(points, height, tie=bool(found.tie), open_neck=True)
     elif found.v:
-        out.append(shape("neckline", "neckline-v", "neck", [at(-1.0, 0.0), at(1.0, 0.0), at(0.0, 0.6)]))
-    return out
+        shapes = v_neck(points, height)
+    else:
+        return []
+    return [extra(e.part, e.name, e.style, e.kind, e.layer, e.follow, e.points, smooth=e.smooth) for e in shapes]
 
 
 def clothes_style(found: Clothes, style: Mapping[str, Any]) -> dict[str, Any]:
@@ -124,10 +106,10 @@ def clothes_style(found: Clothes, style: Mapping[str, Any]) -> dict[str, Any]:
     collar, the tie's for the tie, each outlined darker at the clothes' width."""
     width = style.get("clothes", {}).get("width", 2.5)
     out = {"clothes": {"fill": found.colour, "stroke": darker(found.colour, 0.5), "width": width}}
-    if found.shirt_colour is not None:
+    if found.shirt and found.shirt_colour is not None:  # (a style key alone would dress the model in one)
         out["shirt"] = {"fill": found.shirt_colour, "stroke": None, "width": 0.0}
         out["collar"] = {"fill": found.shirt_colour, "stroke": darker(found.shirt_colour, 0.6), "width": 0.6 * width}
-    if found.tie_colour is not None:
+    if found.shirt and found.tie and found.tie_colour is not None:
         out["tie"] = {"fill": found.tie_colour, "stroke": darker(found.tie_colour, 0.6), "width": 0.6 * width}
     return out
 
