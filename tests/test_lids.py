@@ -192,6 +192,20 @@ def test_the_lids_are_a_labelled_layer_in_toonvec_draw(creased, tmp_path):
     text = svg.read_text()
     assert re.search(r'<g id="lids" [^>]*inkscape:label="lids"', text)
     assert 'id="lids-right"' in text and 'id="lids-left"' in text
+    # loaded back as an SVG rig, the layer is recognised and rises with a raised brow
+    from toonvec.model import load_model
+
+    rig = load_model(svg)
+    assert rig.warnings == ()
+    neutral = draw_face(rig)
+    assert "lids" in neutral.parts
+    pts = dict(rig.points)
+    for n in ("4.1", "4.3", "4.5", "4.3a"):
+        pts[n] = (pts[n][0], pts[n][1] - 10.0)
+    raised = draw_face(rig, Pose(pts))
+    before = [p for s in neutral.shapes if s.name == "lids-left" for op in s.path for p in op.points]
+    after = [p for s in raised.shapes if s.name == "lids-left" for op in s.path for p in op.points]
+    assert np.mean(np.subtract(after, before)[:, 1]) < -1.0
 
 
 def test_a_fold_found_on_one_eye_is_drawn_on_both(found):

@@ -58,7 +58,7 @@ SHUT = 0.25
 #: The parts a photo model's extras become (``toonvec draw`` writes them as layers), and the
 #: points each follows, as the built-in drawer binds them.
 WORN = {"glasses": FOLLOW["eyes"], "beard": FOLLOW["jaw"], "moustache": FOLLOW["upper-lip"], "goatee": FOLLOW["chin"],
-        "stubble": FOLLOW["jaw"], "hat": FOLLOW["head"], "marks": FOLLOW["cheeks"]}
+        "stubble": FOLLOW["jaw"], "hat": FOLLOW["head"], "marks": FOLLOW["cheeks"], "lids": FOLLOW["lids"]}
 FIXED = {"hair": HAIR_POINTS, "face": CONTOUR_POINTS, "nose": NOSE_POINTS,
          "left-ear": ("10.1", "10.7"), "right-ear": ("10.2", "10.8"), **BROWS, **WORN}
 

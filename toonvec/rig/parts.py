@@ -30,7 +30,7 @@ MOUTH_ROLES = {"upper-lip": "upper-lip", "lower-lip": "lower-lip", "mouth-inside
 VISEMES = ("neutral", "ah", "aa", "d", "ee", "f", "l", "m", "oh", "r", "s", "uh", "w-oo", "woo", "smile",
            "surprised", "a", "b", "c", "e", "g", "h", "x")
 PARTS = ("body", "hair", "face", "left-ear", "right-ear", "nose", "left-eyebrow", "right-eyebrow", "left-eye",
-         "right-eye", "mouth", "glasses", "beard", "moustache", "goatee", "stubble", "hat", "marks")
+         "right-eye", "mouth", "glasses", "beard", "moustache", "goatee", "stubble", "hat", "marks", "lids")
 #: Parts a face is expected to have; a missing one is warned about.
 EXPECTED = ("face", "left-eye", "right-eye", "left-eyebrow", "right-eyebrow", "nose", "mouth")
 #: Names of what belongs to no part and stays put (``art`` is the group toonvec writes such shapes in).
