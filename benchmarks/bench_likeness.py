@@ -62,7 +62,7 @@ UP, SIDE = 4.0, 3.5
 ENVELOPE = (2.2, 2.8)
 #: Detection kinds: the model's parts that count, and the traits that make them right.
 KINDS = {"glasses": ({"glasses"}, {"glasses"}),
-         "facial hair": ({"beard", "moustache", "goatee", "stubble"}, {"beard", "moustache", "goatee"}),
+         "facial hair": ({"beard", "moustache", "goatee", "stubble"}, {"beard", "moustache", "goatee", "stubble"}),
          "hat": ({"hat"}, {"hat"})}
 EYES = ("3.8", "3.12", "3.7", "3.11")
 TILE = 200

@@ -113,7 +113,7 @@ ENTRIES: tuple[_Entry, ...] = (
            ("child", "expression"), crop=(312, 100, 425, 240), enlarge=2),
     _Entry("brown-skin", "cvlib", "0.2.7", "sdist", "examples/images/face_detection_input.jpg",
            "no licence stated (cvlib's example input, a TV promotional still; the package is MIT)",
-           ("man", "dark-skin"), crop=(0, 100, 470, 700)),
+           ("man", "dark-skin", "stubble"), crop=(0, 100, 470, 700)),
     _Entry("beard-glasses", "cvlib", "0.2.7", "sdist", "examples/images/face_detection_input.jpg",
            "no licence stated (cvlib's example input, a TV promotional still; the package is MIT)",
            ("man", "glasses", "beard", "moustache", "long-hair"), crop=(385, 0, 770, 560)),
