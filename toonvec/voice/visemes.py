@@ -40,6 +40,12 @@ TRANSPARENT = ("HH",)
 #: How far a shape leads its sound, and the shortest closure shown (seconds).
 LEAD = 0.04
 MIN_CLOSURE = 0.07
+#: How far the rest after a word leads the sound's end: half a shape's lead. With the full lead
+#: the mouth rested 1.7 frames (median) before espeak-ng's words ended, 58-62 % of boundaries
+#: within 2 frames; with half, 1.2 and 71 %; with none, 0.9 and 71-75 %, but the voice-only
+#: opening on obama2s then follows the tracked one less (Spearman 0.37, 0.34, 0.30): a speaker's
+#: lips start to close as the sound fades (benchmarks/bench_voice.py, with and without --clip).
+REST_LEAD = 0.02
 #: The lips close this long before a word that starts with a closure after a pause.
 PRE_CLOSE = 0.08
 #: Cues shorter than this join a neighbour (seconds).
@@ -89,7 +95,7 @@ def cues_from_frames(letters: Sequence[str], duration: float) -> tuple[MouthCue,
     for k in range(1, len(cues)):  # lead: each shape starts before its sound, taking it from the one before
         letter, start, _ = cues[k]
         previous = cues[k - 1]
-        lead = PRE_CLOSE if letter == "A" and previous[0] == "X" else LEAD
+        lead = PRE_CLOSE if letter == "A" and previous[0] == "X" else REST_LEAD if letter == "X" else LEAD
         cut = max(previous[1] + (SHORTEST if previous[0] != "A" else MIN_CLOSURE), start - lead)
         if cut < start:
             previous[2] = cues[k][1] = cut
