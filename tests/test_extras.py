@@ -108,6 +108,8 @@ def _extra(**over):
     ({"points": [[1e6, 0], [1, 1], [2, 2]]}, "far outside"),
     ({"points": [[1, 1], [2, 2]]}, "at least 3 points"),
     ({"follow": "elbow"}, "follow"),
+    ({"follow": "body"}, "'body' layer and the 'body' points go together"),
+    ({"layer": "body"}, "'body' layer and the 'body' points go together"),
 ])
 def test_bad_extras_are_refused_naming_the_field(change, message):
     data = model_to_dict(load_model("male"))
@@ -266,3 +268,32 @@ def test_the_hat_and_the_suit_play_in_rlottie_as_drawn():
         for part in SUITED:
             shown = rlottie_frame(only_part(tight, part), k, 512, 512)
             assert agreement(shown, render_rgba(frames[k].only(part))) >= MIN_IOU, (k, part)
+
+
+def test_a_model_wearing_its_own_tie_keeps_it_and_gets_no_second_suit():
+    """A ``shirt`` key dresses a model in the whole suit only when it wears none of it: a model
+    with its own tie (and the keys a photo model has) keeps that tie alone, loads, and round-trips."""
+    data = model_to_dict(_wearing(parts=SUITED))
+    data["extras"] = [_extra(part="tie", name="tie", style="tie", layer="body", follow="body",
+                             points=[[250, 470], [262, 470], [256, 510]])]
+    model = model_from_dict(data, source="own-tie.json")
+    names = [e.name for e in model.extras]
+    assert names.count("tie") == 1 and "shirt" not in names and "hat-crown" in names
+    again = model_from_dict(model_to_dict(model), source="again.json")
+    assert [e.name for e in again.extras] == names
+
+
+def test_a_tapered_line_in_the_body_layer_stays_level_with_the_body():
+    """The body's layer is drawn against the head's roll: a tapered ``line`` there (a seam) moves
+    exactly as the built-in clothes do, not with the head."""
+    data = model_to_dict(_wearing(parts=SUITED))
+    data["extras"] = [_extra(part="shirt", name="shirt-seam", style="shirt", kind="line", layer="body",
+                             follow="body", points=[[256, 470], [258, 490], [256, 510]])]
+    model = model_from_dict(data, source="seam.json")
+    neutral = draw_face(model)
+    rolled = draw_face(model, Pose(dict(model.points), roll=10.0))
+    before, after = _vertices(_shape(neutral, "clothes")), _vertices(_shape(rolled, "clothes"))
+    fit = np.linalg.lstsq(np.c_[before, np.ones(len(before))], after, rcond=None)[0]  # the body's level map
+    seam_before, seam_after = _vertices(_shape(neutral, "shirt-seam")), _vertices(_shape(rolled, "shirt-seam"))
+    assert np.abs(seam_after - seam_before).max() > 1.0  # it did move (against the roll)
+    assert np.allclose(np.c_[seam_before, np.ones(len(seam_before))] @ fit, seam_after, atol=1e-6)

@@ -64,3 +64,15 @@ def test_the_dark_background_theme():
     assert list(made) == ["model", "greyscale", "dark-background"]
     assert made["model"] == {"skin": "#f2c9a0", "outline": "#7a4a2a"}
     assert all(set(theme) == {"skin", "outline"} for theme in made.values())
+
+
+def test_the_photo_models_new_parts_take_the_slots_a_person_would_expect():
+    """A V neck's skin is the neck's slot (recolouring the neck leaves no V behind); a dark hat is
+    lifted on a dark page like dark hair, and its outline made light like the hair's."""
+    plan = plan_slots([("body", "neck", "#c08a6a", "#6a4030"), ("neckline", "neckline-v", "#c08a6a", None),
+                       ("hat", "hat-crown", "#141a2a", "#0a0d15")])
+    assert plan.paints[("neckline-v", "fill")] == plan.paints[("neck", "fill")] == "neck"
+    slots = {s.id: s for s in plan.slots}
+    dark = themes(plan.slots)["dark-background"]
+    assert luminance(dark["hat"]) > luminance(slots["hat"].colour)
+    assert luminance(dark["hat-line"]) > 0.5

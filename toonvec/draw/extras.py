@@ -45,6 +45,8 @@ def draw_extras(painter: Painter, extras: tuple[Extra, ...], layer: str, pts: Ma
             continue
         vertices = posed(extra, pts)
         if extra.kind == "line":
+            if through is not None:  # a tapered stroke is made from its middle line: move that
+                vertices = [through.apply(v) for v in vertices]
             line(painter, extra.part, extra.name, extra.style, vertices, start=STRAND_TIP, end=STRAND_TIP)
         elif extra.kind == "stroke":
             painter.add(extra.part, extra.name, extra.style, partial(_open_curve, points=vertices), fill=False,

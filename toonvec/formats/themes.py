@@ -21,10 +21,12 @@ from types import MappingProxyType
 REGIONS: Mapping[str, str] = MappingProxyType({
     "face": "head", "left-ear": "head", "right-ear": "head", "body": "head", "hair": "hair", "fringe": "hair",
     "left-eyebrow": "brows", "right-eyebrow": "brows", "left-eye": "eyes", "right-eye": "eyes",
-    "mouth": "mouth", "nose": "nose",
+    "mouth": "mouth", "nose": "nose", "neckline": "head",
 })
 #: The lines that bound the figure against the page.
-SILHOUETTE_LINES = frozenset({"outline", "hair-line", "clothes-line"})
+SILHOUETTE_LINES = frozenset({"outline", "hair-line", "clothes-line", "hat-line"})
+#: The dark masses a dark page would swallow: lifted by the dark-background theme.
+DARK_MASSES = frozenset({"hair", "clothes", "hat"})
 #: The themes every .lottie carries, with the names a page may show.
 THEME_NAMES: Mapping[str, str] = MappingProxyType({
     "model": "The model's own palette",
@@ -57,6 +59,8 @@ def role(part: str, name: str, paint: str) -> str:
     fill = paint == "fill"
     if part in ("face", "left-ear", "right-ear"):
         return "skin" if fill else "outline"
+    if part == "neckline":  # a V neck's or an open collar's skin: the neck's own colour
+        return "neck" if fill else "outline"
     if part == "body":
         if "neck" in name:
             return "neck" if fill else "outline"
@@ -141,11 +145,11 @@ def towards_white(hex_colour_: str, share: float) -> str:
 
 
 def for_dark_background(slot: Slot) -> str:
-    """The silhouette's lines made light and its dark masses lifted (a dark outline, dark hair or a
-    dark suit vanish on a dark page); what is drawn over the skin (nose, eyes, lips, brows) is kept."""
+    """The silhouette's lines made light and its dark masses lifted (a dark outline, dark hair, a
+    dark hat or a dark suit vanish on a dark page); what is drawn over the skin (nose, eyes, lips, brows) is kept."""
     if slot.role in SILHOUETTE_LINES:
         return towards_white(slot.colour, 0.8)
-    if slot.role in ("hair", "clothes") and luminance(slot.colour) < 0.1:
+    if slot.role in DARK_MASSES and luminance(slot.colour) < 0.1:
         return towards_white(slot.colour, 0.3)
     return slot.colour
 

@@ -92,7 +92,8 @@ def model_from_dict(data: Any, *, source: str) -> FaceModel:
     worn = {e.part for e in extras}
     for key in WEARABLE:  # a style key alone dresses the model in the plain cut of the part
         if key in style and key not in worn:
-            extras += tuple(bind_extra(e, points) for e in wearable_extras(key, points, height, style))
+            extras += tuple(bind_extra(e, points) for e in wearable_extras(key, points, height, style, worn))
+    _check_layers(extras, source)
     return FaceModel(
         name=data["name"],
         description=data.get("description", ""),
@@ -132,6 +133,9 @@ def _check_layers(extras: tuple[Extra, ...], source: str) -> None:
     for i, e in enumerate(sorted(extras, key=lambda e: LAYERS.index(e.layer))):
         if e.part in DRAWN_PARTS or (e.part == "hair") != (e.layer == "hair"):
             raise ModelError(f"field extras: part '{e.part}' cannot be an extra in layer '{e.layer}'", path=source)
+        if (e.layer == "body") != (e.follow == "body"):  # the body's layer is drawn level: only its shapes
+            raise ModelError(f"field extras: shape '{e.name}' in layer '{e.layer}' cannot follow '{e.follow}' "
+                             "(the 'body' layer and the 'body' points go together)", path=source)
         if e.part in seen and (seen[e.part] != e.layer or previous != e.part):
             raise ModelError(f"field extras: the shapes of part '{e.part}' must be listed together, in one layer",
                              path=source)

@@ -181,10 +181,19 @@ def v_neck(points: Mapping[str, Point], height: float) -> tuple[Extra, ...]:
     return (Extra("neckline", "neckline-v", "neck", "fill", "body", "body", outline, smooth=False),)
 
 
-def wearable_extras(key: str, points: Mapping[str, Point], height: float, style: Collection[str]) -> tuple[Extra, ...]:
-    """What the style key ``key`` dresses a model in (a tie only on a shirt; a collar in the
-    shirt's own style unless the model has a ``collar`` key)."""
+#: The parts a ``shirt`` key brings (with a ``tie`` key, or an open neck): one garment, so a model
+#: that has any of them as its own extras keeps its own and gets none of these.
+SUIT = frozenset(("shirt", "tie", "collar", "neckline"))
+
+
+def wearable_extras(key: str, points: Mapping[str, Point], height: float, style: Collection[str],
+                    worn: Collection[str] = ()) -> tuple[Extra, ...]:
+    """What the style key ``key`` dresses a model in, which already wears the parts ``worn`` (a tie
+    only on the shirt a ``shirt`` key brings; a collar in the shirt's own style unless the model
+    has a ``collar`` key)."""
     if key == "shirt":
+        if SUIT & set(worn):
+            return ()
         made = suit(points, height, tie="tie" in style)
         return tuple(e if e.style != "collar" or "collar" in style else replace(e, style="shirt") for e in made)
     if key == "tie":
