@@ -269,7 +269,8 @@ def test_other_models_keep_their_colours_by_default(exported, model, tmp_path):
                        for name in ("talk", "plain")}, tmp_path / "web", 512, 512)
     assert run.errors == []
     web = [png_file(run.captures[name][0], 512, 512) for name in ("talk", "plain")]
-    assert abs(web[0] - web[1]).max() == 0  # lottie-web applies the slots: their values are the colours
+    assert abs(web[0] - web[1]).max() == 0  # the slots' defaults are the colours (that lottie-web applies
+    # a changed slot is test_a_page_recolours_the_plain_json_through_its_slots)
     if model == "female":  # (the test reader knows no gradients: the rigs' reference is their own Lottie's)
         failing: dict = {}
         check_capture(failing, f"{model}/rlottie", shown, lottie_drawing(plain, THEMED_FRAME), whole=True)

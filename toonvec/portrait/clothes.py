@@ -51,11 +51,8 @@ V_DEPTH = 0.3
 HIGH = 0.12
 #: Skin in shadow: its chroma between these shares of the face's, in the face's hue.
 SHADOW = (0.35, 1.4)
-#: The neck's width, as a share of the jaw's (2.14 to 2.13), as the built-in body draws it.
-NECK = 0.55
 #: The neck's width is read this far under the chin (eye distances).
 NECK_TOP = 0.15
-KINDS = ("round", "v", "collar", "high")
 
 
 @dataclass(frozen=True, slots=True)

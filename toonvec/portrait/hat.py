@@ -30,7 +30,7 @@ from .silhouette import head_region, ring
 
 #: The brim: RMS of the skin's upper edge about its line, most (eye distances), and the least
 #: share of columns within BRIM_NEAR of the line. Measured on the portrait set: Grace Hopper's
-#: cap 0.038 / 0.87; the straightest fringe (the astronaut's) 0.062 / 0.78, every other head
+#: cap 0.036 / 0.89; the straightest fringe (the astronaut's) 0.057 / 0.72, every other head
 #: 0.11 or more / 0.47 or less.
 BRIM_RMS, BRIM_NEAR, BRIM_SHARE = 0.05, 0.05, 0.8
 #: The band over the brim that is the hat's cloth: from and to this far above the line (eye distances).
@@ -38,7 +38,7 @@ BAND = (0.1, 0.4)
 #: Cloth is smoother than the temples' hair by this factor at least (the cap 0.15; the straight
 #: fringe 1.25, all heads 0.18-1.3).
 SMOOTHER = 0.4
-#: And farther from the temples' hair in colour than this (Lab, OpenCV's 0-255 scale; the cap 59).
+#: And farther from the temples' hair in colour than this (Lab, OpenCV's 0-255 scale; the cap 61).
 OTHER_COLOUR = 25.0
 #: The least hair at the temples that is compared (squared eye distances).
 TEMPLE_HAIR = 0.15

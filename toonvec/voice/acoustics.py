@@ -21,7 +21,7 @@ ABOVE_FLOOR_DB = 12.0
 SILENT_DB = -55.0
 #: Voicing: normalised autocorrelation peak at a pitch lag (60-400 Hz) above this.
 VOICED = 0.45
-#: The window's taper is made up for down to this share of it (a 115 Hz voice's lag); further, a
+#: The window's taper is made up for down to this share of it (a 125 Hz voice's lag); further, a
 #: frame of noise would be lifted into voicing.
 TAPER_FLOOR = 0.5
 #: Gaps shorter than this inside speech are bridged, bursts shorter than this dropped (frames).
@@ -82,8 +82,8 @@ def spectral(frames: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.nda
     freqs = np.fft.rfftfreq(512, 1.0 / RATE)
     centroid[on] = (spectrum @ freqs) / (spectrum.sum(axis=1) + 1e-12)
     # Autocorrelation from the power spectrum (Wiener-Khinchin), normalised by the zero lag and by
-    # the window's own (whose taper halves a 100 Hz voice's peak: a man's voiced frames read as
-    # unvoiced, and a read sentence of LibriVox's as no speech at all).
+    # the window's own (whose taper leaves a 100 Hz voice a third of its peak: a man's voiced frames
+    # read as unvoiced, and a read sentence of LibriVox's as no speech at all).
     auto = np.fft.irfft(np.abs(np.fft.rfft(windowed, n=1024, axis=1)) ** 2, axis=1)
     lo, hi = RATE // 400, RATE // 60
     taper = np.correlate(np.hanning(WINDOW), np.hanning(WINDOW), mode="full")[WINDOW - 1 :]

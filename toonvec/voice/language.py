@@ -5,8 +5,8 @@ language's, its vowels (French nasals, Portuguese and Arabic vowels, Vietnamese 
 the model's English vowels worse than English ones do, so the loop's acoustic score over its vowels,
 per frame, is low. Measured with ``benchmarks/bench_voice.py --language`` on espeak-ng sentences in
 six English voices and eighteen other languages, and on the English recordings pocketsphinx's
-source ships: English voices' vowels scored -4 to -18 a frame (real recordings -4 to -12), other
-languages -12 to -21; below :data:`VOWEL_FIT` caught 6 of the 18 with none of the English ones.
+source ships: English voices' vowels scored -4.5 to -17.8 a frame (real recordings -4.1 to -13.5), other
+languages -12 to -21; below :data:`VOWEL_FIT` caught 5 of the 18 with none of the English ones.
 The consonants and the whole path do not separate them (espeak-ng's English scores as poorly as
 its other languages there). So this catches the clearest cases only, and never an English voice
 measured: a missed one still gets the English phones' mouth, which follows the sound's openings.
