@@ -129,7 +129,7 @@ def build_portrait(photo: str, *, face: int | None = None, base: str = "male", f
     points.update({name: canvas(p) for name, p in outline.hairline.items()})
     points.update({name: canvas(p) for name, p in outline.ears.items()})
     points.update({name: canvas(p) for name, p in hair_points(outline.hair).items()})
-    hat = None if outline.uncertain else detect_hat(regions)
+    hat = None if outline.uncertain else detect_hat(regions, photo=sitting.image)
     shape = None if outline.uncertain else trace_hair(regions, bald=outline.bald,
                                                             cover=None if hat is None else (hat.brim, hat.outline))
     extras = hair_extras(shape, canvas) if shape is not None else []

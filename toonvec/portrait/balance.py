@@ -21,7 +21,7 @@ import numpy as np
 
 from ..contracts import Point
 from .checks import OPEN_MOUTH, mouth_gap
-from .segment import WORK_EYES, Regions
+from .segment import WORK_EYES, Regions, cheek_patches, patch_pixels
 
 #: The natural (a*, b*) of each neutral in CIELAB under daylight: an adult sclera and natural teeth are
 #: a little yellow (dental shade guides measure b* 10-20), so neither is taken to paper white.
@@ -169,6 +169,13 @@ def white_balance(regions: Regions, photo: np.ndarray | None = None, *, skin_lig
         gains = np.exp(np.mean([np.log(g) for _, g in found], axis=0))
         return Balance(tuple(float(g) for g in gains), "+".join(name for name, _ in found))
     return _grey_world(regions)
+
+
+def palette_balance(regions: Regions, photo: np.ndarray | None = None) -> Balance:
+    """The balance every colour of a photo model is taken through (the palette's, the clothes',
+    the hat's): :func:`white_balance` with the skin's lightness read from the raw cheeks."""
+    cheeks = patch_pixels(regions.image, cheek_patches(regions.points))
+    return white_balance(regions, photo, skin_lightness=float(np.median(lab(cheeks)[:, 0])))
 
 
 def _grey_world(regions: Regions) -> Balance:

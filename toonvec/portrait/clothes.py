@@ -29,8 +29,8 @@ import cv2
 import numpy as np
 
 from ..contracts import Point
-from .balance import Balance, is_grey, lab, white_balance
-from .segment import WORK_EYES, Regions, cheek_patches, patch_pixels
+from .balance import Balance, is_grey, lab, palette_balance
+from .segment import WORK_EYES, Regions
 
 #: Least of the torso that must show: eye distances under the chin, and the share of the box
 #: (1.2 eye distances either side of the chin, down to there) inside the photo.
@@ -122,8 +122,7 @@ def detect_clothes(regions: Regions, *, photo: np.ndarray | None = None,
     if side.sum() < 0.3 * u * u:
         return None
     centres = _clusters(lab_img[side])
-    cheeks = patch_pixels(regions.image, cheek_patches(pts))
-    balance = white_balance(regions, photo, skin_lightness=float(np.median(lab(cheeks)[:, 0])))  # as the palette's
+    balance = palette_balance(regions, photo)
     colour = _colour(regions.image, balance, side & (_nearest(lab_img, centres) == 0))
     far = np.min([_delta(lab_img, c) for c in centres], axis=0) > INNER_DELTA
     # An inner layer is read only under a neck that shows: under a beard its lower fringe looked like one.

@@ -23,6 +23,7 @@ import cv2
 import numpy as np
 
 from ..contracts import Point
+from .balance import palette_balance
 from .colours import hex_colour
 from .facial_hair import texture
 from .segment import WORK_EYES, Regions
@@ -79,7 +80,7 @@ class BrimMeasures:
                 and self.colour_distance > OTHER_COLOUR)
 
 
-def detect_hat(regions: Regions) -> Hat | None:
+def detect_hat(regions: Regions, *, photo: np.ndarray | None = None) -> Hat | None:
     """The hat the sitter wears, or None (a bare head, hair of any cut, or no way to tell)."""
     found = measure_brim(regions)
     if found is None:
@@ -102,7 +103,7 @@ def detect_hat(regions: Regions) -> Hat | None:
     if outline is None:
         return None
     ends = tuple((float(x), float(slope * x + offset)) for x in (float(xs.min()), float(xs.max())))
-    colour = hex_colour(np.median(regions.image[band > 0], axis=0))
+    colour = hex_colour(np.median(palette_balance(regions, photo).apply(regions.image)[band > 0], axis=0))
     return Hat(outline, (ends[0], ends[1]), colour)
 
 
