@@ -105,6 +105,6 @@ def export_dotlottie(
     plan = plan_keyframes(read_tracks(animation, progress), tolerance, motion=True, easing=True)
     slots = slot_plan(plan)
     ident = animation_id(animation.title)
-    write_container(Path(path), ident, iter_json(lottie_composition(plan)), themes(slots.slots))
+    write_container(Path(path), ident, iter_json(lottie_composition(plan, slots=slots)), themes(slots.slots))
     size = Path(path).stat().st_size
     return dataclasses.replace(plan_report("dotlottie", path, plan, size, 0), gzipped_bytes=None)

@@ -38,6 +38,7 @@ from .motion import Motion
 from .plan import KeyframeOptions, KeyframePlan, Keys, ShapeKeys, export_plan, part_runs, written_pivot
 from .reduction import rounded
 from .slots import slot_plan, slotted
+from .themes import SlotPlan
 from .tracks import ShapeTrack, split_contours
 
 #: Decimal places of a gradient's end points (the head's pivot is the plan's: plan.written_pivot).
@@ -149,9 +150,10 @@ def _head_transform(plan: KeyframePlan) -> LayerTransform:
     return LayerTransform(rotation=rotation, position=pivot, anchor=pivot)
 
 
-def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
+def lottie_composition(plan: KeyframePlan, *, tgs: bool = False, slots: SlotPlan | None = None) -> Composition:
     """The plan as a Lottie composition (bottom shapes last, as Lottie paints), its colours in
-    slots a page can recolour (:mod:`.slots`); a Telegram sticker's carry none."""
+    slots a page can recolour (:mod:`.slots`; ``slots``, when the caller has planned them); a
+    Telegram sticker's carry none."""
     tracks = plan.tracks
     groups = [
         Group(name=part, items=[*(_shape_group(s, plan.places) for s in reversed(members)), GroupTransform()])
@@ -169,7 +171,7 @@ def lottie_composition(plan: KeyframePlan, *, tgs: bool = False) -> Composition:
         height=tracks.height,
         layers=[layer],
     )
-    return composition if tgs else slotted(composition, slot_plan(plan))
+    return composition if tgs else slotted(composition, slots or slot_plan(plan))
 
 
 def lottie_bytes(plan: KeyframePlan, *, tgs: bool = False) -> bytes:
