@@ -142,16 +142,21 @@ def hat(points: Mapping[str, Point]) -> tuple[Extra, ...]:
     return (Extra("hat", "hat-crown", "hat", "fill", "front", "head", ((ends[0], brim), *over, (ends[1], brim))),)
 
 
+def neckline(points: Mapping[str, Point], height: float) -> tuple[float, float, float, float]:
+    """The built-in body's neckline, which a shirt or a V is cut to: its middle x, its half-width
+    (NECK_WIDTH of the jaw's, a quarter wider), the shoulders' line (SHOULDER_LINE of the way from
+    the chin to the canvas's foot) and the drop from that line to the foot."""
+    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
+    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
+    top = chin + SHOULDER_LINE * (height - chin)
+    return float(cx), 1.25 * NECK_WIDTH * jaw, top, height - top
+
+
 def suit(points: Mapping[str, Point], height: float, *, tie: bool, open_neck: bool = False) -> tuple[Extra, ...]:
     """A shirt's front between the lapels with its two collar points meeting at the top button,
     and a tie (knot and blade) or an open neck's skin V, as a cartoonist draws them on the built-in
-    body: sized by its neckline (NECK_WIDTH of the jaw, a quarter wider), from the shoulders'
-    line (SHOULDER_LINE of the way from the chin to the canvas's foot) to that foot; level with it."""
-    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
-    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
-    c = 1.25 * NECK_WIDTH * jaw
-    top = chin + SHOULDER_LINE * (height - chin)
-    drop = height - top
+    body: sized by its :func:`neckline`, from the shoulders' line to the canvas's foot; level with it."""
+    cx, c, top, drop = neckline(points, height)
 
     def at(*corners: tuple[float, float]) -> tuple[Point, ...]:
         return tuple((float(cx + dx * c), float(top + dy * drop)) for dx, dy in corners)
@@ -173,10 +178,7 @@ def suit(points: Mapping[str, Point], height: float, *, tie: bool, open_neck: bo
 
 def v_neck(points: Mapping[str, Point], height: float) -> tuple[Extra, ...]:
     """A V neckline's skin, cut into the built-in body's round one."""
-    jaw = (points["2.13"][0] - points["2.14"][0]) / 2.0
-    cx, chin = (points["3.5"][0] + points["3.6"][0]) / 2.0, points["2.1"][1]
-    c, top = 1.25 * NECK_WIDTH * jaw, chin + SHOULDER_LINE * (height - chin)
-    drop = height - top
+    cx, c, top, drop = neckline(points, height)
     outline = ((float(cx - c), float(top)), (float(cx + c), float(top)), (float(cx), float(top + 0.6 * drop)))
     return (Extra("neckline", "neckline-v", "neck", "fill", "body", "body", outline, smooth=False),)
 
