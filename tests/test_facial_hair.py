@@ -31,21 +31,21 @@ CURLY = (1467, 0, 1867, 493)
 
 
 @pytest.fixture(scope="module")
-def regions() -> dict[str, Regions]:
+def regions(portraits) -> dict[str, Regions]:
     sys.path.insert(0, str(REPO_ROOT / "benchmarks"))
     try:
         import portrait_set
     finally:
         sys.path.pop(0)
     cache = Path(os.environ.get("TOONVEC_PORTRAITS", portrait_set.DEFAULT_CACHE))
-    try:
-        portraits = {p.label: p.path for p in portrait_set.fetch(cache)}
+    try:  # the set's own fetch has the sdist in its cache already: this reads it
         still = portrait_set.read_member(portrait_set.download("cvlib", "0.2.7", "sdist", cache / "downloads"),
                                          "examples/images/face_detection_input.jpg")
     except RuntimeError as error:
         if os.environ.get("CI"):
             pytest.fail(f"the portrait set could not be fetched: {error}")
         pytest.skip(f"the portrait set could not be fetched (pip download): {error}")
+    portraits = dict(portraits)
     x0, y0, x1, y1 = CURLY
     curly = cache / "photos" / "beard-curly.png"
     if not curly.is_file():

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..contracts import Point
 from .glasses import Glasses
-from .marks import valleys
+from .marks import strongest_path, valleys
 from .occlusion import hand_on_face
 from .segment import WORK_EYES, Regions
 
@@ -169,7 +169,7 @@ def _fold(response: np.ndarray, dark: np.ndarray, lid: list[Point], brow: list[P
         high = min(HIGHEST * reach[i], _brow_edge(shade[i], rows, reach[i]) - UNDER_BROW * u)
         allowed[i] = (rows > low) & (rows < high)
     score = np.where(allowed, values, 0.0)
-    path = _path(np.minimum(score, np.percentile(score[allowed], 98) if allowed.any() else 0.0))
+    path = strongest_path(np.minimum(score, np.percentile(score[allowed], 98) if allowed.any() else 0.0), REACH)
     along = score[np.arange(COLUMNS), path]
     eye = share <= 1.0
     strong = along >= STRONG
@@ -210,27 +210,6 @@ def _brow_edge(shade: np.ndarray, rows: np.ndarray, reach: float) -> float:
         return reach
     below = (rows >= 0.45 * reach) & (shade < (skin + brow) / 2.0)
     return float(rows[np.argmax(below)]) if below.any() else reach
-
-
-def _path(values: np.ndarray) -> np.ndarray:
-    """The row per column of the strongest path moving at most :data:`REACH` rows a column (one
-    line, not the strongest pixel of each column)."""
-    count, width = values.shape
-    score = values[0].copy()
-    back = np.zeros((count, width), int)
-    for i in range(1, count):
-        options = np.full((2 * REACH + 1, width), -np.inf)
-        for j, d in enumerate(range(-REACH, REACH + 1)):
-            lo, hi = max(0, d), min(width, width + d)
-            options[j, lo:hi] = score[lo - d:hi - d]
-        pick = np.argmax(options, axis=0)
-        back[i] = np.arange(width) - (pick - REACH)
-        score = options[pick, np.arange(width)] + values[i]
-    out = np.zeros(count, int)
-    out[-1] = int(np.argmax(score))
-    for i in range(count - 1, 0, -1):
-        out[i - 1] = back[i, out[i]]
-    return out
 
 
 def _run(flags: np.ndarray) -> tuple[int, int]:

@@ -94,17 +94,23 @@ def trace(response: np.ndarray, guide: Sequence[Point], band: float,
 
 def _smoothest(values: np.ndarray) -> np.ndarray:
     """The offset at each step of the strongest path across ``values`` (steps x offsets) that moves
-    at most :data:`JUMP` offsets a step (Viterbi), so the trace follows one valley, not the
-    strongest pixel of each step."""
+    at most :data:`JUMP` offsets a step, each offset moved costing a little, so the trace follows
+    one valley, not the strongest pixel of each step."""
+    return strongest_path(values, int(JUMP), 0.25 * float(values.max(initial=1.0)) / max(len(values), 1))
+
+
+def strongest_path(values: np.ndarray, reach: int, step_cost: float = 0.0) -> np.ndarray:
+    """The offset at each step (row) of the path across ``values`` (steps x offsets) with the
+    greatest sum, moving at most ``reach`` offsets a step, each offset moved costing ``step_cost``
+    (Viterbi): one line through a band, not the strongest pixel of each step."""
     count, width = values.shape
     score = values[0].copy()
     back = np.zeros((count, width), int)
-    reach = int(JUMP)
     for i in range(1, count):
         shifted = np.full((2 * reach + 1, width), -np.inf)
         for j, d in enumerate(range(-reach, reach + 1)):
             lo, hi = max(0, d), min(width, width + d)
-            shifted[j, lo:hi] = score[lo - d:hi - d] - abs(d) * 0.25 * float(values.max(initial=1.0)) / max(count, 1)
+            shifted[j, lo:hi] = score[lo - d:hi - d] - abs(d) * step_cost
         pick = np.argmax(shifted, axis=0)
         back[i] = np.arange(width) - (pick - reach)
         score = shifted[pick, np.arange(width)] + values[i]
